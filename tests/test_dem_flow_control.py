@@ -98,3 +98,43 @@ def test_status_of_a_channel_in_its_transient(tmp_path):
     st = run_status(folder)
     assert st["remaining_seconds"] == pytest.approx(30 * round(0.02 / dt) / 40.0)
     assert st["last_velocities"] == [5.1e-3]
+
+
+def test_remaining_run_time_counts_what_is_left(tmp_path):
+    """The estimate left to a run: all of it before the first checkpoint; the estimated
+    steps less those done early on; once the run has outlived its estimate, the steps it
+    needs at the least (here the 50 frames of a run already sampling); nothing when done.
+    Each is particles x steps / the assumed throughput."""
+    import json
+
+    from granheat.dem import deck
+    from granheat.dem.presets import (
+        ATOM_STEPS_PER_SECOND,
+        estimate_run_time,
+        estimated_steps,
+        preset,
+    )
+    from granheat.dem.run import prepare_run
+    from granheat.dem.status import remaining_run_time
+
+    recipe = preset("paper-hsp-40-70", velocity=5e-3)
+    folder = prepare_run(recipe, tmp_path / "hsp-5")
+    plan = deck.plan(recipe)
+    per_step = plan.n_particles / ATOM_STEPS_PER_SECOND
+    assert remaining_run_time(folder) == pytest.approx(estimate_run_time(recipe))
+    assert remaining_run_time(folder, ranks=2) == pytest.approx(estimate_run_time(recipe) / 2)
+
+    def write(**state):
+        base = {"phase": "transient", "step": 0, "frames": 0, "blocks": []}
+        (folder / "state.json").write_text(json.dumps(base | state))
+
+    write(step=50_000, blocks=[{"step": 0, "velocity": 5e-3, "solid_fraction": 0.5}])
+    assert remaining_run_time(folder) == pytest.approx(
+        (estimated_steps(recipe) - 50_000) * per_step)
+    # the paper channel at 5 mm/s needed 13 blocks: past its estimate, only the frames count
+    write(phase="sample", step=619_632, blocks=[{"step": 0, "velocity": 5e-3}] * 13)
+    assert 619_632 > estimated_steps(recipe) - 50 * round(0.02 / plan.timestep)
+    assert remaining_run_time(folder) == pytest.approx(
+        50 * round(0.02 / plan.timestep) * per_step)
+    write(phase="done", step=1_052_932, frames=50)
+    assert remaining_run_time(folder) == 0.0

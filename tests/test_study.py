@@ -241,3 +241,32 @@ def test_estimate_follows_how_the_dem_runs_are_spread():
     assert estimate_seconds(study, ranks=2)["dem"] == pytest.approx(sum(runs) / 2)
     assert estimate_seconds(study, workers=100)["dem"] == pytest.approx(max(runs))
     assert estimate_seconds(study)["fits"] == 2 * 3 * 4 * 3
+
+
+def test_estimate_of_a_resumed_study_counts_only_what_is_left(tmp_path):
+    """With the study's folder, a finished DEM run counts 0 and a started one its
+    remaining_run_time; the others their whole estimate. The printed line says "left"."""
+    import json
+
+    from granheat.dem.presets import estimate_run_time
+    from granheat.dem.run import prepare_run
+    from granheat.dem.status import remaining_run_time
+    from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds, estimate_text
+
+    study = preset_study("paper")
+    cases = dem_runs(study)
+    folders = [prepare_run(dem_recipe(study.dem.preset, p, u), tmp_path / "dem" / name)
+               for p, u, name in cases[:2]]
+    (folders[0] / "state.json").write_text(json.dumps(
+        {"phase": "done", "step": 36839, "frames": 3, "blocks": []}))
+    (folders[1] / "state.json").write_text(json.dumps(
+        {"phase": "transient", "step": 400_000, "frames": 0, "blocks": []}))
+    left = remaining_run_time(folders[1])
+    assert 0 < left < estimate_run_time(dem_recipe(study.dem.preset, *cases[1][:2]))
+    rest = sum(estimate_run_time(dem_recipe(study.dem.preset, p, u)) for p, u, _ in cases[2:])
+    e = estimate_seconds(study, folder=tmp_path)
+    assert e["serial"] == pytest.approx(left + rest)
+    assert e["dem_done"] == 1
+    assert "estimated run time left:" in estimate_text(study, folder=tmp_path)
+    assert "1 done" in estimate_text(study, folder=tmp_path)
+    assert "left" not in estimate_text(study)

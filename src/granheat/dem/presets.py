@@ -61,14 +61,22 @@ def preset(name: str, velocity: float | None = None) -> Recipe:
     return recipe_from_dict(data, name=name)
 
 
-def estimate_run_time(recipe: Recipe, ranks: int = 1,
-                      atom_steps_per_second: float = ATOM_STEPS_PER_SECOND) -> float:
-    """Rough wall time of a run [s]: particles x steps / throughput, with settling taken as
-    the free fall from the fill lattice plus 0.05 s, and the transient as one window."""
+def estimated_steps(recipe: Recipe) -> int:
+    """Rough number of time steps of a whole run: settling taken as the free fall from the
+    fill lattice plus 0.05 s, the transient as the two windows of flow blocks that the
+    steadiness test needs at the least, then sampling."""
     pl = deck.plan(recipe)
     s = recipe.sampling
-    fall = math.sqrt(2 * pl.box_top / 9.81)
-    seconds = fall + 0.05 + s.frames * s.interval
+    seconds = math.sqrt(2 * pl.box_top / 9.81) + 0.05 + s.frames * s.interval
     if recipe.kind == "channel":
-        seconds += s.block_time * s.window
-    return pl.n_particles * seconds / pl.timestep / (atom_steps_per_second * ranks)
+        seconds += 2 * s.block_time * s.window
+    return round(seconds / pl.timestep)
+
+
+def estimate_run_time(recipe: Recipe, ranks: int = 1,
+                      atom_steps_per_second: float = ATOM_STEPS_PER_SECOND,
+                      steps: int | None = None) -> float:
+    """Rough wall time [s] of ``steps`` time steps (default: the whole run,
+    :func:`estimated_steps`): particles x steps / throughput."""
+    steps = estimated_steps(recipe) if steps is None else steps
+    return deck.plan(recipe).n_particles * steps / (atom_steps_per_second * ranks)

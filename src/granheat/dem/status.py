@@ -11,6 +11,7 @@ import json
 from pathlib import Path
 
 from granheat.dem import deck
+from granheat.dem.presets import estimate_run_time, estimated_steps
 from granheat.dem.recipe import load_recipe
 from granheat.dem.run import RECIPE, STATE
 from granheat.errors import ConfigError
@@ -31,6 +32,33 @@ def _read_state(folder: Path) -> dict:
         if key not in state:
             raise ConfigError(f"{path}: missing key {key!r}")
     return state
+
+
+def _least_steps_left(state: dict, recipe, plan) -> int:
+    """The fewest steps the run still needs: the frames not yet written and, for a channel
+    before sampling, the flow blocks the steadiness test needs at the least (two windows)."""
+    s = recipe.sampling
+    steps = (s.frames - state["frames"]) * max(1, round(s.interval / plan.timestep))
+    if recipe.kind == "channel" and state["phase"] in ("settle", "transient"):
+        blocks_left = max(0, 2 * s.window - len(state["blocks"]))
+        steps += blocks_left * max(1, round(s.block_time / plan.timestep))
+    return steps
+
+
+def remaining_run_time(folder, ranks: int = 1) -> float:
+    """Estimated wall time [s] left to the run in ``folder`` on ``ranks`` ranks, at the
+    throughput that :func:`granheat.dem.presets.estimate_run_time` assumes: the whole
+    estimate (:func:`granheat.dem.presets.estimated_steps`) less the steps done, at least
+    the steps the run still needs (frames not written; flow blocks the steadiness test
+    needs at the least); 0 once it is done."""
+    folder = Path(folder)
+    state = _read_state(folder)
+    if state["phase"] == "done":
+        return 0.0
+    recipe = load_recipe(folder / RECIPE)
+    least = _least_steps_left(state, recipe, deck.plan(recipe))
+    steps = max(estimated_steps(recipe) - state["step"], least)
+    return estimate_run_time(recipe, ranks, steps=steps)
 
 
 def run_phase(folder) -> str:
@@ -57,16 +85,11 @@ def run_status(folder) -> dict:
     dt = plan.timestep
     rate = state.get("recent_steps_per_second")
     phase = state["phase"]
-    frame_steps = max(1, round(s.interval / dt))
-    remaining_steps = (s.frames - state["frames"]) * frame_steps
-    if recipe.kind == "channel" and phase in ("settle", "transient"):
-        blocks_left = max(0, 2 * s.window - len(state["blocks"]))
-        remaining_steps += blocks_left * max(1, round(s.block_time / dt))
     remaining = None
     if phase == "done":
         remaining = 0.0
     elif rate and phase != "settle":
-        remaining = remaining_steps / rate
+        remaining = _least_steps_left(state, recipe, plan) / rate
     velocities = [b["velocity"] for b in state["blocks"]][-s.window:]
     if state.get("frame_velocity"):
         velocities = [f[1] for f in state["frame_velocity"]][-s.window:]

@@ -72,7 +72,7 @@ class StudyRun:
         self.folder.mkdir(parents=True, exist_ok=True)
         write_text(self.folder / "inputs.txt", self.inputs_text)
         log(f"study {self.study.name!r} -> {self.folder}")
-        log(steps.estimate_text(self.study, self.ranks, self.workers))
+        log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder))
         for step in self.STEPS:
             self._step(step, log)
         return self

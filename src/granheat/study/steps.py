@@ -48,30 +48,42 @@ def dem_recipe(family: str, particles: str, velocity: float):
     return recipe_from_dict(data, name=f"{family}-{particles}-{velocity * 1e3:g}mm_s")
 
 
-def estimate_seconds(study, ranks: int = 1, workers: int = 1) -> dict:
+def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None) -> dict:
     """Estimated wall time [s] of a study: ``total``, the DEM part ``dem`` and its one-rank
     ``serial`` sum, and ``fits``. The DEM runs go one after another on ``ranks`` MPI ranks
     each (ideal scaling), or with one rank each ``workers`` of them side by side, as
-    :func:`step_dem` runs them; a fit takes about 0.5 s."""
+    :func:`step_dem` runs them; a fit takes about 0.5 s. With the study's output
+    ``folder``, the runs it holds count with the time they have left
+    (:func:`granheat.dem.status.remaining_run_time`; ``dem_done`` of them are done)."""
     from granheat.dem.presets import estimate_run_time
+    from granheat.dem.status import remaining_run_time
 
     n_fits = len(study.particles) * len(study.mpr.temperatures) * len(study.mpr.velocities)
     n_fits *= study.mpr.replicates
-    runs = [estimate_run_time(dem_recipe(study.dem.preset, p, u))
-            for p, u, _ in dem_runs(study)]
+    runs = []
+    for p, u, name in dem_runs(study):
+        run_folder = None if folder is None else Path(folder) / "dem" / name
+        if run_folder is not None and (run_folder / "recipe.toml").is_file():
+            runs.append(remaining_run_time(run_folder))
+        else:
+            runs.append(estimate_run_time(dem_recipe(study.dem.preset, p, u)))
     serial = sum(runs)
     side = 1 if ranks > 1 else max(1, min(workers, len(runs)))
     dem = serial / ranks if ranks > 1 else max(serial / side, max(runs, default=0.0))
     return {"total": 0.5 * n_fits + dem + 30, "dem": dem, "serial": serial,
-            "fits": n_fits, "dem_runs": len(runs), "side_by_side": side}
+            "fits": n_fits, "dem_runs": len(runs), "dem_done": runs.count(0.0),
+            "side_by_side": side}
 
 
-def estimate_text(study, ranks: int = 1, workers: int = 1) -> str:
-    """The study's estimated run time (:func:`estimate_seconds`), printed before it starts."""
-    e = estimate_seconds(study, ranks, workers)
+def estimate_text(study, ranks: int = 1, workers: int = 1, folder=None) -> str:
+    """The study's estimated run time (:func:`estimate_seconds`), printed before it starts
+    or resumes (then the time left)."""
+    e = estimate_seconds(study, ranks, workers, folder)
     how = f"{ranks} ranks each" if ranks > 1 else f"{e['side_by_side']} side by side"
-    return (f"estimated run time: {e['total'] / 60:.0f} min ({e['fits']} fits; "
-            f"{e['dem_runs']} DEM runs, {e['serial'] / 60:.0f} min on one rank, about "
+    left = " left" if folder is not None and (Path(folder) / "dem").is_dir() else ""
+    done = f", {e['dem_done']} done" if left else ""
+    return (f"estimated run time{left}: {e['total'] / 60:.0f} min ({e['fits']} fits; "
+            f"{e['dem_runs']} DEM runs{done}, {e['serial'] / 60:.0f} min on one rank, about "
             f"{e['dem'] / 60:.0f} min with {how})")
 
 
