@@ -92,12 +92,14 @@ def test_status_of_a_channel_in_its_transient(tmp_path):
     assert "phase transient" in text and "target 5.00 mm/s" in text
     assert "5.70, 5.04, 6.53, 3.61, 6.17, 4.30 mm/s (7 flow blocks)" in text
     assert "1.00 (before the last rebalancing 1.49)" in text
+    assert "left at that rate (more if the flow needs more blocks" in text
     # sampling: only the frames left count, and the frames' velocities are shown
     state.update(phase="sample", frames=20, frame_velocity=[[1, 5.1e-3, 0.5]])
     (folder / "state.json").write_text(json.dumps(state))
     st = run_status(folder)
     assert st["remaining_seconds"] == pytest.approx(30 * round(0.02 / dt) / 40.0)
     assert st["last_velocities"] == [5.1e-3]
+    assert "more blocks" not in status_text(folder)  # sampling needs no more blocks
 
 
 def test_remaining_run_time_counts_what_is_left(tmp_path):

@@ -118,6 +118,7 @@ def status_text(folder) -> str:
     if st["steps_per_second"]:
         lines.append(f"  {st['steps_per_second']:.0f} steps/s over the last checkpoint interval")
     if st["remaining_seconds"] is not None and st["phase"] != "done":
-        lines.append(f"  at least {st['remaining_seconds'] / 3600:.2f} h left at that rate "
-                     "(more if the flow needs more blocks to become steady)")
+        more = (" (more if the flow needs more blocks to become steady)"
+                if st["phase"] == "transient" else "")
+        lines.append(f"  at least {st['remaining_seconds'] / 3600:.2f} h left at that rate{more}")
     return "\n".join(lines)
