@@ -50,3 +50,37 @@ def test_gather_returns_arrays_sorted_by_id_after_lammps_reorders_atoms():
     assert np.array_equal(g["id"], np.arange(1, 61))
     # the same position belongs to the same id as in LAMMPS's own (reordered) arrays
     assert all(tuple(g["x"][k]) == local[int(i)] for k, i in enumerate(g["id"]))
+
+
+RANK_SCRIPT = """
+import sys, time
+from granheat.dem.engine import Session
+
+session = Session()
+if session.rank == 0:  # the last checkpoint's writes, which only rank 0 does
+    time.sleep(2.0)
+    open(sys.argv[1], "w").write("written")
+session.close(finalize_mpi=True)
+"""
+
+
+def test_an_mpirun_rank_that_finishes_first_waits_for_the_others(tmp_path):
+    """Under ``mpirun -np 2`` rank 1 is done while rank 0 still writes. With
+    ``close(finalize_mpi=True)`` rank 1 waits in MPI_Finalize and rank 0's file is written.
+    Without it (observed with the mpich 5.0.2 wheel) rank 1 exits, the launcher kills
+    rank 0 silently and returns 0: a paper channel lost its last checkpoint that way."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "ranks.py"
+    script.write_text(RANK_SCRIPT)
+    target = tmp_path / "written.txt"
+    mpirun = shutil.which("mpirun") or str(Path(sys.executable).parent / "mpirun")
+    result = subprocess.run([mpirun, "-np", "2", sys.executable, str(script), str(target)],
+                            env=dict(os.environ, LD_LIBRARY_PATH=library_path()),
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert target.read_text() == "written"

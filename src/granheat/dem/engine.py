@@ -122,9 +122,16 @@ class Session:
         self.close()
         return False
 
-    def close(self) -> None:
+    def close(self, finalize_mpi: bool = False) -> None:
+        """Close the instance; with ``finalize_mpi``, also end MPI for this process (no
+        LAMMPS instance can be made after that). Each rank of an ``mpirun`` job must do so
+        last: MPI_Finalize waits for every rank, whereas a rank that just exits makes
+        MPICH's launcher kill the others silently, with exit code 0, even mid-write."""
         if self.lmp is not None:
-            self.lmp.close()
+            if finalize_mpi:
+                self.lmp.finalize()
+            else:
+                self.lmp.close()
             self.lmp = None
 
     @property

@@ -487,8 +487,10 @@ class DemRun:
         if self.rank == 0:
             write_text(self.folder / STATE, json.dumps(self.state, indent=1))
 
-    def run(self) -> "DemRun":
-        """Simulate until the recipe's frames are written; resumes where state.json says."""
+    def run(self, finalize_mpi: bool = False) -> "DemRun":
+        """Simulate until the recipe's frames are written; resumes where state.json says.
+        ``finalize_mpi`` ends MPI at the end (:meth:`Session.close`): the entry point of an
+        ``mpirun`` rank needs it, or rank 0 is killed while it writes the last checkpoint."""
         if self.state["phase"] == "done":
             return self
         self.session = Session()
@@ -505,7 +507,7 @@ class DemRun:
                 if self.state["phase"] == "sample":
                     self._sample(bar)
         finally:
-            self.session.close()
+            self.session.close(finalize_mpi)
             self.session = None
         return self
 
@@ -618,7 +620,7 @@ def _main(argv) -> None:
     from granheat.errors import GranheatError
 
     try:
-        DemRun(argv[0], progress="--quiet" not in argv).run()
+        DemRun(argv[0], progress="--quiet" not in argv).run(finalize_mpi=True)
     except GranheatError as exc:
         print(f"granheat: error: {exc}", file=sys.stderr)
         sys.exit(2)
