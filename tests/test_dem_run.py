@@ -108,7 +108,15 @@ def test_killed_process_resumes(tmp_path):
         time.sleep(0.02)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
+    # what a checkpoint cut short leaves (a frames copy, a restart file not yet in
+    # state.json) is cleared on resume; the recorded checkpoint is kept
+    (folder / ".frames.h5.abc123.h5").write_bytes(b"partial")
+    (folder / "checkpoint-9999999999.restart").write_bytes(b"unrecorded")
     resume_run(folder, progress=False)
+    assert not (folder / ".frames.h5.abc123.h5").exists()
+    assert not (folder / "checkpoint-9999999999.restart").exists()
+    assert [p.name for p in folder.glob("checkpoint-*")] == [
+        json.loads(state.read_text())["restart"]]
     steps = [f.step for f in _frames(folder)]
     interval = steps[1] - steps[0]
     assert len(steps) == 6 and np.all(np.diff(steps) == interval)

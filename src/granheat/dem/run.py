@@ -311,9 +311,17 @@ class DemRun:
         self._start()
 
     def _truncate_frames(self) -> None:
-        """Drop frames written after the checkpoint named in state.json (rank 0)."""
+        """Drop what was written after the checkpoint named in state.json (rank 0): frames
+        beyond its count, and the temporaries and restart files of a checkpoint that was
+        interrupted before state.json named it."""
+        if self.rank != 0:
+            return
+        patterns = (".checkpoint-*", f".{FRAMES}.*", f".{STATE}.*", "checkpoint-*.restart")
+        for left in (p for pattern in patterns for p in self.folder.glob(pattern)):
+            if left.is_file() and left.name != self.state["restart"]:
+                left.unlink()
         path = self.folder / FRAMES
-        if self.rank != 0 or not path.exists():
+        if not path.exists():
             return
         keep = self.state["frames"]
         if count_frames(path) > keep:
