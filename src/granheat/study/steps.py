@@ -56,6 +56,7 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None) -> di
     ``folder``, the runs it holds count with the time they have left
     (:func:`granheat.dem.status.remaining_run_time`; ``dem_done`` of them are done)."""
     from granheat.dem.presets import estimate_run_time
+    from granheat.dem.run import RECIPE
     from granheat.dem.status import remaining_run_time
 
     n_fits = len(study.particles) * len(study.mpr.temperatures) * len(study.mpr.velocities)
@@ -63,7 +64,7 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None) -> di
     runs = []
     for p, u, name in dem_runs(study):
         run_folder = None if folder is None else Path(folder) / "dem" / name
-        if run_folder is not None and (run_folder / "recipe.toml").is_file():
+        if run_folder is not None and (run_folder / RECIPE).is_file():
             runs.append(remaining_run_time(run_folder))
         else:
             runs.append(estimate_run_time(dem_recipe(study.dem.preset, p, u)))
