@@ -310,7 +310,7 @@ class DemRun:
         self._reload = False
         self._start()
 
-    def _truncate_frames(self) -> None:
+    def _drop_after_checkpoint(self) -> None:
         """Drop what was written after the checkpoint named in state.json (rank 0): frames
         beyond its count, and the temporaries and restart files of a checkpoint that was
         interrupted before state.json named it."""
@@ -504,7 +504,7 @@ class DemRun:
         self.session = Session()
         try:
             self.rank = self.session.rank
-            self._truncate_frames()
+            self._drop_after_checkpoint()
             self._start()
             self._count_wall_time()
             with _Progress(self.progress and self.rank == 0, self.dt) as bar:

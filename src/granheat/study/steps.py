@@ -63,11 +63,10 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None) -> di
     n_fits *= study.mpr.replicates
     runs = []
     for p, u, name in dem_runs(study):
-        run_folder = None if folder is None else Path(folder) / "dem" / name
-        if run_folder is not None and (run_folder / RECIPE).is_file():
-            runs.append(remaining_run_time(run_folder))
-        else:
-            runs.append(estimate_run_time(dem_recipe(study.dem.preset, p, u)))
+        run_folder = Path(folder) / "dem" / name if folder is not None else None
+        started = run_folder is not None and (run_folder / RECIPE).is_file()
+        runs.append(remaining_run_time(run_folder) if started else
+                    estimate_run_time(dem_recipe(study.dem.preset, p, u)))
     serial = sum(runs)
     side = 1 if ranks > 1 else max(1, min(workers, len(runs)))
     dem = serial / ranks if ranks > 1 else max(serial / side, max(runs, default=0.0))
