@@ -57,6 +57,8 @@ def test_unknown_keys_and_out_of_range_values_are_errors(tmp_path):
     # the drift test of the stationarity check needs two blocks in each half of its window
     with pytest.raises(ConfigError, match="sampling.window"):
         recipe_from_dict({"kind": "channel", "sampling": {"window": 3}})
+    with pytest.raises(ConfigError, match="flow.stop: expected true or false"):
+        recipe_from_dict({"kind": "channel", "flow": {"stop": "yes"}})
 
 
 def test_unsafe_run_paths_are_refused(tmp_path):
@@ -67,7 +69,8 @@ def test_unsafe_run_paths_are_refused(tmp_path):
 
 
 def test_recipe_round_trips_through_its_data():
-    recipe = recipe_from_dict({"kind": "channel", "seed": 9, "flow": {"velocity": "7 mm/s"},
+    recipe = recipe_from_dict({"kind": "channel", "seed": 9,
+                               "flow": {"velocity": "7 mm/s", "stop": True},
                                "particles": {"size_class": [
                                    {"diameter": "350 um", "fraction": 1},
                                    {"diameter": "450 um", "fraction": 3}]}})

@@ -211,6 +211,42 @@ def test_interrupted_channel_resumes_on_the_same_trajectory(channel, tmp_path):
         assert np.array_equal(fa.velocities, fb.velocities)
 
 
+def test_stopped_channel_comes_to_rest_on_a_frozen_outlet_layer(tmp_path):
+    """``flow.stop``: the channel flows until steady, then its outlet is shut. The frames
+    are of a bed at rest: the conveyor layer's particles do not move at all (fix freeze,
+    re-issued after every checkpoint reload), and the bed above has stopped."""
+    data = dict(TINY_CHANNEL, flow={"velocity": "20 mm/s", "stop": True},
+                sampling=dict(TINY_CHANNEL["sampling"], frames=3, interval=0.005,
+                              checkpoint_frames=1))
+    folder = run_recipe(recipe_from_dict(data), tmp_path / "stopped", progress=False)
+    state = json.loads((folder / "state.json").read_text())
+    assert state["phase"] == "done" and state["stopped_step"] == state["steady_step"]
+    assert state["interval"] is None and state["steady_step"] < state["step"]
+    meta = read_metadata(folder / "frames.h5")
+    assert meta["target_velocity"] == 0.0 and meta["stopped_from_velocity"] == 0.02
+    frames = _frames(folder)
+    d = 404e-6
+    outlet_top = 3 * d
+    first = frames[0]
+    held = first.ids[first.positions[:, 2] < outlet_top - d]
+    assert len(held) > 10
+    for f in frames[1:]:  # 1 checkpoint per frame: each frame follows a reload
+        assert np.array_equal(f.ids, first.ids)  # no outflow, no feed
+        i = np.searchsorted(f.ids, held)
+        j = np.searchsorted(first.ids, held)
+        assert np.array_equal(f.positions[i], first.positions[j])
+    # at rest: the mean kinetic energy per particle is below settle_energy m g D when the
+    # sampling starts, so the mean speed of the N_s section particles is below
+    # sqrt(2 e m g D / m * N / N_s) (Jensen; frozen and outside particles have E >= 0)
+    e = recipe_from_dict(data).sampling.settle_energy
+    lo, hi = meta["measurement_section"]["limits"]
+    section = (first.positions[:, 2] > lo) & (first.positions[:, 2] < hi)
+    bound = np.sqrt(2 * e * 9.81 * d * first.n / section.sum())
+    assert bound < 0.1 * 0.02  # a sharp test: at most a tenth of the flow it stopped
+    u = np.array([f[1] for f in state["frame_velocity"]])
+    assert np.all(np.abs(u) < bound)
+
+
 def test_polydisperse_bed_between_four_walls(tmp_path):
     data = dict(TINY_BED, geometry=dict(TINY_BED["geometry"], spanwise="walls"),
                 particles={"size_class": [{"diameter": "360 um", "fraction": 0.5},

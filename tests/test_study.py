@@ -139,7 +139,7 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     parser = _Report()
     parser.feed((folder / "report.html").read_text())
     shown = {row["key"]: (row["cells"][2], row["cells"][3]) for row in parser.claims}
-    assert len(shown) == 8
+    assert len(shown) == 9
     recomputed = {c.key: c for c in claims_mod.all_claims(folder)}
     for key, (verdict, source) in shown.items():
         assert verdict in ("holds", "does not hold", "not tested")
@@ -186,7 +186,8 @@ def test_interim_report_covers_the_finished_dem_cases_only(quick_study, tmp_path
     runs = {r["run"] for r in claims_mod.read_csv(interim / "conduction" / "keff.csv")}
     assert runs == {"hsp-40-70_0mm_s"}
     verdicts = {c.key: c.verdict for c in claims_mod.all_claims(interim)}
-    for key in ("p_center", "vy_peak", "energy_exchange", "coordination_falls"):
+    for key in ("p_center", "vy_peak", "energy_exchange", "coordination_falls",
+                "dem_keff_falls"):
         assert verdicts[key] == "not tested", key
     assert verdicts["keff_reduction"] != "not tested"   # the MPR claims need no DEM
     assert (folder / "report.html").read_text() != page   # the full report is untouched
@@ -235,7 +236,7 @@ def test_estimate_follows_how_the_dem_runs_are_spread():
     from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds
 
     study = preset_study("paper")
-    runs = [estimate_run_time(dem_recipe(study.dem.preset, p, u)) for p, u, _ in
+    runs = [estimate_run_time(dem_recipe(study, p, u)) for p, u, _ in
             dem_runs(study)]
     assert estimate_seconds(study)["dem"] == pytest.approx(sum(runs))
     assert estimate_seconds(study, ranks=2)["dem"] == pytest.approx(sum(runs) / 2)
@@ -255,18 +256,74 @@ def test_estimate_of_a_resumed_study_counts_only_what_is_left(tmp_path):
 
     study = preset_study("paper")
     cases = dem_runs(study)
-    folders = [prepare_run(dem_recipe(study.dem.preset, p, u), tmp_path / "dem" / name)
+    folders = [prepare_run(dem_recipe(study, p, u), tmp_path / "dem" / name)
                for p, u, name in cases[:2]]
     (folders[0] / "state.json").write_text(json.dumps(
         {"phase": "done", "step": 36839, "frames": 3, "blocks": []}))
     (folders[1] / "state.json").write_text(json.dumps(
         {"phase": "transient", "step": 400_000, "frames": 0, "blocks": []}))
     left = remaining_run_time(folders[1])
-    assert 0 < left < estimate_run_time(dem_recipe(study.dem.preset, *cases[1][:2]))
-    rest = sum(estimate_run_time(dem_recipe(study.dem.preset, p, u)) for p, u, _ in cases[2:])
+    assert 0 < left < estimate_run_time(dem_recipe(study, *cases[1][:2]))
+    rest = sum(estimate_run_time(dem_recipe(study, p, u)) for p, u, _ in cases[2:])
     e = estimate_seconds(study, folder=tmp_path)
     assert e["serial"] == pytest.approx(left + rest)
     assert e["dem_done"] == 1
     assert "estimated run time left:" in estimate_text(study, folder=tmp_path)
     assert "1 done" in estimate_text(study, folder=tmp_path)
     assert "left" not in estimate_text(study)
+
+
+def test_the_stationary_case_is_the_channel_stopped_after_its_slowest_flow():
+    """U = 0 is the study's channel with ``flow.stop``, flowing first at the slowest DEM
+    velocity of the study; the flowing cases are the same channel at their velocity."""
+    from granheat.study.steps import dem_recipe
+
+    study = preset_study("paper")
+    still, flowing = dem_recipe(study, "hsp-40-70", 0.0), dem_recipe(study, "hsp-40-70", 0.005)
+    assert still.kind == "channel" and still.flow.stop
+    assert still.flow.velocity == min(u for u in study.dem.velocities if u > 0) == 0.005
+    assert not flowing.flow.stop
+    assert still.geometry == flowing.geometry and still.sampling == flowing.sampling
+
+
+def test_a_dem_folder_of_another_recipe_is_refused_not_resumed(tmp_path):
+    """A study resumes its DEM cases from their folders; one that holds a run of another
+    recipe (an older preset, an edited file) stops the study with a clear error."""
+    import json
+
+    from granheat.dem.run import prepare_run
+    from granheat.study.steps import _dem_case, dem_recipe
+
+    study = preset_study("paper")
+    old = dem_recipe(study, "hsp-40-70", 0.005)
+    folder = prepare_run(old, tmp_path / "hsp-40-70_0mm_s")
+    (folder / "state.json").write_text(json.dumps(
+        {"phase": "done", "step": 1, "frames": 1, "blocks": []}))
+    with pytest.raises(ConfigError, match="another recipe"):
+        _dem_case((dem_recipe(study, "hsp-40-70", 0.0), folder, 1, False))
+    _dem_case((old, folder, 1, False))  # its own recipe: resumed (here: already done)
+
+
+
+@pytest.mark.parametrize("flowing, verdict", [((0.15, 0.16, 0.14), "holds"),
+                                              ((0.195, 0.205, 0.185), "does not hold"),
+                                              ((0.21, 0.22, 0.20), "does not hold"),
+                                              ((), "not tested")])
+def test_dem_keff_rule_wants_a_fall_beyond_the_scatter(flowing, verdict):
+    """Fig. 3c from the packings: the fastest run's near-wall slabs must conduct less than
+    the stationary run's by more than the combined standard error of the two means. The
+    stationary slabs 0.20, 0.19, 0.21 (mean 0.200, s.e. 0.0058; combined s.e. with three
+    flowing slabs of the same spread 0.0082): a flowing mean of 0.150 lies 6 s.e. below
+    (holds), 0.195 within the scatter and 0.210 above (do not hold); without a flowing
+    run there is nothing to compare. Bulk cubes and other runs' slower velocities are
+    ignored."""
+    def row(u, sample, k):
+        return {"particles": "hsp-40-70", "temperature_K": "573.15", "U_target_m_s": str(u),
+                "sample": sample, "k_eff": str(k)}
+
+    rows = [row(0.0, "near_wall", k) for k in (0.20, 0.19, 0.21)]
+    rows += [row(0.0, "bulk", 0.30), row(0.005, "near_wall", 0.30), row(0.01, "bulk", 0.01)]
+    rows += [row(0.01, "near_wall", k) for k in flowing]
+    if not flowing:
+        rows = [r for r in rows if r["U_target_m_s"] == "0.0"]
+    assert claims_mod.dem_keff_falls(rows).verdict == verdict

@@ -314,6 +314,23 @@ def unfeed_commands() -> list[str]:
     return ["unfix inflow", "region feed delete"]
 
 
+def stop_commands() -> list[str]:
+    """Shut the outlet of a flowing channel (``flow.stop``): the conveyor and the outflow
+    are removed, the feed stops, and the particles then in the conveyor layer (group
+    ``frozen``) are brought to rest and held there (``fix freeze`` zeroes their forces and
+    torques), a rough floor like a closed slide gate with particles lodged in it. Group
+    membership is stored in restart files; :func:`stopped_commands` re-issues the rest."""
+    return ["unfix conveyor", "unfix outflow", *unfeed_commands(),
+            "group frozen region outlet", "velocity frozen set 0 0 0",
+            "set group frozen omega 0 0 0", "fix freeze frozen freeze"]
+
+
+def stopped_commands() -> list[str]:
+    """After a restart of a stopped channel (following :func:`interaction_commands`): no
+    floor plane (particles lie below it) and the frozen layer held again."""
+    return ["unfix floor", "fix freeze frozen freeze"]
+
+
 def balance_commands() -> list[str]:
     """Dynamic load balancing for runs on more than one MPI rank.
 

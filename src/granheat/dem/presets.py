@@ -64,12 +64,13 @@ def preset(name: str, velocity: float | None = None) -> Recipe:
 def estimated_steps(recipe: Recipe) -> int:
     """Rough number of time steps of a whole run: settling taken as the free fall from the
     fill lattice plus 0.05 s, the transient as the two windows of flow blocks that the
-    steadiness test needs at the least, then sampling."""
+    steadiness test needs at the least, a stopped channel's coming to rest as 0.05 s, then
+    sampling."""
     pl = deck.plan(recipe)
     s = recipe.sampling
     seconds = math.sqrt(2 * pl.box_top / 9.81) + 0.05 + s.frames * s.interval
     if recipe.kind == "channel":
-        seconds += 2 * s.block_time * s.window
+        seconds += 2 * s.block_time * s.window + (0.05 if recipe.flow.stop else 0.0)
     return round(seconds / pl.timestep)
 
 

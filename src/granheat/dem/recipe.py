@@ -95,11 +95,18 @@ class Flow:
     """Velocity control of the channel: target mean velocity ``velocity`` [m/s] of the bed;
     a conveyor layer ``outlet_dp`` D_p thick above the (removed) floor carries particles out
     (:func:`granheat.dem.deck.outlet_commands`) and a feed layer ``feed_dp`` D_p thick above
-    the free surface re-inserts them (:func:`granheat.dem.deck.feed_commands`)."""
+    the free surface re-inserts them (:func:`granheat.dem.deck.feed_commands`).
+
+    ``stop``: once the flow is steady, shut the outlet (the conveyor layer is frozen in
+    place, :func:`granheat.dem.deck.stop_commands`), stop the feed, let the bed come to rest
+    and sample it as a stationary bed: a bed with the packing history of the flow, the
+    stationary reference of the flowing cases (a bed poured from the fill lattice is looser,
+    docs/dem.md)."""
 
     velocity: float
     outlet_dp: float
     feed_dp: float
+    stop: bool = False
 
 
 @dataclass(frozen=True)
@@ -235,7 +242,8 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
                     outlet_dp=f.quantity("outlet_dp", "dimensionless", 3.0, positive=True,
                                          maximum=100),
                     feed_dp=f.quantity("feed_dp", "dimensionless", 4.0, positive=True,
-                                       maximum=100))
+                                       maximum=100),
+                    stop=f.boolean("stop", False))
         f.finish()
     elif table.has("flow"):
         raise ConfigError(f"{table.where('flow')}: only a channel recipe has a flow table")

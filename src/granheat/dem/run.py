@@ -1,4 +1,8 @@
-"""Running a recipe: fill, settle, drive the flow, sample frames, checkpoint, resume.
+"""Running a recipe: fill, settle, drive the flow (and stop it), sample frames, checkpoint,
+resume.
+
+Phases in ``state.json``: ``settle``, ``transient`` (a channel until its flow is steady),
+``stop`` (a channel with ``flow.stop``, its outlet shut, coming to rest), ``sample``, ``done``.
 
 A run lives in a folder::
 
@@ -137,6 +141,11 @@ class DemRun:
     def dt(self) -> float:
         return self.plan.timestep
 
+    @property
+    def _flowing(self) -> bool:
+        """A channel whose outlet is open (not yet stopped)."""
+        return self.recipe.kind == "channel" and self.state.get("stopped_step") is None
+
     def _steps(self, seconds: float) -> int:
         return max(1, int(round(seconds / self.dt)))
 
@@ -216,7 +225,8 @@ class DemRun:
                 "typical_overlap": pl.typical_overlap,
                 "contact_law": {"pair": pl.pair_law.lammps_args(),
                                 "wall": pl.wall_law.lammps_args()},
-                "target_velocity": r.flow.velocity if r.flow else 0.0,
+                "target_velocity": r.flow.velocity if self._flowing else 0.0,
+                "stopped_from_velocity": r.flow.velocity if r.flow and r.flow.stop else None,
                 "solid_fraction_at_rest": self.state["solid_fraction"],
                 "bed_surface": self.state["surface"],
                 "measurement_section": self._section_record(),
@@ -340,6 +350,8 @@ class DemRun:
             s.run(deck.interaction_commands(r, pl))
             if self.state["interval"] and self.state["phase"] in ("transient", "sample"):
                 self._flow_on(self.state["interval"])
+            if self.state.get("stopped_step") is not None:
+                s.run(deck.stopped_commands())
         else:
             s.run(deck.box_commands(r, pl) + deck.interaction_commands(r, pl) +
                   deck.fill_commands(r, pl))
@@ -395,23 +407,29 @@ class DemRun:
             self.session.run(deck.unfeed_commands())
             self._flow_on(interval, outlet=False)
 
-    def _settle(self, bar) -> None:
+    def _come_to_rest(self, bar, name: str) -> None:
+        """Run until the mean kinetic energy per particle falls below ``settle_energy``
+        m g D (at least two chunks of 5 ms), within ``max_settle_time``."""
         r, pl = self.recipe, self.plan
         chunk = self._steps(0.005)
         limit = self._steps(r.sampling.max_settle_time)
         scale = pl.particle_mass * 9.81 * pl.diameter
-        task = bar.add("settling", limit)
+        task = bar.add(name, limit)
         start = self.session.step
         while True:
             self._advance(chunk)
             energy = self.session.lmp.extract_compute("kinetic", 0, 0) / self.session.natoms
             bar.update(task, self.session.step - start, f"E_k/(m g D) = {energy / scale:.2e}")
             if energy / scale < r.sampling.settle_energy and self.session.step - start > chunk:
-                break
+                return
             if self.session.step - start >= limit:
-                raise EngineError(f"the bed did not settle within {r.sampling.max_settle_time} "
-                                  f"s (E_k/(m g D) = {energy / scale:.2e}); raise "
-                                  "sampling.max_settle_time")
+                raise EngineError(f"the bed did not come to rest within "
+                                  f"{r.sampling.max_settle_time} s (E_k/(m g D) = "
+                                  f"{energy / scale:.2e}); raise sampling.max_settle_time")
+
+    def _settle(self, bar) -> None:
+        r, pl = self.recipe, self.plan
+        self._come_to_rest(bar, "settling")
         g = self._gather()
         self.state["surface"] = float(np.percentile(g["x"][:, 2] + g["radius"], 99))
         _, phi = self._section_stats(g)
@@ -456,6 +474,10 @@ class DemRun:
                     steady(recent, r.flow.velocity, s.tolerance)):
                 self.state["phase"] = "sample"
                 self.state["steady_step"] = self.session.step
+                if r.flow.stop:
+                    self.session.run(deck.stop_commands())
+                    self.state.update(phase="stop", stopped_step=self.session.step,
+                                      interval=None)
                 self._checkpoint()
                 return
             self._control(u, phi)
@@ -465,6 +487,12 @@ class DemRun:
                                   f"{s.max_transient_time} s: last block velocities "
                                   f"{[round(b['velocity'] * 1e3, 2) for b in recent]} mm/s "
                                   f"vs target {r.flow.velocity * 1e3:.2f} mm/s")
+
+    def _stop(self, bar) -> None:
+        """A stopped channel (``flow.stop``): let the bed come to rest, then sample it."""
+        self._come_to_rest(bar, "coming to rest")
+        self.state["phase"] = "sample"
+        self._checkpoint()
 
     def _sample(self, bar) -> None:
         s = self.recipe.sampling
@@ -484,7 +512,7 @@ class DemRun:
             bar.update(task, done * steps, f"U = {u * 1e3:.2f} mm/s, frame {done}/{s.frames}")
             self._session_frames += 1
             recent = self.state["frame_velocity"][-s.window:]
-            if self.recipe.kind == "channel" and len(self.state["frame_velocity"]) % s.window == 0:
+            if self._flowing and len(self.state["frame_velocity"]) % s.window == 0:
                 self._control(float(np.mean([f[1] for f in recent])),
                               float(np.mean([f[2] for f in recent])))
             if len(self.buffer) >= s.checkpoint_frames or done >= s.frames:
@@ -512,6 +540,8 @@ class DemRun:
                     self._settle(bar)
                 if self.state["phase"] == "transient":
                     self._transient(bar)
+                if self.state["phase"] == "stop":
+                    self._stop(bar)
                 if self.state["phase"] == "sample":
                     self._sample(bar)
         finally:

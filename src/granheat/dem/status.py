@@ -62,20 +62,22 @@ def remaining_run_time(folder, ranks: int = 1) -> float:
 
 
 def run_phase(folder) -> str:
-    """The phase of the run in ``folder``: settle, transient, sample or done."""
+    """The phase of the run in ``folder``: settle, transient, stop (a stopped channel coming
+    to rest), sample or done."""
     return _read_state(Path(folder))["phase"]
 
 
 def run_status(folder) -> dict:
     """The state of the run in ``folder``, in SI units.
 
-    Keys: ``name``, ``phase`` (settle, transient, sample, done), ``step``, ``time`` [s]
-    simulated, ``frames`` written and ``frames_wanted``, ``target_velocity`` and
-    ``last_velocities`` [m/s] (the last ``window`` flow blocks, then the frames), ``blocks``,
+    Keys: ``name``, ``phase`` (settle, transient, stop, sample, done), ``step``, ``time`` [s]
+    simulated, ``frames`` written and ``frames_wanted``, ``target_velocity`` of the flow
+    and ``last_velocities`` [m/s] (the last ``window`` flow blocks, then the frames), ``blocks``,
     ``steps_per_second`` over the last checkpoint interval (None before the first; the whole
     run's mean is ``wall_steps / wall_seconds`` in state.json) and
     ``remaining_seconds``: the least wall time left at that rate (settling and the steady-
-    flow test can take longer; None if unknown), ``load_imbalance`` (MPI runs, or None).
+    flow test can take longer; None if unknown), ``load_imbalance`` (MPI runs, or None),
+    ``stop`` (True for a channel whose outlet is shut once the flow is steady).
     """
     folder = Path(folder)
     state = _read_state(folder)
@@ -96,6 +98,7 @@ def run_status(folder) -> dict:
     return {"name": recipe.name, "phase": phase, "step": state["step"],
             "time": state["step"] * dt, "frames": state["frames"], "frames_wanted": s.frames,
             "target_velocity": recipe.flow.velocity if recipe.flow else 0.0,
+            "stop": bool(recipe.flow and recipe.flow.stop),
             "last_velocities": velocities, "blocks": len(state["blocks"]),
             "steps_per_second": rate, "remaining_seconds": remaining,
             "load_imbalance": state.get("load_imbalance")}
@@ -109,7 +112,8 @@ def status_text(folder) -> str:
     if st["target_velocity"]:
         last = ", ".join(f"{u * 1e3:.2f}" for u in st["last_velocities"])
         last = f"last blocks or frames {last} mm/s" if last else "no flow block yet"
-        lines.append(f"  velocity: target {st['target_velocity'] * 1e3:.2f} mm/s; {last} "
+        shut = ", then the outlet is shut" if st["stop"] else ""
+        lines.append(f"  velocity: target {st['target_velocity'] * 1e3:.2f} mm/s{shut}; {last} "
                      f"({st['blocks']} flow blocks)")
     if st["load_imbalance"]:
         b = st["load_imbalance"]

@@ -199,6 +199,35 @@ def near_wall_below_bulk(keff: list[dict]) -> Claim:
                  "(DEM samples, Fig. 3c)", found, _verdict(ok), "conduction/keff.csv")
 
 
+def dem_keff_falls(keff: list[dict]) -> Claim:
+    """The near-wall k_eff of the DEM packings falls with U (Fig. 3c, DEM+COMSOL, which the
+    paper finds "consistent with values measured by the MPR"): the fastest run's mean over
+    its slabs is below the stationary run's by more than their combined standard error, per
+    particle type and temperature. The MPR claim above tests the fits of the sweeps; this
+    one tests the packings themselves."""
+    groups: dict = {}
+    for r in keff:
+        if r["sample"] == "near_wall":
+            groups.setdefault((r["particles"], r["temperature_K"]), {}).setdefault(
+                _f(r["U_target_m_s"]), []).append(_f(r["k_eff"]))
+    results = []
+    for (mat, t), by_u in sorted(groups.items()):
+        if len(by_u) < 2 or min(by_u) != 0.0:
+            continue
+        lo, hi = np.array(by_u[0.0]), np.array(by_u[max(by_u)])
+        err = math.hypot(*(np.std(v, ddof=1) / math.sqrt(len(v)) if len(v) > 1 else math.nan
+                           for v in (lo, hi)))
+        results.append((mat, _f(t), max(by_u), lo.mean(), hi.mean(),
+                        bool(hi.mean() < lo.mean() - err)))
+    ok = None if not results else all(r[-1] for r in results)
+    found = "; ".join(f"{m} {t - 273.15:.0f} °C: {k0:.3f} -> {k1:.3f} W/m/K (0 -> "
+                      f"{u * 1e3:g} mm/s)" for m, t, u, k0, k1, _ in results)
+    return Claim("dem_keff_falls", "The near-wall k_eff of the DEM packings falls with flow "
+                 "velocity (DEM samples, Fig. 3c)",
+                 found or "no stationary and flowing DEM samples", _verdict(ok),
+                 "conduction/keff.csv")
+
+
 def all_claims(folder: Path) -> list[Claim]:
     """Every claim, from the CSV tables in a study's output ``folder``."""
     folder = Path(folder)
@@ -213,4 +242,5 @@ def all_claims(folder: Path) -> list[Claim]:
     return [keff_reduction(mpr), dair_increase(mpr), coordination_falls(dem),
             p_center_above_half(dem), fluctuation_peak(prof, dem), energy_exchange(prof, dem),
             diffusion_explains_air_gap(table("fig4d.csv")),
-            near_wall_below_bulk(table("conduction/keff.csv"))]
+            near_wall_below_bulk(table("conduction/keff.csv")),
+            dem_keff_falls(table("conduction/keff.csv"))]

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from granheat.errors import ConfigError
 from granheat.outputs import csv_text as _csv
 from granheat.outputs import save_figure, write_text
 
@@ -27,22 +28,26 @@ def dem_runs(study):
     return [(p, u, f"{p}_{u * 1e3:g}mm_s") for p in study.particles for u in study.dem.velocities]
 
 
-def dem_recipe(family: str, particles: str, velocity: float):
+def dem_recipe(study, particles: str, velocity: float):
     """The DEM recipe of one study run: the ``demo`` or ``paper`` channel preset of
-    :mod:`granheat.dem.presets` for these particles at ``velocity`` [m/s]; for U = 0 a
-    stationary bed poured into the same cross-section (the channel recipe needs U > 0)."""
+    :mod:`granheat.dem.presets` (the study's ``dem.preset``) for these particles at
+    ``velocity`` [m/s]. For U = 0 it is the same channel stopped (``flow.stop``) once its
+    flow is steady at the study's slowest DEM velocity: a stationary bed with the packing
+    history of the flow, so that the flowing and the stationary cases differ only in the
+    flow (a bed poured from the fill lattice is looser, docs/reproduce.md)."""
     import copy
 
     from granheat.dem.presets import PRESETS
     from granheat.dem.recipe import recipe_from_dict
 
+    family = study.dem.preset
     data = copy.deepcopy(PRESETS["demo" if family == "demo" else f"paper-{particles}"])
     data["particles"]["material"] = particles
     if velocity == 0.0:
-        data["kind"] = "bed"
-        data.pop("flow", None)
-        data["geometry"]["height_dp"] = min(data["geometry"]["height_dp"], 30)
-        data["sampling"] = {"frames": 3, "interval": 0.005, "checkpoint_frames": 3}
+        flowing = [u for u in study.dem.velocities if u > 0]
+        if flowing:
+            data["flow"]["velocity"] = min(flowing)
+        data["flow"]["stop"] = True
     else:
         data["flow"]["velocity"] = velocity
     return recipe_from_dict(data, name=f"{family}-{particles}-{velocity * 1e3:g}mm_s")
@@ -66,7 +71,7 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None) -> di
         run_folder = Path(folder) / "dem" / name if folder is not None else None
         started = run_folder is not None and (run_folder / RECIPE).is_file()
         runs.append(remaining_run_time(run_folder) if started else
-                    estimate_run_time(dem_recipe(study.dem.preset, p, u)))
+                    estimate_run_time(dem_recipe(study, p, u)))
     serial = sum(runs)
     side = 1 if ranks > 1 else max(1, min(workers, len(runs)))
     dem = serial / ranks if ranks > 1 else max(serial / side, max(runs, default=0.0))
@@ -164,18 +169,23 @@ def _figs9(run) -> None:
 
 def _dem_case(job) -> str:
     """Run (or resume from its checkpoints) one DEM case; returns its folder name. A
-    top-level function so that it can run in a worker process."""
-    from granheat.dem.run import resume_run, run_recipe
+    top-level function so that it can run in a worker process. A folder holding a run of
+    another recipe (made by an older granheat, or by hand) is refused, not mixed in."""
+    from granheat.dem.recipe import load_recipe, recipe_to_data
+    from granheat.dem.run import RECIPE, resume_run, run_recipe
 
-    family, particles, u, folder, ranks, progress = job
+    recipe, folder, ranks, progress = job
     if (folder / "state.json").exists():
+        if recipe_to_data(load_recipe(folder / RECIPE)) != recipe_to_data(recipe):
+            raise ConfigError(f"{folder}: holds a DEM run of another recipe than this study's "
+                              f"{recipe.name}; move the folder away to run the study's case")
         resume_run(folder, np=ranks, progress=progress)
     else:
         if folder.exists():
             import shutil
 
             shutil.rmtree(folder)  # a folder without state holds nothing to resume
-        run_recipe(dem_recipe(family, particles, u), folder, np=ranks, progress=progress)
+        run_recipe(recipe, folder, np=ranks, progress=progress)
     return folder.name
 
 
@@ -183,7 +193,7 @@ def step_dem(run) -> None:
     """One DEM run per (particles, velocity). With one MPI rank per run and several
     ``workers``, the cases run side by side in worker processes (spawned, so each loads its
     own LAMMPS) with a progress bar over the cases; otherwise one after the other."""
-    jobs = [(run.study.dem.preset, p, u, run.folder / "dem" / name, run.ranks, run.progress)
+    jobs = [(dem_recipe(run.study, p, u), run.folder / "dem" / name, run.ranks, run.progress)
             for p, u, name in run.dem_cases]
     parallel = min(run.workers, len(jobs)) if run.ranks == 1 else 1
     if parallel <= 1:
