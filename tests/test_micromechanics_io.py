@@ -209,3 +209,29 @@ def test_stationary_bed_has_zero_diffusion_length(tmp_path):
     assert a.diffusion_length == 0.0 and a.air_gap == pytest.approx(20.5e-6)
     assert any("stationary" in note for note in a.notes)
     assert a.velocity < 3 * a.velocity_err
+
+
+def test_diffusion_length_from_the_msd_of_a_random_walk(tmp_path):
+    """Beyond the paper: Eq. 6 with the first layer's MSD D_yy. Walkers with a known
+    D = 2e-8 m2/s carrying a flow velocity U = 5 mm/s (their recorded velocities; the
+    positions only diffuse): L_D_msd = sqrt(D_msd D_p / U) exactly for the MSD's D_yy,
+    and within 5 % of sqrt(D D_p / U) (half the 10 % of the D_yy test of a random walk,
+    test_micromechanics_statistics, since L ~ sqrt(D))."""
+    from granheat.micromechanics.synthetic import random_walk
+
+    D, U, dt = 2e-8, 5e-3, 1e-3
+    frames = random_walk(3000, 61, diffusivity=D, dt=dt, radius=R, seed=4)
+    frames = [type(f)(**{**f.__dict__, "velocities": np.tile([0.0, 0.0, -U], (f.n, 1))})
+              for f in frames]
+    write_frames(tmp_path / "walk.h5", frames, {"walls": [
+        {"axis": 1, "position": 0.0, "normal": 1}, {"axis": 1, "position": 0.01, "normal": -1}],
+        "wall_axis": 1, "flow_axis": 2})
+    a = analyze_run(tmp_path / "walk.h5", AnalysisOptions(contacts=None, msd_max_lag=6))
+    d_msd, d_err = a.first_layer_msd
+    assert a.velocity == pytest.approx(U, rel=1e-12)
+    L, L_err = a.diffusion_length_msd
+    assert L == pytest.approx(math.sqrt(d_msd * 2 * R / U), rel=1e-12)
+    assert L_err == pytest.approx(L * 0.5 * d_err / d_msd, rel=1e-9)
+    assert L == pytest.approx(math.sqrt(D * 2 * R / U), rel=0.05)
+    summary = a.summary()
+    assert (summary["L_D_msd_m"], summary["first_layer_D_yy_msd"]) == (L, d_msd)

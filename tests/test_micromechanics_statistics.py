@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.stats import norm
 
+from granheat.errors import ConfigError
 from granheat.micromechanics import TransverseMSD, WallGeometry, WallProfiles
 from granheat.micromechanics.block_statistics import (
     block_error,
@@ -159,3 +160,28 @@ def test_msd_recovers_random_walk_diffusivity():
     # pooling both bins exactly: between the two, and within 4 sigma of D
     d_all, err_all = m.layer_diffusivity(0.0, 0.005)
     assert abs(d_all - D) < 4 * err_all and err_all < err.max()
+
+
+def test_msd_follows_only_the_particles_in_the_window():
+    """Two random walks side by side along the flow axis, D = 2e-8 m2/s below z = 0.01 m
+    and 8e-8 above: with the window z < 0.01 m the MSD gives the slow walk's D (the
+    particles are picked at each time origin and followed wherever they go), without it a
+    mixture well above it. The same 4-sigma and 10 % bounds as the single walk above."""
+    dt = 1e-3
+    slow = random_walk(3000, 61, diffusivity=2e-8, dt=dt, radius=R, seed=4)
+    fast = random_walk(3000, 61, diffusivity=8e-8, dt=dt, radius=R, seed=5,
+                       box=((0.0, 0.0, 0.01), (0.01, 0.01, 0.02)))
+    frames = [type(a)(**{**a.__dict__, "ids": np.concatenate([a.ids, b.ids + 3000]),
+                         "types": np.concatenate([a.types, b.types]),
+                         "positions": np.vstack([a.positions, b.positions]),
+                         "radii": np.concatenate([a.radii, b.radii]),
+                         "box": np.array([[0.0, 0.0, 0.0], [0.01, 0.01, 0.02]])})
+              for a, b in zip(slow, fast, strict=True)]
+    g = WallGeometry(1, ((0.0, 1), (0.01, -1)), 2)
+    inside = TransverseMSD(g, [0.0, 0.005], max_lag=6, window={2: (0.0, 0.01)})
+    d, err = inside.run(frames).results.layer_diffusivity(0.0, 0.005)
+    assert abs(d - 2e-8) < 4 * err and d == pytest.approx(2e-8, rel=0.1)
+    everything = TransverseMSD(g, [0.0, 0.005], max_lag=6).run(frames).results
+    assert everything.layer_diffusivity(0.0, 0.005)[0] > 1.5 * 2e-8
+    with pytest.raises(ConfigError, match="window on axis 1"):
+        TransverseMSD(g, [0.0, 0.005], window={1: (0.0, 0.01)})

@@ -145,6 +145,10 @@ def analyze(
                 f"{a.diffusion_length_err * 1e6:.2g} um, coordination = {z:.3g} ± {z_err:.2g}")
         if a.air_gap == a.air_gap:
             line += f", D_air = {a.air_gap * 1e6:.3g} ± {a.air_gap_err * 1e6:.2g} um"
+        (d_msd, _), (l_msd, l_msd_err) = a.first_layer_msd, a.diffusion_length_msd
+        if l_msd == l_msd:
+            line += (f"; from the MSD: D_yy = {d_msd:.3e} m2/s, L_D = {l_msd * 1e6:.3g} ± "
+                     f"{l_msd_err * 1e6:.2g} um")
         if a.notes:
             line += f" ({'; '.join(a.notes)})"
         typer.echo(line)

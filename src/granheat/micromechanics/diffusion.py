@@ -1,7 +1,8 @@
 """Transverse self-diffusivity measured from particle displacements (beyond the paper).
 
 For each bin of the starting wall distance y0, the mean-square wall-normal displacement
-MSD(tau) = <(s_k(t0 + tau) - s_k(t0))^2> of the particles that start in that bin, over time
+MSD(tau) = <(s_k(t0 + tau) - s_k(t0))^2> of the particles that start in that bin (and in
+the ``window``, the measurement section of a channel), over time
 origins t0 every ``origin_stride`` frames and lags 1..``max_lag`` frames. Particles are
 matched by id; particles missing at the later frame (left the window or the run) are
 skipped. The wall-normal axis carries walls, so it is never periodic and positions need no
@@ -16,7 +17,7 @@ import numpy as np
 
 from granheat.errors import ConfigError, DataError
 from granheat.micromechanics.profiles import NotRunError
-from granheat.micromechanics.wall_frame import WallGeometry
+from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_window
 
 
 class TransverseMSD:
@@ -25,12 +26,16 @@ class TransverseMSD:
     ``geometry`` a :class:`WallGeometry`; ``edges`` (B+1,) [m] of the starting distance y0;
     ``max_lag`` the longest lag [frames]; ``origin_stride`` frames between time origins
     (default ``max_lag``: independent windows); ``fit_from`` first lag used in the fit
-    [frames] (default 1).
+    [frames] (default 1); ``window`` {lab axis: (lo, hi) [m]}: only the particles whose
+    centres are inside it at a time origin are followed (the measurement section of a DEM
+    channel, as in :class:`~granheat.micromechanics.profiles.WallProfiles`).
     """
 
     def __init__(self, geometry: WallGeometry, edges, *, max_lag: int = 10,
-                 origin_stride: int | None = None, fit_from: int = 1):
+                 origin_stride: int | None = None, fit_from: int = 1,
+                 window: dict | None = None):
         self.geometry = geometry
+        self.window = checked_window(window, geometry)
         self.edges = np.asarray(edges, float)
         if self.edges.ndim != 1 or len(self.edges) < 2 or np.any(np.diff(self.edges) <= 0):
             raise ConfigError("edges must be strictly increasing, at least two values [m]")
@@ -73,8 +78,10 @@ class TransverseMSD:
             self._lags[row][k - 1] = t - t0
         self._active = [o for o in self._active if index - o[0] < L]
         if index % self.origin_stride == 0:
-            y, _ = self.geometry.assign(np.asarray(frame.positions, float)[order])
-            inside = (y >= self.edges[0]) & (y < self.edges[-1])
+            positions = np.asarray(frame.positions, float)[order]
+            y, _ = self.geometry.assign(positions)
+            inside = (y >= self.edges[0]) & (y < self.edges[-1]) & in_window(positions,
+                                                                             self.window)
             b = np.searchsorted(self.edges, y[inside], side="right") - 1
             self._active.append((index, t, ids_sorted[inside], s[inside], b, len(self._sums)))
             self._sums.append(np.zeros((L, B)))

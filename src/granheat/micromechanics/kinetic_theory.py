@@ -86,8 +86,9 @@ def diffusion_length_error(diffusivity, diffusivity_err, diameter, velocity, vel
     (dL/L)^2 = (dD / 2D)^2 + (dU / 2U)^2, from D_yy [m2/s] and its error [m2/s], D_p [m],
     U [m/s] and its error [m/s]."""
     L = diffusion_length(diffusivity, diameter, velocity)
-    rel = np.hypot(0.5 * np.asarray(diffusivity_err, float) / np.asarray(diffusivity, float),
-                   0.5 * np.asarray(velocity_err, float) / np.abs(np.asarray(velocity, float)))
+    with np.errstate(invalid="ignore", divide="ignore"):  # D = 0: no relative error (NaN)
+        rel = np.hypot(0.5 * np.asarray(diffusivity_err, float) / np.asarray(diffusivity, float),
+                       0.5 * np.asarray(velocity_err, float) / np.abs(np.asarray(velocity, float)))
     return L * rel
 
 

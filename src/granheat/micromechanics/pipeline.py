@@ -152,7 +152,8 @@ def open_trajectory(path, options: AnalysisOptions = AnalysisOptions()) -> Traje
 class RunAnalysis:
     """Results of one run: profiles, MSD (or None), bed velocity U [m/s], the first layer,
     L_D [m] (Eq. 6) and the predicted D_air [m] (NaN without D_air(0)), each with errors,
-    and ``notes`` on what was skipped or assumed."""
+    ``notes`` on what was skipped or assumed, and (beyond the paper) the first layer's D_yy
+    from its MSD [m2/s] with the L_D [m] that Eq. 6 gives with it (NaN without the MSD)."""
 
     label: str
     path: Path
@@ -167,6 +168,8 @@ class RunAnalysis:
     air_gap: float
     air_gap_err: float
     notes: tuple = ()
+    first_layer_msd: tuple = (math.nan, math.nan)
+    diffusion_length_msd: tuple = (math.nan, math.nan)
 
     def table(self) -> dict:
         """Tidy columns for this run (see :data:`TABLE_COLUMNS`)."""
@@ -192,12 +195,9 @@ class RunAnalysis:
         for name in ("D_yy", "D_yy_transverse", "D_yy_isotropic", "v_fluct_y",
                      "solid_fraction", "P_center", "E_trans", "E_rot"):
             out[f"first_layer_{name}"], out[f"first_layer_{name}_err"] = fl[name]
-        if self.msd is not None:
-            d_msd = self.msd.layer_diffusivity(0.0, self.profiles.diameter)
-        else:
-            d_msd = (math.nan, math.nan)
-        out["first_layer_D_yy_msd"], out["first_layer_D_yy_msd_err"] = d_msd
+        out["first_layer_D_yy_msd"], out["first_layer_D_yy_msd_err"] = self.first_layer_msd
         out["L_D_m"], out["L_D_m_err"] = self.diffusion_length, self.diffusion_length_err
+        out["L_D_msd_m"], out["L_D_msd_m_err"] = self.diffusion_length_msd
         out["D_air_m"], out["D_air_m_err"] = self.air_gap, self.air_gap_err
         out["coordination"], out["coordination_err"] = z, z_err
         return out
@@ -223,7 +223,8 @@ def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
     first = next(iter(frames))
     if o.msd_max_lag > 0 and traj.n_frames > o.msd_max_lag and math.isfinite(first.time):
         edges = profiles.resolve_edges(first)
-        msd = TransverseMSD(traj.geometry, edges, max_lag=o.msd_max_lag).begin()
+        msd = TransverseMSD(traj.geometry, edges, max_lag=o.msd_max_lag,
+                            window=o.window).begin()
     elif o.msd_max_lag > 0:
         notes.append("MSD skipped: frame times unknown (give dt)"
                      if not math.isfinite(first.time)
@@ -271,8 +272,20 @@ def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
         gap, gap_err = float(gap), float(gap_err)
     else:
         gap = gap_err = math.nan
+    d_msd = (msd_result.layer_diffusivity(0.0, result.diameter) if msd_result is not None
+             else (math.nan, math.nan))
+    if not math.isfinite(u):
+        l_msd = (math.nan, math.nan)
+    elif stationary or u <= 0:
+        l_msd = (0.0, 0.0)
+    elif d_msd[0] > 0:
+        l_msd = (float(diffusion_length(d_msd[0], result.diameter, u)),
+                 float(diffusion_length_error(d_msd[0], d_msd[1], result.diameter, u,
+                                              0.0 if not np.isfinite(u_err) else u_err)))
+    else:
+        l_msd = (math.nan, math.nan)
     return RunAnalysis(traj.label, traj.path, traj.geometry, result, msd_result, u, u_err,
-                       layer, L, L_err, gap, gap_err, tuple(notes))
+                       layer, L, L_err, gap, gap_err, tuple(notes), d_msd, l_msd)
 
 
 def profiles_table(analyses) -> dict:

@@ -48,7 +48,7 @@ from granheat.micromechanics.kinetic_theory import (
     savage_dai_self_diffusivity,
 )
 from granheat.micromechanics.slab_volume import binned_solid_volume
-from granheat.micromechanics.wall_frame import WallGeometry
+from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_window
 
 # per-particle columns of the moment arrays
 _Q = ("vx", "vy", "vz", "e_trans", "e_rot", "coordination")
@@ -261,11 +261,7 @@ class WallProfiles:
         self.bin_width, self.y_max, self.diameter = bin_width, y_max, diameter
         self.density, self.restitution = float(density), float(restitution)
         self.temperature, self.contacts = temperature, contacts
-        self.window = {} if window is None else dict(window)
-        for axis, (lo, hi) in self.window.items():
-            if axis == geometry.axis or axis not in (0, 1, 2) or not hi > lo:
-                raise ConfigError(f"window on axis {axis!r}: must be a lab axis other than "
-                                  f"the wall-normal one, with hi > lo")
+        self.window = checked_window(window, geometry)
         self.n_blocks = int(n_blocks)
         self._results = None
 
@@ -320,9 +316,7 @@ class WallProfiles:
         g = self.geometry
         B = len(edges) - 1
         pos = np.asarray(frame.positions, float)
-        keep = np.ones(frame.n, bool)
-        for axis, (lo, hi) in self.window.items():
-            keep &= (pos[:, axis] >= lo) & (pos[:, axis] < hi)
+        keep = in_window(pos, self.window)
         r = np.asarray(frame.radii, float)
         y, normal = g.assign(pos)
         bins = np.searchsorted(edges, y, side="right") - 1

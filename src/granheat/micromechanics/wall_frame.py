@@ -127,3 +127,24 @@ def geometry_from_metadata(metadata: dict, *, wall_axis=None, flow_axis=None,
 def default_flow_axis(wall_axis: int) -> int:
     """z, or x when the wall-normal axis is z (used when nothing names the flow axis)."""
     return 0 if wall_axis == 2 else 2
+
+
+def checked_window(window, geometry: WallGeometry) -> dict:
+    """A copy of ``window`` {lab axis: (lo, hi) [m]} (None: no limits), refused unless every
+    axis is a lab axis other than the wall-normal one and hi > lo."""
+    out = {} if window is None else dict(window)
+    for axis, (lo, hi) in out.items():
+        if axis == geometry.axis or axis not in (0, 1, 2) or not hi > lo:
+            raise ConfigError(f"window on axis {axis!r}: must be a lab axis other than "
+                              f"the wall-normal one, with hi > lo")
+    return out
+
+
+def in_window(positions, window: dict) -> np.ndarray:
+    """Mask of the centres ``positions`` (N,3) [m] with lo <= x_axis < hi on every axis of
+    ``window``."""
+    pos = np.asarray(positions, float)
+    keep = np.ones(len(pos), bool)
+    for axis, (lo, hi) in window.items():
+        keep &= (pos[:, axis] >= lo) & (pos[:, axis] < hi)
+    return keep

@@ -168,18 +168,32 @@ def energy_exchange(profiles: list[dict], dem_summary: list[dict]) -> Claim:
                  found or "no flowing DEM runs", _verdict(ok), "micromechanics/profiles.csv")
 
 
-def diffusion_explains_air_gap(fig4d: list[dict]) -> Claim:
-    """L_D (Eq. 6) matches the measured D_air increment (Fig. 4d): within a factor of 2 at
-    every flowing velocity present in both the DEM and MPR parts."""
-    rows = [(r["particles"], _f(r["U_m_s"]), _f(r["L_D_m"]), _f(r["dD_air_m"]))
+def _length_matches_increment(fig4d: list[dict], column: str):
+    rows = [(r["particles"], _f(r["U_m_s"]), _f(r[column]), _f(r["dD_air_m"]))
             for r in fig4d if _f(r["U_m_s"]) > 0]
     rows = [r for r in rows if math.isfinite(r[2]) and math.isfinite(r[3]) and r[3] > 0]
     ok = None if not rows else all(0.5 <= ld / dd <= 2.0 for *_, ld, dd in rows)
     found = "; ".join(f"{m} {u * 1e3:g} mm/s: L_D {ld * 1e6:.1f} um vs ΔD_air {dd * 1e6:.1f} um"
                       for m, u, ld, dd in rows)
+    return found or "no common velocities", _verdict(ok)
+
+
+def diffusion_explains_air_gap(fig4d: list[dict]) -> Claim:
+    """L_D (Eq. 6) matches the measured D_air increment (Fig. 4d): within a factor of 2 at
+    every flowing velocity present in both the DEM and MPR parts."""
+    found, verdict = _length_matches_increment(fig4d, "L_D_m")
     return Claim("ld_vs_dair", "The diffusion length L_D matches the D_air increment "
-                 "(Fig. 4d; within a factor of 2)", found or "no common velocities",
-                 _verdict(ok), "fig4d.csv")
+                 "(Fig. 4d; within a factor of 2)", found, verdict, "fig4d.csv")
+
+
+def trajectory_diffusion_explains_air_gap(fig4d: list[dict]) -> Claim:
+    """Beyond the paper: the same test with the D_yy that the first layer's mean-square
+    displacement gives instead of the kinetic theory's (Eq. 6 with the measured D_yy), i.e.
+    whether the diffusion the trajectories show explains the air gap."""
+    found, verdict = _length_matches_increment(fig4d, "L_D_msd_m")
+    return Claim("ld_msd_vs_dair", "The diffusion length with the D_yy of the trajectories' "
+                 "mean-square displacement matches the D_air increment (beyond the paper; "
+                 "within a factor of 2)", found, verdict, "fig4d.csv")
 
 
 def near_wall_below_bulk(keff: list[dict]) -> Claim:
@@ -242,5 +256,6 @@ def all_claims(folder: Path) -> list[Claim]:
     return [keff_reduction(mpr), dair_increase(mpr), coordination_falls(dem),
             p_center_above_half(dem), fluctuation_peak(prof, dem), energy_exchange(prof, dem),
             diffusion_explains_air_gap(table("fig4d.csv")),
+            trajectory_diffusion_explains_air_gap(table("fig4d.csv")),
             near_wall_below_bulk(table("conduction/keff.csv")),
             dem_keff_falls(table("conduction/keff.csv"))]

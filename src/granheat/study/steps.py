@@ -233,19 +233,23 @@ def _stationary_air_gap(run, particles: str) -> tuple[float, float]:
 
 
 def _analyses(run):
+    """The micromechanics of every DEM case. The MSD uses lags up to 10 frames, fewer where
+    the run has too few frames for two independent time origins (the demo channel's 10)."""
     from granheat.materials import material
-    from granheat.micromechanics.pipeline import AnalysisOptions, analyze_run
+    from granheat.micromechanics.pipeline import AnalysisOptions, analyze_run, open_trajectory
 
     out = []
     for particles, u, name in run.dem_cases:
         d0, d0_err = _stationary_air_gap(run, particles)
         mat = material(particles)
+        folder = run.folder / "dem" / name
+        n_frames = open_trajectory(folder).n_frames
         options = AnalysisOptions(density=mat.value("particle_density"),
                                   restitution=mat.value("restitution"),
+                                  msd_max_lag=min(10, max(1, (n_frames - 1) // 2)),
                                   d_air_stationary=None if math.isnan(d0) else d0,
                                   d_air_stationary_err=0.0 if math.isnan(d0_err) else d0_err)
-        out.append((particles, u, analyze_run(run.folder / "dem" / name, options,
-                                              progress=run.progress)))
+        out.append((particles, u, analyze_run(folder, options, progress=run.progress)))
     return out
 
 
@@ -419,6 +423,8 @@ def step_comparison(run) -> None:
             if r["particles"] == p and u > 0 and u in d:
                 rows.append({"particles": p, "U_m_s": u, "L_D_m": float(r["L_D_m"]),
                              "L_D_m_err": _num(r["L_D_m_err"]),
+                             "L_D_msd_m": _num(r["L_D_msd_m"]),
+                             "L_D_msd_m_err": _num(r["L_D_msd_m_err"]),
                              "dD_air_m": float(np.mean(d[u])) - d0,
                              "dD_air_m_std": float(np.std(d[u], ddof=1)) if len(d[u]) > 1
                              else math.nan})
@@ -430,6 +436,10 @@ def step_comparison(run) -> None:
             ax.errorbar(u, [r["L_D_m"] * 1e6 for r in pts],
                         yerr=[np.nan_to_num(r["L_D_m_err"]) * 1e6 for r in pts], fmt="o-",
                         capsize=2, label=f"{p}: L_D (DEM, Eq. 6)")
+            ax.errorbar(u, [r["L_D_msd_m"] * 1e6 for r in pts],
+                        yerr=[np.nan_to_num(r["L_D_msd_m_err"]) * 1e6 for r in pts],
+                        fmt="D:", capsize=2, mfc="none",
+                        label=f"{p}: L_D with the MSD's D_yy (DEM)")
             ax.errorbar(u, [r["dD_air_m"] * 1e6 for r in pts],
                         yerr=[np.nan_to_num(r["dD_air_m_std"]) * 1e6 for r in pts], fmt="s--",
                         capsize=2, label=f"{p}: ΔD_air (MPR)")
@@ -441,7 +451,8 @@ def step_comparison(run) -> None:
     save_figure(fig, folder / "figures" / "fig4d.png")
     plt.close(fig)
     write_text(folder / "fig4d.csv", _csv(rows, ["particles", "U_m_s", "L_D_m", "L_D_m_err",
-                                                 "dD_air_m", "dD_air_m_std"]))
+                                                 "L_D_msd_m", "L_D_msd_m_err", "dD_air_m",
+                                                 "dD_air_m_std"]))
 
 
 def _num(text) -> float:
@@ -461,7 +472,8 @@ FIGURES = (
     ("fig3c", "Fig. 3c: k_eff of DEM samples vs the MPR fits", "figures/fig3c.png",
      "fig3c.csv", "Network model on the bulk cube and near-wall slab of each run."),
     ("fig4d", "Fig. 4d: diffusion length L_D vs the measured D_air increment",
-     "figures/fig4d.png", "fig4d.csv", "L_D from Eq. 6 with the corrected Eq. 4."),
+     "figures/fig4d.png", "fig4d.csv", "L_D from Eq. 6 with the corrected Eq. 4 (circles) "
+     "and with the D_yy of the first layer's mean-square displacement (diamonds)."),
 )
 
 
