@@ -14,6 +14,7 @@ pytest.importorskip("lammps")
 
 from granheat.dem.recipe import recipe_from_dict  # noqa: E402
 from granheat.dem.run import DemRun, prepare_run, resume_run, run_recipe  # noqa: E402
+from granheat.errors import ConfigError  # noqa: E402
 from granheat.trajectory import read_frames, read_metadata  # noqa: E402
 
 # a holder of 4 x 4 D_p and ~100 soft particles: seconds per run
@@ -245,6 +246,36 @@ def test_stopped_channel_comes_to_rest_on_a_frozen_outlet_layer(tmp_path):
     assert bound < 0.1 * 0.02  # a sharp test: at most a tenth of the flow it stopped
     u = np.array([f[1] for f in state["frame_velocity"]])
     assert np.all(np.abs(u) < bound)
+
+
+def test_a_stopped_channel_forks_from_the_end_of_a_flowing_run(channel, tmp_path):
+    """fork_stopped: the flowing channel's last checkpoint, shut and brought to rest. The
+    stopped run starts where the flowing one ended (same step, same particles), records
+    where it came from, and its frames are of a bed at rest on a frozen outlet layer."""
+    from granheat.dem.run import fork_stopped
+
+    source = json.loads((channel / "state.json").read_text())
+    folder = fork_stopped(channel, tmp_path / "stopped", {"frames": 3, "interval": 0.005})
+    resume_run(folder, progress=False)
+    state = json.loads((folder / "state.json").read_text())
+    assert state["forked_from"]["step"] == source["step"]
+    assert state["stopped_step"] == source["step"] and state["phase"] == "done"
+    assert state["blocks"] == source["blocks"]  # the flow history comes along
+    meta = read_metadata(folder / "frames.h5")
+    assert meta["recipe"]["flow"]["stop"] and meta["target_velocity"] == 0.0
+    frames = _frames(folder)
+    last = _frames(channel)[-1]
+    assert len(frames) == 3 and frames[0].step > last.step
+    assert np.array_equal(frames[0].ids, last.ids)
+    u = np.array([f[1] for f in state["frame_velocity"]])
+    assert np.all(np.abs(u) < 0.05 * 0.02)  # the 20 mm/s flow has stopped
+    with pytest.raises(ConfigError, match="not a flowing channel"):
+        fork_stopped(folder, tmp_path / "again")
+    with pytest.raises(ConfigError, match="block_time: a fork keeps the source's"):
+        fork_stopped(channel, tmp_path / "again", {"block_time": 0.01})
+    unfinished = prepare_run(recipe_from_dict(TINY_CHANNEL), tmp_path / "unfinished")
+    with pytest.raises(ConfigError, match="not steady yet"):
+        fork_stopped(unfinished, tmp_path / "again")
 
 
 def test_polydisperse_bed_between_four_walls(tmp_path):

@@ -232,12 +232,16 @@ def test_fluctuation_peak_rule_wants_the_second_layer(peak, verdict):
 def test_estimate_follows_how_the_dem_runs_are_spread():
     """One rank: the sum of the runs' estimates; N ranks each: that sum over N; enough
     side-by-side workers: the longest run."""
-    from granheat.dem.presets import estimate_run_time
+    from granheat.dem.presets import estimate_run_time, estimated_steps
     from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds
 
     study = preset_study("paper")
-    runs = [estimate_run_time(dem_recipe(study, p, u)) for p, u, _ in
-            dem_runs(study)]
+    # the stationary cases are forked from their finished flowing source: they only come
+    # to rest and sample, a small part of a whole channel run
+    runs = [estimate_run_time(r, steps=estimated_steps(r, forked=u == 0.0))
+            for r, u in ((dem_recipe(study, p, u), u) for p, u, _ in dem_runs(study))]
+    whole = estimate_run_time(dem_recipe(study, "hsp-40-70", 0.0))
+    assert 0 < runs[0] < 0.1 * whole
     assert estimate_seconds(study)["dem"] == pytest.approx(sum(runs))
     assert estimate_seconds(study, ranks=2)["dem"] == pytest.approx(sum(runs) / 2)
     assert estimate_seconds(study, workers=100)["dem"] == pytest.approx(max(runs))
@@ -249,7 +253,7 @@ def test_estimate_of_a_resumed_study_counts_only_what_is_left(tmp_path):
     remaining_run_time; the others their whole estimate. The printed line says "left"."""
     import json
 
-    from granheat.dem.presets import estimate_run_time
+    from granheat.dem.presets import estimate_run_time, estimated_steps
     from granheat.dem.run import prepare_run
     from granheat.dem.status import remaining_run_time
     from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds, estimate_text
@@ -264,7 +268,8 @@ def test_estimate_of_a_resumed_study_counts_only_what_is_left(tmp_path):
         {"phase": "transient", "step": 400_000, "frames": 0, "blocks": []}))
     left = remaining_run_time(folders[1])
     assert 0 < left < estimate_run_time(dem_recipe(study, *cases[1][:2]))
-    rest = sum(estimate_run_time(dem_recipe(study, p, u)) for p, u, _ in cases[2:])
+    rest = sum(estimate_run_time(r, steps=estimated_steps(r, forked=u == 0.0))
+               for r, u in ((dem_recipe(study, p, u), u) for p, u, _ in cases[2:]))
     e = estimate_seconds(study, folder=tmp_path)
     assert e["serial"] == pytest.approx(left + rest)
     assert e["dem_done"] == 1
@@ -283,7 +288,11 @@ def test_the_stationary_case_is_the_channel_stopped_after_its_slowest_flow():
     assert still.kind == "channel" and still.flow.stop
     assert still.flow.velocity == min(u for u in study.dem.velocities if u > 0) == 0.005
     assert not flowing.flow.stop
-    assert still.geometry == flowing.geometry and still.sampling == flowing.sampling
+    assert still.geometry == flowing.geometry
+    # sampled as a bed at rest (3 frames); what shaped the flow is the flowing case's
+    assert (still.sampling.frames, still.sampling.interval) == (3, 0.005)
+    for key in ("settle_energy", "block_time", "window", "tolerance"):
+        assert getattr(still.sampling, key) == getattr(flowing.sampling, key)
 
 
 def test_a_dem_folder_of_another_recipe_is_refused_not_resumed(tmp_path):
@@ -300,8 +309,8 @@ def test_a_dem_folder_of_another_recipe_is_refused_not_resumed(tmp_path):
     (folder / "state.json").write_text(json.dumps(
         {"phase": "done", "step": 1, "frames": 1, "blocks": []}))
     with pytest.raises(ConfigError, match="another recipe"):
-        _dem_case((dem_recipe(study, "hsp-40-70", 0.0), folder, 1, False))
-    _dem_case((old, folder, 1, False))  # its own recipe: resumed (here: already done)
+        _dem_case((dem_recipe(study, "hsp-40-70", 0.0), folder, 1, False, None))
+    _dem_case((old, folder, 1, False, None))  # its own recipe: resumed (here: already done)
 
 
 

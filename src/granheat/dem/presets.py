@@ -61,16 +61,19 @@ def preset(name: str, velocity: float | None = None) -> Recipe:
     return recipe_from_dict(data, name=name)
 
 
-def estimated_steps(recipe: Recipe) -> int:
+def estimated_steps(recipe: Recipe, forked: bool = False) -> int:
     """Rough number of time steps of a whole run: settling taken as the free fall from the
     fill lattice plus 0.05 s, the transient as the two windows of flow blocks that the
     steadiness test needs at the least, a stopped channel's coming to rest as 0.05 s, then
-    sampling."""
+    sampling. ``forked``: a stopped channel forked from a finished flowing run
+    (:func:`granheat.dem.run.fork_stopped`), which only comes to rest and samples."""
     pl = deck.plan(recipe)
     s = recipe.sampling
-    seconds = math.sqrt(2 * pl.box_top / 9.81) + 0.05 + s.frames * s.interval
-    if recipe.kind == "channel":
-        seconds += 2 * s.block_time * s.window + (0.05 if recipe.flow.stop else 0.0)
+    seconds = s.frames * s.interval + (0.05 if recipe.flow and recipe.flow.stop else 0.0)
+    if not forked:
+        seconds += math.sqrt(2 * pl.box_top / 9.81) + 0.05
+        if recipe.kind == "channel":
+            seconds += 2 * s.block_time * s.window
     return round(seconds / pl.timestep)
 
 

@@ -348,7 +348,7 @@ class DemRun:
         if self.state["restart"]:
             s.run(deck.restart_commands(self.folder / self.state["restart"]))
             s.run(deck.interaction_commands(r, pl))
-            if self.state["interval"] and self.state["phase"] in ("transient", "sample"):
+            if self.state["interval"] and self.state["phase"] in ("transient", "stop", "sample"):
                 self._flow_on(self.state["interval"])
             if self.state.get("stopped_step") is not None:
                 s.run(deck.stopped_commands())
@@ -472,12 +472,8 @@ class DemRun:
             recent = self.state["blocks"][-s.window:]
             if (len(self.state["blocks"]) >= 2 * s.window and
                     steady(recent, r.flow.velocity, s.tolerance)):
-                self.state["phase"] = "sample"
+                self.state["phase"] = "stop" if r.flow.stop else "sample"
                 self.state["steady_step"] = self.session.step
-                if r.flow.stop:
-                    self.session.run(deck.stop_commands())
-                    self.state.update(phase="stop", stopped_step=self.session.step,
-                                      interval=None)
                 self._checkpoint()
                 return
             self._control(u, phi)
@@ -489,7 +485,14 @@ class DemRun:
                                   f"vs target {r.flow.velocity * 1e3:.2f} mm/s")
 
     def _stop(self, bar) -> None:
-        """A stopped channel (``flow.stop``): let the bed come to rest, then sample it."""
+        """A stopped channel (``flow.stop``): shut the outlet of the steady flow (once), let
+        the bed come to rest, then sample it."""
+        if self.state.get("stopped_step") is None:
+            if self._reload:  # continue from the steady checkpoint first, as a resume would
+                self._restart_session()
+            self.session.run(deck.stop_commands())
+            self._fixes_changed = True  # the next run needs a setup without those fixes
+            self.state.update(stopped_step=self.session.step, interval=None)
         self._come_to_rest(bar, "coming to rest")
         self.state["phase"] = "sample"
         self._checkpoint()
@@ -626,6 +629,49 @@ def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
         lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
         tail = lines[-1] if lines else f"exit code {result.returncode}"
         raise EngineError(f"the {np_ranks}-rank run failed: {tail}")
+
+
+FORK_SAMPLING = ("frames", "interval", "checkpoint_frames", "contacts")
+
+
+def fork_stopped(source, out, sampling: dict | None = None) -> Path:
+    """A stopped channel started from the last checkpoint of the steady flow in run folder
+    ``source`` (phase ``sample`` or ``done``): the new run folder ``out`` holds the source's
+    recipe with ``flow.stop = true``, a copy of that checkpoint and the source's state up to
+    it, in phase ``stop``; :func:`resume_run` then shuts the outlet, lets the bed come to
+    rest and samples it. This saves the settling and transient of a new channel (hours for
+    the paper's), and the stopped bed has exactly the packing history of the flowing one.
+    ``sampling`` may set how the stopped bed is sampled (the keys of
+    :data:`FORK_SAMPLING`, TOML values as in a recipe); everything else is the source's.
+    """
+    from granheat.dem.recipe import recipe_from_dict
+
+    source = Path(source)
+    recipe = load_recipe(source / RECIPE)
+    state = json.loads((source / STATE).read_text()) if (source / STATE).is_file() else {}
+    if recipe.kind != "channel" or recipe.flow.stop:
+        raise ConfigError(f"{source}: not a flowing channel run (a stopped channel is forked "
+                          "from the flowing run it stops)")
+    if state.get("phase") not in ("sample", "done"):
+        raise ConfigError(f"{source}: its flow is not steady yet (phase "
+                          f"{state.get('phase', 'none')!r}); fork once it samples or is done")
+    unknown = sorted(set(sampling or {}) - set(FORK_SAMPLING))
+    if unknown:
+        raise ConfigError(f"fork_stopped: sampling {', '.join(unknown)}: a fork keeps the "
+                          f"source's; only {', '.join(FORK_SAMPLING)} may change")
+    data = recipe_to_data(recipe)
+    data["flow"]["stop"] = True
+    data["sampling"].update(sampling or {})
+    stopped = recipe_from_dict(data, name=f"{source.name}-stopped")
+    folder = prepare_run(stopped, out)
+    shutil.copyfile(source / state["restart"], folder / state["restart"])
+    forked = {**state, "phase": "stop", "frames": 0, "frame_velocity": [],
+              "stopped_step": None, "forked_from": {"run": str(source.resolve()),
+                                                    "step": state["step"]},
+              "wall_seconds": 0.0, "wall_steps": 0}
+    forked.pop("recent_steps_per_second", None)
+    write_text(folder / STATE, json.dumps(forked, indent=1))
+    return folder
 
 
 def run_recipe(recipe, out, *, np: int = 1, progress: bool = True) -> Path:

@@ -23,9 +23,25 @@ from granheat.outputs import csv_text as _csv
 from granheat.outputs import save_figure, write_text
 
 
+def _case_name(particles: str, velocity: float) -> str:
+    return f"{particles}_{velocity * 1e3:g}mm_s"
+
+
 def dem_runs(study):
     """(particles, target velocity [m/s], folder name) of every DEM run of the study."""
-    return [(p, u, f"{p}_{u * 1e3:g}mm_s") for p in study.particles for u in study.dem.velocities]
+    return [(p, u, _case_name(p, u)) for p in study.particles for u in study.dem.velocities]
+
+
+def stop_source(study, particles: str) -> str | None:
+    """Folder name of the flowing case that the study's U = 0 case of ``particles`` is
+    forked from (:func:`granheat.dem.run.fork_stopped`): the slowest flowing DEM velocity,
+    the one :func:`dem_recipe` stops. None when the study has no flowing DEM case."""
+    flowing = [u for u in study.dem.velocities if u > 0]
+    return _case_name(particles, min(flowing)) if flowing else None
+
+
+#: How a study samples its stationary beds: three frames 5 ms apart (a bed at rest).
+STOPPED_SAMPLING = {"frames": 3, "interval": 0.005, "checkpoint_frames": 3}
 
 
 def dem_recipe(study, particles: str, velocity: float):
@@ -48,6 +64,7 @@ def dem_recipe(study, particles: str, velocity: float):
         if flowing:
             data["flow"]["velocity"] = min(flowing)
         data["flow"]["stop"] = True
+        data["sampling"] = {**data["sampling"], **STOPPED_SAMPLING}
     else:
         data["flow"]["velocity"] = velocity
     return recipe_from_dict(data, name=f"{family}-{particles}-{velocity * 1e3:g}mm_s")
@@ -57,10 +74,11 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None) -> di
     """Estimated wall time [s] of a study: ``total``, the DEM part ``dem`` and its one-rank
     ``serial`` sum, and ``fits``. The DEM runs go one after another on ``ranks`` MPI ranks
     each (ideal scaling), or with one rank each ``workers`` of them side by side, as
-    :func:`step_dem` runs them; a fit takes about 0.5 s. With the study's output
+    :func:`step_dem` runs them (the stationary case only from where its flowing source
+    stops, :func:`stop_source`); a fit takes about 0.5 s. With the study's output
     ``folder``, the runs it holds count with the time they have left
     (:func:`granheat.dem.status.remaining_run_time`; ``dem_done`` of them are done)."""
-    from granheat.dem.presets import estimate_run_time
+    from granheat.dem.presets import estimate_run_time, estimated_steps
     from granheat.dem.run import RECIPE
     from granheat.dem.status import remaining_run_time
 
@@ -70,8 +88,10 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None) -> di
     for p, u, name in dem_runs(study):
         run_folder = Path(folder) / "dem" / name if folder is not None else None
         started = run_folder is not None and (run_folder / RECIPE).is_file()
+        recipe = dem_recipe(study, p, u)
+        forked = u == 0.0 and stop_source(study, p) is not None
         runs.append(remaining_run_time(run_folder) if started else
-                    estimate_run_time(dem_recipe(study, p, u)))
+                    estimate_run_time(recipe, steps=estimated_steps(recipe, forked=forked)))
     serial = sum(runs)
     side = 1 if ranks > 1 else max(1, min(workers, len(runs)))
     dem = serial / ranks if ranks > 1 else max(serial / side, max(runs, default=0.0))
@@ -169,36 +189,51 @@ def _figs9(run) -> None:
 
 def _dem_case(job) -> str:
     """Run (or resume from its checkpoints) one DEM case; returns its folder name. A
-    top-level function so that it can run in a worker process. A folder holding a run of
-    another recipe (made by an older granheat, or by hand) is refused, not mixed in."""
+    top-level function so that it can run in a worker process. A stationary case with a
+    ``source`` folder is forked from the source's last checkpoint (which must be done). A
+    folder holding a run of another recipe (made by an older granheat, or by hand) is
+    refused, not mixed in."""
     from granheat.dem.recipe import load_recipe, recipe_to_data
-    from granheat.dem.run import RECIPE, resume_run, run_recipe
+    from granheat.dem.run import RECIPE, fork_stopped, prepare_run, resume_run
 
-    recipe, folder, ranks, progress = job
+    recipe, folder, ranks, progress, source = job
     if (folder / "state.json").exists():
         if recipe_to_data(load_recipe(folder / RECIPE)) != recipe_to_data(recipe):
             raise ConfigError(f"{folder}: holds a DEM run of another recipe than this study's "
                               f"{recipe.name}; move the folder away to run the study's case")
-        resume_run(folder, np=ranks, progress=progress)
     else:
         if folder.exists():
             import shutil
 
             shutil.rmtree(folder)  # a folder without state holds nothing to resume
-        run_recipe(recipe, folder, np=ranks, progress=progress)
+        if source is None:
+            prepare_run(recipe, folder)
+        else:
+            fork_stopped(source, folder, STOPPED_SAMPLING)
+    resume_run(folder, np=ranks, progress=progress)
     return folder.name
 
 
 def step_dem(run) -> None:
-    """One DEM run per (particles, velocity). With one MPI rank per run and several
-    ``workers``, the cases run side by side in worker processes (spawned, so each loads its
-    own LAMMPS) with a progress bar over the cases; otherwise one after the other."""
-    jobs = [(dem_recipe(run.study, p, u), run.folder / "dem" / name, run.ranks, run.progress)
-            for p, u, name in run.dem_cases]
+    """One DEM run per (particles, velocity). The stationary case of each particle type is
+    forked from its flowing source once that is done (:func:`stop_source`): one after the
+    other, it runs right after its source; with one MPI rank per run and several
+    ``workers`` side by side in worker processes (spawned, so each loads its own LAMMPS,
+    with a progress bar over the cases), in a second wave after the flowing cases."""
+    dem = run.folder / "dem"
+    jobs, forks = [], []
+    for p, u, name in run.dem_cases:
+        source = stop_source(run.study, p) if u == 0.0 else None
+        job = (dem_recipe(run.study, p, u), dem / name, run.ranks, run.progress,
+               None if source is None else dem / source)
+        (forks if source is not None else jobs).append(job)
     parallel = min(run.workers, len(jobs)) if run.ranks == 1 else 1
     if parallel <= 1:
         for job in jobs:
             _dem_case(job)
+            for fork in forks:
+                if fork[4] == job[1]:
+                    _dem_case(fork)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -209,11 +244,12 @@ def step_dem(run) -> None:
     with ProcessPoolExecutor(parallel, mp_context=context) as pool, Progress(
             "DEM cases", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
             disable=not run.progress) as bar:
-        task = bar.add_task("dem", total=len(jobs))
-        futures = [pool.submit(_dem_case, job[:-1] + (False,)) for job in jobs]
-        for future in as_completed(futures):
-            future.result()
-            bar.advance(task)
+        task = bar.add_task("dem", total=len(jobs) + len(forks))
+        for wave in (jobs, forks):
+            futures = [pool.submit(_dem_case, job[:3] + (False,) + job[4:]) for job in wave]
+            for future in as_completed(futures):
+                future.result()
+                bar.advance(task)
 
 
 # --------------------------------------------------------------------------- micromechanics
