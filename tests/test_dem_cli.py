@@ -59,3 +59,18 @@ def test_status_of_a_folder_that_is_not_a_run_exits_2(tmp_path, capsys):
     (tmp_path / "state.json").write_text("{not json")
     assert _exit_code(["dem", "status", str(tmp_path)]) == 2
     assert "state.json: not valid JSON" in capsys.readouterr().err
+
+
+def test_stopping_a_flow_that_is_not_steady_exits_2_and_writes_nothing(tmp_path, capsys):
+    from granheat.dem.recipe import recipe_from_dict
+    from granheat.dem.run import prepare_run
+
+    flowing = prepare_run(recipe_from_dict({"kind": "channel"}), tmp_path / "flowing")
+    assert _exit_code(["dem", "stop", str(flowing), "--out", str(tmp_path / "stopped"),
+                       "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not steady yet" in err[0]
+    assert not (tmp_path / "stopped").exists()
+    assert _exit_code(["dem", "stop", str(flowing), "--out", str(tmp_path / "stopped"),
+                       "--interval", "5 parsec"]) == 2
+    assert "--interval" in capsys.readouterr().err

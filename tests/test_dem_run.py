@@ -271,6 +271,14 @@ def test_a_stopped_channel_forks_from_the_end_of_a_flowing_run(channel, tmp_path
     assert np.all(np.abs(u) < 0.05 * 0.02)  # the 20 mm/s flow has stopped
     with pytest.raises(ConfigError, match="not a flowing channel"):
         fork_stopped(folder, tmp_path / "again")
+    # the same through the command line, with its own sampling of the bed at rest
+    from granheat.cli import main
+
+    main(["dem", "stop", str(channel), "--out", str(tmp_path / "cli"), "--frames", "2",
+          "--interval", "5 ms", "--quiet"])
+    assert len(_frames(tmp_path / "cli")) == 2
+    assert read_metadata(tmp_path / "cli" / "frames.h5")["recipe"]["sampling"]["interval"] \
+        == pytest.approx(0.005)
     with pytest.raises(ConfigError, match="block_time: a fork keeps the source's"):
         fork_stopped(channel, tmp_path / "again", {"block_time": 0.01})
     unfinished = prepare_run(recipe_from_dict(TINY_CHANNEL), tmp_path / "unfinished")

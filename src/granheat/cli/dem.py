@@ -61,6 +61,31 @@ def resume_command(
     typer.echo(str(folder / "frames.h5"))
 
 
+@app.command("stop")
+def stop_command(
+    flowing: Path = typer.Argument(..., help="Run folder of a channel whose flow is steady "
+                                             "(phase sample or done)."),
+    out: Path = typer.Option(..., "--out", help="New run folder for the stopped bed."),
+    frames: int = typer.Option(None, help="Frames of the bed at rest (default: the "
+                                          "flowing run's)."),
+    interval: str = typer.Option(None, help="Time between those frames, e.g. '5 ms'."),
+    np_ranks: int = typer.Option(1, "--np", help="MPI ranks (mpirun -np N)."),
+    quiet: bool = typer.Option(False, help="No progress bar."),
+):
+    """Shut the outlet of the steady channel FLOWING at its last checkpoint, let the bed
+    come to rest and sample it in OUT: a stationary bed with the flow's packing history."""
+    from granheat.dem.run import fork_stopped, resume_run
+
+    sampling = {}
+    if frames is not None:
+        sampling["frames"] = frames
+    if interval is not None:
+        sampling["interval"] = to_si(interval, "s", "--interval")
+    folder = fork_stopped(flowing, out, sampling)
+    resume_run(folder, np=np_ranks, progress=not quiet)
+    typer.echo(str(folder / "frames.h5"))
+
+
 @app.command("status")
 def status_command(
     run_dirs: list[Path] = typer.Argument(..., help="Run folders (running or stopped)."),
