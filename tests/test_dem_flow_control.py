@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from granheat.dem.deck import conveyor_update
-from granheat.dem.run import steady, transit_velocity
+from granheat.dem.run import steady
+from granheat.micromechanics.profiles import transit_velocity
 
 
 def test_transit_velocity_is_the_time_average_of_a_ringing_column():
@@ -28,7 +29,7 @@ def test_transit_velocity_is_the_time_average_of_a_ringing_column():
     end_ids = np.append(ids[keep], n + 1)
     end_z = np.append(z1[keep], 0.06)
     order = rng.permutation(len(end_ids))
-    measured = transit_velocity(ids, z0, end_ids[order], end_z[order], t)
+    measured = -transit_velocity(ids, z0, end_ids[order], end_z[order], t)  # + downwards
     assert measured == pytest.approx(shift / t, rel=1e-12)
     # the ringing adds only A P / (2 pi T) at most to the time average: under 2 % here
     assert abs(measured / u - 1) < a * period / (math.pi * t * u)

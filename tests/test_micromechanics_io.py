@@ -107,7 +107,7 @@ def test_dump_errors_name_the_line(tmp_path):
 def _run(tmp_path, n_frames=12, cells=(3, 6, 3)):
     p = fcc(cells, R, wall_axis=1)
     frames = lattice_flow(p, n_frames, mean=(0.0, 0.0, -0.01), std=(1e-3, 1e-3, 1e-3),
-                          angular_std=3.0, dt=2e-4, seed=1)
+                          angular_std=3.0, dt=2e-4, seed=1, advect=True)
     walls = [{"axis": 1, "position": w.position, "normal": w.normal} for w in p.walls]
     h5 = tmp_path / "run" / "frames.h5"
     h5.parent.mkdir()
@@ -144,7 +144,8 @@ def test_table_columns_and_pipeline_numbers(tmp_path):
         assert name in table
         if name not in ("run", "U_m_s", "y_m", "y_Dp"):
             assert f"{name}_err" in table
-    assert result.velocity == pytest.approx(0.01, rel=0.01)      # 1 %: 1296 particles x 12
+    # U is the transit velocity of the centres, carried at exactly 10 mm/s (round-off only)
+    assert result.velocity == pytest.approx(0.01, rel=1e-9)
     L = math.sqrt(result.first_layer["D_yy"][0] * 2 * R / result.velocity)
     assert result.diffusion_length == pytest.approx(L, rel=1e-12)
     assert result.air_gap == pytest.approx(20.5e-6 + L, rel=1e-12)
@@ -208,7 +209,7 @@ def test_stationary_bed_has_zero_diffusion_length(tmp_path):
                                                            d_air_stationary=20.5e-6))
     assert a.diffusion_length == 0.0 and a.air_gap == pytest.approx(20.5e-6)
     assert any("stationary" in note for note in a.notes)
-    assert a.velocity < 3 * a.velocity_err
+    assert a.velocity == 0.0 <= 3 * a.velocity_err  # fixed centres: no transit at all
 
 
 def test_diffusion_length_from_the_msd_of_a_random_walk(tmp_path):
@@ -221,17 +222,24 @@ def test_diffusion_length_from_the_msd_of_a_random_walk(tmp_path):
 
     D, U, dt = 2e-8, 5e-3, 1e-3
     frames = random_walk(3000, 61, diffusivity=D, dt=dt, radius=R, seed=4)
-    frames = [type(f)(**{**f.__dict__, "velocities": np.tile([0.0, 0.0, -U], (f.n, 1))})
+    # carried down the periodic z axis at U (wrapped into the 1 cm box), velocities to match
+    frames = [type(f)(**{**f.__dict__, "velocities": np.tile([0.0, 0.0, -U], (f.n, 1)),
+                         "positions": f.positions - [0.0, 0.0, U * f.time]})
               for f in frames]
+    for f in frames:
+        f.positions[:, 2] = np.mod(f.positions[:, 2], 0.01)
     write_frames(tmp_path / "walk.h5", frames, {"walls": [
         {"axis": 1, "position": 0.0, "normal": 1}, {"axis": 1, "position": 0.01, "normal": -1}],
         "wall_axis": 1, "flow_axis": 2})
     a = analyze_run(tmp_path / "walk.h5", AnalysisOptions(contacts=None, msd_max_lag=6))
     d_msd, d_err = a.first_layer_msd
-    assert a.velocity == pytest.approx(U, rel=1e-12)
+    # the transit velocity: U plus the mean random step along z of 3000 walkers per frame
+    # pair, sqrt(2 D dt / 3000) / dt = 3.7e-6 m/s, averaged over 60 pairs: 0.1 % of U
+    assert a.velocity == pytest.approx(U, rel=5e-3)
     L, L_err = a.diffusion_length_msd
-    assert L == pytest.approx(math.sqrt(d_msd * 2 * R / U), rel=1e-12)
-    assert L_err == pytest.approx(L * 0.5 * d_err / d_msd, rel=1e-9)
+    assert L == pytest.approx(math.sqrt(d_msd * 2 * R / a.velocity), rel=1e-12)
+    assert L_err == pytest.approx(L * math.hypot(0.5 * d_err / d_msd,
+                                                 0.5 * a.velocity_err / a.velocity), rel=1e-9)
     assert L == pytest.approx(math.sqrt(D * 2 * R / U), rel=0.05)
     summary = a.summary()
     assert (summary["L_D_msd_m"], summary["first_layer_D_yy_msd"]) == (L, d_msd)

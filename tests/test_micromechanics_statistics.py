@@ -185,3 +185,25 @@ def test_msd_follows_only_the_particles_in_the_window():
     assert everything.layer_diffusivity(0.0, 0.005)[0] > 1.5 * 2e-8
     with pytest.raises(ConfigError, match="window on axis 1"):
         TransverseMSD(g, [0.0, 0.005], window={1: (0.0, 0.01)})
+
+
+def test_bed_velocity_is_the_transit_velocity_not_the_snapshot_mean():
+    """A plug moving at exactly U = 5 mm/s down the periodic z axis (wrapping round the box
+    during the run) whose recorded velocities ring at the frame rate, -U + 2 mm/s in every
+    snapshot (a soft column sampled in phase with its oscillation): the snapshot mean reads
+    3 mm/s, the transit velocity between frames the true 5 mm/s to round-off, because
+    the displacements are taken as the minimum image across the periodic boundary."""
+    p = simple_cubic((4, 4, 4), R, wall_axis=1)
+    dt, u = 1e-2, 5e-3
+    frames = lattice_flow(p, 40, mean=(0.0, 0.0, -u), dt=dt, advect=True)
+    assert u * 39 * dt > p.hi[2] - p.lo[2]           # it does wrap round the box
+    frames = [type(f)(**{**f.__dict__, "velocities": f.velocities + [0.0, 0.0, 2e-3]})
+              for f in frames]
+    g = WallGeometry(1, tuple((w.position, w.normal) for w in p.walls), 2)
+    result = WallProfiles(g, contacts=None).run(frames).results
+    assert abs(np.mean(result.frames.flow_velocity)) == pytest.approx(3e-3, rel=1e-9)
+    U, err = result.bed_velocity()
+    assert U == pytest.approx(u, rel=1e-9) and err < 1e-9 * u
+    # one frame has no transit: the snapshot mean stands in
+    single = WallProfiles(g, contacts=None).run(frames[:1]).results
+    assert single.bed_velocity()[0] == pytest.approx(3e-3, rel=1e-9)

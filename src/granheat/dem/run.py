@@ -38,6 +38,7 @@ from granheat.dem import deck
 from granheat.dem.engine import EngineError, Session, library_path
 from granheat.dem.recipe import Recipe, load_recipe, recipe_to_data
 from granheat.errors import ConfigError
+from granheat.micromechanics.profiles import transit_velocity
 from granheat.outputs import atomic_path, write_text
 from granheat.trajectory import Frame, count_frames, write_frames
 
@@ -92,21 +93,6 @@ def steady(blocks, target: float, tolerance: float) -> bool:
     drift = abs(second.mean() - first.mean())
     return bool(abs(u.mean() / target - 1) < tolerance and
                 drift < 2 * noise + tolerance * target)
-
-
-def transit_velocity(start_ids, start_z, end_ids, end_z, seconds: float) -> float:
-    """Mean velocity along the flow (+ downwards) [m/s] of a set of particles over an
-    interval: the mean of (z_start - z_end) / ``seconds`` over the particles ``start_ids``
-    (positions ``start_z`` [m] at the start) that are still present at the end (``end_ids``,
-    ``end_z``, in any order), matched by id. A time average, unlike the mean of velocity
-    snapshots: the elastic ringing of the soft column (in the paper channel at 5 mm/s the
-    section's mean velocity swings between 2.6 and 7.1 mm/s within 10 ms, docs/dem.md)
-    averages out instead of being sampled. NaN when no particle is in both sets."""
-    common, i0, i1 = np.intersect1d(start_ids, end_ids, assume_unique=True,
-                                    return_indices=True)
-    if len(common) == 0:
-        return float("nan")
-    return float(np.mean(np.asarray(start_z)[i0] - np.asarray(end_z)[i1]) / seconds)
 
 
 class DemRun:
@@ -198,11 +184,13 @@ class DemRun:
 
     def _transit(self, start, end, steps: int) -> float:
         """Time-averaged section velocity [m/s] between the gathers ``start`` and ``end``,
-        ``steps`` apart: :func:`transit_velocity` of the particles in the measurement
-        section at the start."""
+        ``steps`` apart, positive downwards: the
+        :func:`~granheat.micromechanics.profiles.transit_velocity` of the particles in the
+        measurement section at the start, a time average that the elastic ringing of the
+        soft column does not bias (docs/dem.md, "Stationarity")."""
         mask, _ = self._section(start)
-        return transit_velocity(start["id"][mask], start["x"][mask, 2], end["id"],
-                                end["x"][:, 2], steps * self.dt)
+        return -transit_velocity(start["id"][mask], start["x"][mask, 2], end["id"],
+                                 end["x"][:, 2], steps * self.dt)
 
     def _section_stats(self, g):
         """Mean velocity along the flow (+ downwards) [m/s] and solid fraction [-] of the

@@ -82,6 +82,7 @@ class FrameSummaries:
     n_wall: np.ndarray          # (F,B)
     coordination_histogram: np.ndarray  # (F, MAX_COORDINATION+1) counts over the window
     flow_velocity: np.ndarray   # (F,) mean flow-axis velocity in the window [m/s]
+    transit_velocity: np.ndarray  # (F,) since the previous frame (NaN for the first) [m/s]
 
 
 @dataclass(frozen=True)
@@ -187,9 +188,15 @@ class ProfileResult:
         return self.layer(0.0, self.diameter)
 
     def bed_velocity(self) -> tuple[float, float]:
-        """Bed velocity U = |mean flow-axis velocity| over the window [m/s] and its error."""
-        u = self.frames.flow_velocity
-        blocks = [np.mean(u[s]) for s in block_slices(self.n_frames, self.n_blocks)]
+        """Bed velocity U [m/s] and its error: the mean transit velocity between successive
+        frames (:func:`transit_velocity`, a time average) where every frame has one, else
+        |mean flow-axis velocity of the snapshots| (one frame, no ids or no times). In a
+        soft DEM column that rings elastically the snapshots can be biased: the paper
+        channel at 5 mm/s read 5.65 mm/s from 50 snapshots and 5.15 mm/s in transit."""
+        u = self.frames.transit_velocity[1:]
+        if not (len(u) and np.all(np.isfinite(u))):
+            u = self.frames.flow_velocity
+        blocks = [np.mean(u[s]) for s in block_slices(len(u), self.n_blocks)]
         return float(abs(np.mean(u))), float(block_error(blocks))
 
     def coordination_distribution(self) -> tuple[np.ndarray, np.ndarray]:
@@ -216,6 +223,24 @@ class ProfileResult:
             out[name] = self.value(name)
             out[f"{name}_err"] = self.error(name)
         return out
+
+
+def transit_velocity(start_ids, start_s, end_ids, end_s, seconds: float,
+                     length: float | None = None) -> float:
+    """Mean velocity along a lab axis [m/s] of the particles ``start_ids`` (positions
+    ``start_s`` [m] on that axis) over ``seconds`` [s], from their positions ``end_s`` at
+    the end, matched by id (particles missing at the end are skipped). ``length`` [m]: the
+    box length of a periodic axis, displacements taken as the minimum image (they must be
+    under half of it). NaN when no particle is in both sets. The mean displacement over the
+    time is the exact time average of the mean velocity, which snapshots only sample."""
+    common, i0, i1 = np.intersect1d(start_ids, end_ids, assume_unique=True,
+                                    return_indices=True)
+    if len(common) == 0:
+        return math.nan
+    d = np.asarray(end_s, float)[i1] - np.asarray(start_s, float)[i0]
+    if length is not None:
+        d = d - length * np.round(d / length)
+    return float(np.mean(d) / seconds)
 
 
 def _bin_mean_mass(e_trans_mean, v_mean, m2, n):
@@ -354,14 +379,28 @@ class WallProfiles:
 
     def begin(self) -> "WallProfiles":
         """Start a new accumulation (called by :meth:`run`; for one-pass drivers)."""
-        self._rows, self._d_p, self._edges_used = [], None, None
+        self._rows, self._d_p, self._edges_used, self._previous = [], None, None, None
         return self
 
     def step(self, frame) -> None:
         """Accumulate one :class:`granheat.trajectory.Frame`."""
         if self._edges_used is None:
             self._d_p, self._edges_used = self._prepare(frame)
-        self._rows.append(self._frame(frame, self._edges_used))
+        row = self._frame(frame, self._edges_used)
+        transit = math.nan
+        if frame.ids is not None and math.isfinite(frame.time):
+            axis = self.geometry.flow_axis
+            pos = np.asarray(frame.positions, float)
+            box = np.asarray(frame.box, float)
+            length = box[1, axis] - box[0, axis] if frame.periodic[axis] else None
+            if self._previous is not None and frame.time > self._previous[0]:
+                t0, ids0, s0 = self._previous
+                transit = transit_velocity(ids0, s0, frame.ids, pos[:, axis],
+                                           frame.time - t0, length)
+            inside = in_window(pos, self.window)
+            self._previous = (float(frame.time), np.asarray(frame.ids)[inside],
+                              pos[inside, axis])
+        self._rows.append(row + (transit,))
 
     def finish(self) -> "WallProfiles":
         """Build :attr:`results` from the accumulated frames."""

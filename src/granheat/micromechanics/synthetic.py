@@ -24,10 +24,13 @@ def _profile(spec, y):
 
 def lattice_flow(packing: Packing, n_frames: int, *, mean=(0.0, 0.0, 0.0),
                  std=(0.0, 0.0, 0.0), angular_std: float = 0.0, dt: float = 1e-3,
-                 seed: int = 0, wall: int = 0):
-    """Frames of ``packing`` (fixed centres) with lab-axis velocities ~ N(mean(y), std(y))
-    [m/s], y the distance from ``packing.walls[wall]`` [m]; angular velocities
-    N(0, ``angular_std``) [rad/s] per component; frames ``dt`` [s] apart."""
+                 seed: int = 0, wall: int = 0, advect: bool = False):
+    """Frames of ``packing`` with lab-axis velocities ~ N(mean(y), std(y)) [m/s], y the
+    distance from ``packing.walls[wall]`` [m]; angular velocities N(0, ``angular_std``)
+    [rad/s] per component; frames ``dt`` [s] apart. The centres are fixed, or with
+    ``advect`` carried by the mean velocity (wrapped into the box on periodic axes; a plug
+    flow along a periodic axis keeps the packing), so that the particles' transit
+    velocities between frames equal the mean."""
     if n_frames < 1:
         raise ConfigError("lattice_flow: need at least one frame")
     rng = np.random.default_rng(seed)
@@ -41,11 +44,16 @@ def lattice_flow(packing: Packing, n_frames: int, *, mean=(0.0, 0.0, 0.0),
     ids = np.arange(1, n + 1) if packing.ids is None else np.asarray(packing.ids)
     box = np.stack([packing.lo, packing.hi])
     frames = []
+    periodic = np.asarray(packing.periodic, bool)
     for k in range(n_frames):
         v = mu + sigma * rng.standard_normal((n, 3))
         omega = angular_std * rng.standard_normal((n, 3))
+        x = np.array(packing.centres, float)
+        if advect:
+            x = x + mu * k * dt
+            x = np.where(periodic, box[0] + np.mod(x - box[0], box[1] - box[0]), x)
         frames.append(Frame(time=k * dt, step=k, ids=ids, types=np.ones(n, np.int32),
-                            positions=np.array(packing.centres), velocities=v,
+                            positions=x, velocities=v,
                             radii=np.array(packing.radii), box=box,
                             periodic=np.array(packing.periodic), angular_velocities=omega))
     return frames
