@@ -106,12 +106,17 @@ def plot_first_layer_diffusivity(analyses, ax=None):
 
 
 def plot_air_gap(analyses, ax=None):
-    """Fig. 4d: L_D and the predicted D_air(U) = D_air(0) + L_D against U."""
+    """Fig. 4d: L_D and the predicted D_air(U) = D_air(0) + L_D against U, with the L_D of
+    the MSD's D_yy where available (beyond the paper)."""
     ax = _axes(ax)
     u = np.array([a.velocity * 1e3 for a in analyses])
     ax.errorbar(u, [a.diffusion_length * 1e6 for a in analyses],
                 yerr=[a.diffusion_length_err * 1e6 for a in analyses], fmt="o-", capsize=2,
                 label="L_D (Eq. 6)")
+    msd = np.array([a.diffusion_length_msd for a in analyses]).reshape(-1, 2)
+    if np.any(np.isfinite(msd[:, 0])):
+        ax.errorbar(u, msd[:, 0] * 1e6, yerr=msd[:, 1] * 1e6, fmt="D:", mfc="none",
+                    capsize=2, label="L_D with the MSD's D_yy")
     gap = np.array([a.air_gap for a in analyses])
     if np.any(np.isfinite(gap)):
         ax.errorbar(u, gap * 1e6, yerr=[a.air_gap_err * 1e6 for a in analyses], fmt="s-",
