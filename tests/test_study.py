@@ -139,7 +139,7 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     parser = _Report()
     parser.feed((folder / "report.html").read_text())
     shown = {row["key"]: (row["cells"][2], row["cells"][3]) for row in parser.claims}
-    assert len(shown) == 10
+    assert len(shown) == 11
     recomputed = {c.key: c for c in claims_mod.all_claims(folder)}
     for key, (verdict, source) in shown.items():
         assert verdict in ("holds", "does not hold", "not tested")
@@ -187,7 +187,8 @@ def test_interim_report_covers_the_finished_dem_cases_only(quick_study, tmp_path
     assert runs == {"hsp-40-70_0mm_s"}
     verdicts = {c.key: c.verdict for c in claims_mod.all_claims(interim)}
     for key in ("p_center", "vy_peak", "energy_exchange", "coordination_falls",
-                "dem_keff_falls", "ld_vs_dair", "ld_msd_vs_dair"):
+                "dem_keff_falls", "dem_keff_falls_mpr_depth", "ld_vs_dair",
+                "ld_msd_vs_dair"):
         assert verdicts[key] == "not tested", key
     assert verdicts["keff_reduction"] != "not tested"   # the MPR claims need no DEM
     assert (folder / "report.html").read_text() != page   # the full report is untouched
@@ -336,3 +337,5 @@ def test_dem_keff_rule_wants_a_fall_beyond_the_scatter(flowing, verdict):
     if not flowing:
         rows = [r for r in rows if r["U_target_m_s"] == "0.0"]
     assert claims_mod.dem_keff_falls(rows).verdict == verdict
+    # the same rule on the 3 D_p slabs reads only those rows (none here)
+    assert claims_mod.dem_keff_falls(rows, "mpr_depth").verdict == "not tested"

@@ -19,6 +19,9 @@ from granheat.trajectory import Frame
 
 SLAB_SIZE_DP = (10.0, 8.0, 1.3)   # flow, lateral, wall-normal [D_p], Fig. 3a
 CUBE_EDGE_DP = 5.0                 # [D_p], Fig. 3a
+#: Wall-normal thickness [D_p] of the slab that spans what MPR probes: "about 1 mm (or about
+#: 3 D_p) from the wall" (paper, discussion of Fig. 3c); beyond the paper's 1.3 D_p slab.
+MPR_DEPTH_DP = 3.0
 
 
 def frame_to_packing(frame, geometry: WallGeometry | None = None,

@@ -213,15 +213,16 @@ def near_wall_below_bulk(keff: list[dict]) -> Claim:
                  "(DEM samples, Fig. 3c)", found, _verdict(ok), "conduction/keff.csv")
 
 
-def dem_keff_falls(keff: list[dict]) -> Claim:
+def dem_keff_falls(keff: list[dict], sample: str = "near_wall") -> Claim:
     """The near-wall k_eff of the DEM packings falls with U (Fig. 3c, DEM+COMSOL, which the
     paper finds "consistent with values measured by the MPR"): the fastest run's mean over
     its slabs is below the stationary run's by more than their combined standard error, per
     particle type and temperature. The MPR claim above tests the fits of the sweeps; this
-    one tests the packings themselves."""
+    one tests the packings themselves. ``sample`` "near_wall" (the paper's 1.3 D_p slab)
+    or "mpr_depth" (3 D_p, what MPR probes; beyond the paper)."""
     groups: dict = {}
     for r in keff:
-        if r["sample"] == "near_wall":
+        if r["sample"] == sample:
             groups.setdefault((r["particles"], r["temperature_K"]), {}).setdefault(
                 _f(r["U_target_m_s"]), []).append(_f(r["k_eff"]))
     results = []
@@ -236,8 +237,12 @@ def dem_keff_falls(keff: list[dict]) -> Claim:
     ok = None if not results else all(r[-1] for r in results)
     found = "; ".join(f"{m} {t - 273.15:.0f} °C: {k0:.3f} -> {k1:.3f} W/m/K (0 -> "
                       f"{u * 1e3:g} mm/s)" for m, t, u, k0, k1, _ in results)
-    return Claim("dem_keff_falls", "The near-wall k_eff of the DEM packings falls with flow "
-                 "velocity (DEM samples, Fig. 3c)",
+    if sample == "near_wall":
+        key, what = "dem_keff_falls", "(DEM samples, Fig. 3c)"
+    else:
+        key, what = f"dem_keff_falls_{sample}", "(DEM slabs 3 D_p thick, the MPR probing " \
+            "depth; beyond the paper)"
+    return Claim(key, f"The near-wall k_eff of the DEM packings falls with flow velocity {what}",
                  found or "no stationary and flowing DEM samples", _verdict(ok),
                  "conduction/keff.csv")
 
@@ -258,4 +263,5 @@ def all_claims(folder: Path) -> list[Claim]:
             diffusion_explains_air_gap(table("fig4d.csv")),
             trajectory_diffusion_explains_air_gap(table("fig4d.csv")),
             near_wall_below_bulk(table("conduction/keff.csv")),
-            dem_keff_falls(table("conduction/keff.csv"))]
+            dem_keff_falls(table("conduction/keff.csv")),
+            dem_keff_falls(table("conduction/keff.csv"), "mpr_depth")]

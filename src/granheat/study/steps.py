@@ -308,14 +308,16 @@ def step_micromechanics(run) -> None:
 def samples_of(folder: Path, n_frames: int = 3):
     """The near-wall slabs (at each wall) and bulk cubes of Fig. 3a (10 x 8 x 1.3 D_p and
     5 D_p) from the last ``n_frames`` frames of a run, centred in its measurement section
-    (the middle 90 % of the particles where the run records none). Where the box is
-    smaller than those sizes (the small demo channel) each edge is reduced to what fits.
-    Returns a list of (sample, frame, wall, packing, size)."""
+    (the middle 90 % of the particles where the run records none), and (beyond the paper)
+    slabs as thick as the MPR probing depth (``mpr_depth``: 10 x 8 x 3 D_p). Where the box
+    is smaller than those sizes (the small demo channel) each edge is reduced to what
+    fits. Returns a list of (sample, frame, wall, packing, size)."""
     from collections import deque
 
     from granheat.micromechanics.pipeline import AnalysisOptions, open_trajectory
     from granheat.micromechanics.samples import (
         CUBE_EDGE_DP,
+        MPR_DEPTH_DP,
         SLAB_SIZE_DP,
         bulk_cube,
         near_wall_slab,
@@ -340,11 +342,13 @@ def samples_of(folder: Path, n_frames: int = 3):
         slab_size = (min(SLAB_SIZE_DP[0], 0.8 * filled),
                      min(SLAB_SIZE_DP[1], 0.999 * lateral), SLAB_SIZE_DP[2])
         edge = min(CUBE_EDGE_DP, 0.999 * lateral, 0.8 * gap, 0.8 * filled)
-        size = "x".join(f"{v:.3g}" for v in slab_size)
-        for wall in range(len(g.walls)):
-            out.append(("near_wall", index, wall,
-                        near_wall_slab(frame, g, wall=wall, size_dp=slab_size, centre=centre),
-                        size))
+        deep_size = slab_size[:2] + (min(MPR_DEPTH_DP, 0.45 * gap),)
+        for sample, dims in (("near_wall", slab_size), ("mpr_depth", deep_size)):
+            size = "x".join(f"{v:.3g}" for v in dims)
+            for wall in range(len(g.walls)):
+                out.append((sample, index, wall,
+                            near_wall_slab(frame, g, wall=wall, size_dp=dims, centre=centre),
+                            size))
         middle = np.where(np.arange(3) == g.axis, 0.5 * (g.walls[0][0] + g.walls[-1][0]),
                           centre)
         out.append(("bulk", index, -1, bulk_cube(frame, g, edge_dp=edge, centre=middle),
@@ -416,7 +420,7 @@ def step_comparison(run) -> None:
                              squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
         means = mean_keff(keff)
-        for sample, marker in (("bulk", "s-"), ("near_wall", "o-")):
+        for sample, marker in (("bulk", "s-"), ("near_wall", "o-"), ("mpr_depth", "D-")):
             pts = sorted((u, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
                          if pp == p and smp == sample and math.isclose(t, t_ref))
             rows += [{"particles": p, "source": f"DEM {sample}", "U_m_s": u, "k_eff": k,
