@@ -36,7 +36,7 @@ import numpy as np
 
 from granheat.dem import deck
 from granheat.dem.engine import EngineError, Session, library_path
-from granheat.dem.recipe import Recipe, load_recipe, recipe_to_data
+from granheat.dem.recipe import Recipe, load_recipe, recipe_from_dict, recipe_to_data
 from granheat.errors import ConfigError
 from granheat.micromechanics.profiles import transit_velocity
 from granheat.outputs import atomic_path, write_text
@@ -632,8 +632,6 @@ def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     ``sampling`` may set how the stopped bed is sampled (the keys of
     :data:`FORK_SAMPLING`, TOML values as in a recipe); everything else is the source's.
     """
-    from granheat.dem.recipe import recipe_from_dict
-
     source = Path(source)
     recipe = load_recipe(source / RECIPE)
     state = json.loads((source / STATE).read_text()) if (source / STATE).is_file() else {}

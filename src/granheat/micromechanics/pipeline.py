@@ -259,14 +259,8 @@ def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
     else:
         stationary = False
     if not math.isfinite(u):
-        L = L_err = math.nan  # no velocities in the run
         notes.append("no velocities: no L_D")
-    elif u > 0 and not stationary:
-        L = float(diffusion_length(d, result.diameter, u))
-        L_err = float(diffusion_length_error(d, d_err, result.diameter, u,
-                                             0.0 if not np.isfinite(u_err) else u_err))
-    else:
-        L, L_err = 0.0, 0.0   # a stationary bed: no diffusion during D_p / U
+    L, L_err = _eq6_length(d, d_err, result.diameter, u, u_err, stationary)
     if o.d_air_stationary is not None:
         gap, gap_err = flowing_air_gap(o.d_air_stationary, L, o.d_air_stationary_err, L_err)
         gap, gap_err = float(gap), float(gap_err)
@@ -274,18 +268,25 @@ def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
         gap = gap_err = math.nan
     d_msd = (msd_result.layer_diffusivity(0.0, result.diameter) if msd_result is not None
              else (math.nan, math.nan))
-    if not math.isfinite(u):
-        l_msd = (math.nan, math.nan)
-    elif stationary or u <= 0:
-        l_msd = (0.0, 0.0)
-    elif d_msd[0] > 0:
-        l_msd = (float(diffusion_length(d_msd[0], result.diameter, u)),
-                 float(diffusion_length_error(d_msd[0], d_msd[1], result.diameter, u,
-                                              0.0 if not np.isfinite(u_err) else u_err)))
-    else:
-        l_msd = (math.nan, math.nan)
+    l_msd = _eq6_length(*d_msd, result.diameter, u, u_err, stationary)
     return RunAnalysis(traj.label, traj.path, traj.geometry, result, msd_result, u, u_err,
                        layer, L, L_err, gap, gap_err, tuple(notes), d_msd, l_msd)
+
+
+def _eq6_length(d, d_err, diameter, u, u_err, stationary) -> tuple[float, float]:
+    """L_D of Eq. 6 and its error [m] for a first-layer D_yy ``d`` +- ``d_err`` [m2/s], D_p
+    [m] and U +- ``u_err`` [m/s]: NaN without a velocity or without a non-negative D_yy (an
+    MSD slope can come out negative in noise), 0 for a stationary bed (no diffusion during
+    D_p / U)."""
+    if not math.isfinite(u):
+        return math.nan, math.nan
+    if stationary or u <= 0:
+        return 0.0, 0.0
+    if not d >= 0:
+        return math.nan, math.nan
+    return (float(diffusion_length(d, diameter, u)),
+            float(diffusion_length_error(d, d_err, diameter, u,
+                                         0.0 if not np.isfinite(u_err) else u_err)))
 
 
 def profiles_table(analyses) -> dict:

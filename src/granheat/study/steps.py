@@ -32,12 +32,18 @@ def dem_runs(study):
     return [(p, u, _case_name(p, u)) for p in study.particles for u in study.dem.velocities]
 
 
+def _stop_velocity(study) -> float | None:
+    """The slowest flowing DEM velocity of the study [m/s], the flow its stationary cases
+    stop (None without one)."""
+    return min((u for u in study.dem.velocities if u > 0), default=None)
+
+
 def stop_source(study, particles: str) -> str | None:
     """Folder name of the flowing case that the study's U = 0 case of ``particles`` is
     forked from (:func:`granheat.dem.run.fork_stopped`): the slowest flowing DEM velocity,
     the one :func:`dem_recipe` stops. None when the study has no flowing DEM case."""
-    flowing = [u for u in study.dem.velocities if u > 0]
-    return _case_name(particles, min(flowing)) if flowing else None
+    u = _stop_velocity(study)
+    return None if u is None else _case_name(particles, u)
 
 
 #: How a study samples its stationary beds: three frames 5 ms apart (a bed at rest).
@@ -60,9 +66,8 @@ def dem_recipe(study, particles: str, velocity: float):
     data = copy.deepcopy(PRESETS["demo" if family == "demo" else f"paper-{particles}"])
     data["particles"]["material"] = particles
     if velocity == 0.0:
-        flowing = [u for u in study.dem.velocities if u > 0]
-        if flowing:
-            data["flow"]["velocity"] = min(flowing)
+        if _stop_velocity(study) is not None:
+            data["flow"]["velocity"] = _stop_velocity(study)
         data["flow"]["stop"] = True
         data["sampling"] = {**data["sampling"], **STOPPED_SAMPLING}
     else:
@@ -229,11 +234,11 @@ def step_dem(run) -> None:
         (forks if source is not None else jobs).append(job)
     parallel = min(run.workers, len(jobs)) if run.ranks == 1 else 1
     if parallel <= 1:
+        after = {fork[4]: fork for fork in forks}  # source folder -> its stationary case
         for job in jobs:
             _dem_case(job)
-            for fork in forks:
-                if fork[4] == job[1]:
-                    _dem_case(fork)
+            if job[1] in after:
+                _dem_case(after[job[1]])
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
