@@ -134,6 +134,22 @@ def test_quick_study_report_has_every_figure_and_table(quick_study):
         assert table in parser.links
 
 
+def test_mpr_depth_slabs_are_the_near_wall_slabs_made_deeper(quick_study):
+    """The beyond-the-paper samples: the same 10 x 8 face as the paper's 1.3 D_p slab, 3 D_p
+    deep or 0.45 of the wall gap where that is less (the demo channel: 6 D_p, so 2.7), cut
+    from the same frames and walls, so each holds more particles than its 1.3 D_p twin."""
+    rows = claims_mod.read_csv(quick_study.folder / "conduction" / "keff.csv")
+    slabs = {(r["run"], r["frame"], r["wall"], r["temperature_K"], r["sample"]): r
+             for r in rows if r["sample"] in ("near_wall", "mpr_depth")}
+    deep = [k for k in slabs if k[-1] == "mpr_depth"]
+    assert deep and len(deep) == len(slabs) // 2
+    for key in deep:
+        thin = slabs[key[:-1] + ("near_wall",)]
+        assert slabs[key]["size_Dp"].split("x")[:2] == thin["size_Dp"].split("x")[:2]
+        assert float(slabs[key]["size_Dp"].split("x")[2]) == pytest.approx(2.7)
+        assert int(slabs[key]["n_particles"]) > int(thin["n_particles"])
+
+
 def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     folder = quick_study.folder
     parser = _Report()
