@@ -4,8 +4,11 @@
    (a 1,700-particle random packing tiled 3 x 3 x 3; target under 2 s);
 2. the voxel finite-volume solve of a 5 D_p cube (periodic random packing, k_s/k_g of HSP at
    300 degC) at 16 voxels per diameter;
-3. the network of the same 5 D_p cube (baseline), and ZBS.
-Prints wall times and the ratios voxel/network and network(45,900)/network(cube).
+3. the network of the same 5 D_p cube (baseline), and ZBS;
+4. the wall resistance (R_NW, D_air) of a 1,000-particle random bed between two walls, and
+   the plain Eq. 2 solve of the same bed (baseline: the line fit's overhead).
+Prints wall times and the ratios voxel/network, network(45,900)/network(cube) and
+wall resistance/Eq. 2.
 """
 
 import argparse
@@ -16,6 +19,7 @@ import numpy as np
 from granheat.conduction import bed_properties, effective_conductivity
 from granheat.conduction.network import ThermalNetwork, pair_network
 from granheat.conduction.voxel import VoxelConduction
+from granheat.conduction.wall_resistance import wall_resistance
 from granheat.packing import Packing
 from granheat.testing import random_packing
 
@@ -73,6 +77,17 @@ def main(argv=None):
     print(f"ratio voxel(5 D_p cube)/network({big.n}) = {t_vox / t_big:.1f}")
     print(f"ratio network({big.n})/network(5 D_p cube) = {t_big / t_cube:.0f} "
           f"for {big.n / cube.n:.0f} x the particles")
+    bed = random_packing(1000, DIAMETER / 2, seed=3, wall_axis=1)
+    gap = bed.hi[1] - bed.lo[1]
+    walled, t_wall = timed(lambda: wall_resistance(bed, 573.15, "y", properties=props,
+                                                   interior=(2 * DIAMETER, gap - 2 * DIAMETER)),
+                           3)
+    plain, t_plain = timed(lambda: ThermalNetwork(props).compute(bed, "y").result, 3)
+    print(f"wall resistance, {bed.n} particles between walls: D_air = "
+          f"{walled.air_gap[0] * 1e6:.1f}, {walled.air_gap[1] * 1e6:.1f} um, interior k = "
+          f"{walled.conductivity:.4f} W/m/K in {t_wall * 1e3:.1f} ms; Eq. 2 of the same bed "
+          f"{plain.value:.4f} W/m/K in {t_plain * 1e3:.1f} ms")
+    print(f"ratio wall resistance/Eq. 2 = {t_wall / t_plain:.2f}")
 
 
 if __name__ == "__main__":

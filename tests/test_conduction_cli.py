@@ -67,3 +67,34 @@ def test_sweep_plot_returns_axes():
     ax = plot_keff_temperature(sweep, reference=("ZBS", [573.15, 923.15], [0.43, 0.54]))
     assert len(ax.lines) == 3
     assert sweep.values.shape == (2, 2)
+
+
+def test_cli_wall_gap_prints_and_tabulates_both_walls(tmp_path, capsys):
+    # the walled random bed of the docs example: walls at y = 0 and at the top of the box
+    bed = random_packing(400, D / 2, seed=2, wall_axis=1)
+    path = write_packing(tmp_path / "bed.npz", bed)
+    main(["wall-gap", str(path), "-T", "300degC,650degC", "-d", "y", "--interior", "1.5",
+          "--table", str(tmp_path / "gap.csv")])
+    out = capsys.readouterr().out
+    assert out.count("D_air =") == 4 and "interior k" in out
+    lines = (tmp_path / "gap.csv").read_text().splitlines()
+    assert lines[0].startswith("T_degC,wall,position_m,R_NW_m2K_W")
+    rows = [[float(x) for x in line.split(",")] for line in lines[1:]]
+    assert [r[:2] for r in rows] == [[300, 0], [300, 1], [650, 0], [650, 1]]
+    for r in rows:  # D_air = R_NW k_air, with k_air of air at T (CoolProp)
+        from granheat.materials import air
+
+        assert r[5] == pytest.approx(r[3] * air.conductivity(r[0] + 273.15), rel=1e-6)
+
+
+@pytest.mark.parametrize("args, message", [(["--interior", "-1"], "--interior"),
+                                           (["--interior", "4"], "near < far"),
+                                           (["-d", "x"], "wall at both faces")])
+def test_cli_wall_gap_bad_input_is_one_line(tmp_path, capsys, args, message):
+    bed = random_packing(400, D / 2, seed=2, wall_axis=1)
+    path = write_packing(tmp_path / "bed.npz", bed)
+    with pytest.raises(SystemExit) as code:
+        main(["wall-gap", str(path), *args])
+    assert code.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err

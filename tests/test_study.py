@@ -124,13 +124,13 @@ def test_quick_study_report_has_every_figure_and_table(quick_study):
     expected = {"fig1d_hsp-40-70_300C", "fig1d_hsp-40-70_650C", "fig2", "figS9", "fig3c",
                 "fig4d", "fig3d_solid_fraction", "fig3e_coordination",
                 "fig4ab_fluctuation_diffusivity", "fig4c_first_layer_diffusivity",
-                "fig5_p_center", "figS5_velocity", "figS11_kinetic_energy"}
+                "fig5_p_center", "figS5_velocity", "figS11_kinetic_energy", "wall_gap"}
     assert expected <= {f.removeprefix("fig-") for f in parser.figures}
     assert parser.images == len(parser.figures)
     for link in parser.links:           # every linked data file exists and is CSV
         assert (folder / link).is_file() and link.endswith(".csv"), link
     for table in ("mpr/summary.csv", "micromechanics/summary.csv", "conduction/keff.csv",
-                  "fig4d.csv"):
+                  "conduction/wall_resistance.csv", "fig4d.csv", "wall_gap.csv"):
         assert table in parser.links
 
 
@@ -150,12 +150,32 @@ def test_mpr_depth_slabs_are_the_near_wall_slabs_made_deeper(quick_study):
         assert int(slabs[key]["n_particles"]) > int(thin["n_particles"])
 
 
+def test_wall_resistance_rows_cover_both_walls_of_every_frame(quick_study):
+    """The wall-to-wall slabs: one row per wall, frame, run and temperature, each with a
+    positive resistance (the first layer conducts worse than the interior), an air gap in
+    the range that the paper and the literature report, 0.01-0.5 D_p (paper: 0.05-0.11 D_p;
+    D_p/10 in its refs. 1, 14, 16, 36), and an interior k in the range of Fig. 2 and 3c,
+    0.2-1 W/m/K. (The demo's 4.8 D_p "bulk" cube is no reference here: in its 6 D_p gap the
+    cube's held faces lie in the layered zone next to the walls.)"""
+    folder = quick_study.folder
+    walls = claims_mod.read_csv(folder / "conduction" / "wall_resistance.csv")
+    keff = claims_mod.read_csv(folder / "conduction" / "keff.csv")
+    frames = {(r["run"], r["frame"], r["temperature_K"]) for r in keff if r["sample"] == "bulk"}
+    assert {(r["run"], r["frame"], r["temperature_K"]) for r in walls} == frames
+    assert len(walls) == 2 * len(frames)
+    d_p = 404e-6
+    for r in walls:
+        assert float(r["R_NW_m2K_W"]) > 0
+        assert 0.01 < float(r["D_air_m"]) / d_p < 0.5
+        assert 0.2 < float(r["k_interior"]) < 1.0
+
+
 def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     folder = quick_study.folder
     parser = _Report()
     parser.feed((folder / "report.html").read_text())
     shown = {row["key"]: (row["cells"][2], row["cells"][3]) for row in parser.claims}
-    assert len(shown) == 11
+    assert len(shown) == 13
     recomputed = {c.key: c for c in claims_mod.all_claims(folder)}
     for key, (verdict, source) in shown.items():
         assert verdict in ("holds", "does not hold", "not tested")
@@ -355,3 +375,31 @@ def test_dem_keff_rule_wants_a_fall_beyond_the_scatter(flowing, verdict):
     assert claims_mod.dem_keff_falls(rows).verdict == verdict
     # the same rule on the 3 D_p slabs reads only those rows (none here)
     assert claims_mod.dem_keff_falls(rows, "mpr_depth").verdict == "not tested"
+
+
+@pytest.mark.parametrize("packing, verdict", [(37e-6, "holds"), (45e-6, "does not hold"),
+                                              (9e-6, "does not hold"), (None, "not tested")])
+def test_stationary_gap_rule_compares_the_packing_with_the_fit_at_rest(packing, verdict):
+    """The stationary D_air of the packing's wall resistance against the MPR fit at U = 0
+    (20.5 um, the paper's HSP value): within a factor of 2 holds (37 um, the paper-size
+    result), beyond it (45 um, 9 um) does not; the flowing rows are ignored, and without a
+    stationary packing there is nothing to compare."""
+    rows = [{"particles": "hsp-40-70", "source": "MPR fit", "U_m_s": "0.0",
+             "D_air_m": "2.05e-05"},
+            {"particles": "hsp-40-70", "source": "DEM packing", "U_m_s": "0.005",
+             "D_air_m": "2.0e-05"}]
+    if packing is not None:
+        rows.append({"particles": "hsp-40-70", "source": "DEM packing", "U_m_s": "0.0",
+                     "D_air_m": str(packing)})
+    assert claims_mod.stationary_gap_is_the_packing(rows).verdict == verdict
+
+
+@pytest.mark.parametrize("increment, verdict", [(6.6e-6, "holds"), (4e-6, "does not hold"),
+                                                ("nan", "not tested")])
+def test_packing_increment_rule_reads_its_own_column(increment, verdict):
+    """The packing's ΔD_air against the measured ΔD_air (10.5 um): 6.6 um (the paper-size
+    result at 5 mm/s) is within a factor of 2, 4 um is not; the L_D columns beside it do
+    not enter."""
+    rows = [{"particles": "hsp-40-70", "U_m_s": "0.005", "L_D_m": "1e-3", "L_D_msd_m": "1e-3",
+             "dD_air_m": "1.05e-05", "dD_air_packing_m": str(increment)}]
+    assert claims_mod.packing_increment_explains_air_gap(rows).verdict == verdict

@@ -28,6 +28,7 @@ app.command("reproduce")(reproduce)
 app.add_typer(hx_cli.app, name="hx")
 app.command("analyze")(analyze_cli.analyze)
 app.command("keff")(keff_cli.keff)
+app.command("wall-gap")(keff_cli.wall_gap)
 
 
 def _version(value: bool):

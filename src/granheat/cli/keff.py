@@ -49,3 +49,52 @@ def keff(
     if figure is not None:
         ax = plot_keff_temperature(sweep)
         save_figure(ax.figure, figure)
+
+
+def wall_gap(
+    packing: Path = typer.Argument(..., help="Packing file (.csv or .npz) with a wall at both "
+                                             "faces along the heat-flow axis."),
+    temperature: str = typer.Option("300degC", "--temperature", "-T",
+                                    help="Temperature, or a comma-separated list."),
+    direction: str = typer.Option("y", "--direction", "-d",
+                                  help="Heat-flow (wall-normal) axis: x, y or z."),
+    particles: str = typer.Option("hsp-40-70", help="Particle material (name or .toml)."),
+    interior: float = typer.Option(2.0, help="Particles further than this many mean "
+                                             "diameters from both walls enter the line."),
+    table: Path = typer.Option(None, help="Write the results (CSV) here."),
+):
+    """Near-wall resistance R_NW of each wall of PACKING and its air gap D_air = R_NW k_air
+    (the temperature jump at the wall; beyond the paper, docs/conduction.md)."""
+    import numpy as np
+
+    from granheat.conduction.network import axis_index
+    from granheat.conduction.wall_resistance import wall_resistance
+    from granheat.errors import ConfigError
+    from granheat.outputs import write_text
+    from granheat.packing import read_packing
+
+    if not (interior >= 0.0):
+        raise ConfigError(f"--interior {interior!r}: expected a number of diameters >= 0")
+    temps = [to_si(t, "K", "--temperature") for t in temperature.split(",") if t.strip()]
+    bed = read_packing(packing)
+    axis = axis_index(direction)
+    d_p = float(np.mean(2.0 * bed.radii))
+    walls = [w.position for w in bed.walls if w.axis == axis]  # the order of the result
+    margin = interior * d_p
+    lines = ["T_degC,wall,position_m,R_NW_m2K_W,R_NW_err,D_air_m,D_air_err,"
+             "k_interior_W_m_K,k_interior_err"]
+    for t in temps:
+        span = (margin, (max(walls) - min(walls) - margin) if walls else np.inf)
+        res = wall_resistance(bed, t, axis, interior=span, particles=particles)
+        typer.echo(f"T = {t - 273.15:.1f} degC: interior k = {res.conductivity:.4f} "
+                   f"+- {res.conductivity_error:.4f} W/m/K ({res.n_interior} particles)")
+        for k, (position, r, e, gap) in enumerate(zip(walls, res.resistance,
+                                                     res.resistance_error, res.air_gap,
+                                                     strict=True)):
+            err = e * res.gas_conductivity
+            typer.echo(f"  wall {k} at {position:.6g} m: R_NW = {r:.4g} m2K/W, D_air = "
+                       f"{gap * 1e6:.2f} +- {err * 1e6:.2f} um ({gap / d_p:.3f} D_p)")
+            lines.append(f"{t - 273.15:.6g},{k},{position:.9g},{r:.9g},{e:.9g},{gap:.9g},"
+                         f"{err:.9g},{res.conductivity:.9g},{res.conductivity_error:.9g}")
+    if table is not None:
+        write_text(table, "\n".join(lines) + "\n")

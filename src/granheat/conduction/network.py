@@ -400,12 +400,23 @@ class ThermalNetwork:
         self.tolerance = tolerance
         self.wall_boundary = wall_boundary
         self._result = None
+        self._temperatures = None
 
     @property
     def result(self):
         if self._result is None:
             raise ConfigError("ThermalNetwork: call compute(packing, direction) first")
         return self._result
+
+    @property
+    def temperatures(self) -> tuple[np.ndarray, dict]:
+        """The solved temperatures of the last :meth:`compute`: particles (n,) [K above
+        the cold face, per kelvin between the faces; NaN for isolated particles] and the
+        wall nodes as {index into ``packing.walls``: temperature}. Periodic solutions give
+        the periodic part theta (T = -G z + theta)."""
+        if self._temperatures is None:
+            raise ConfigError("ThermalNetwork: call compute(packing, direction) first")
+        return self._temperatures
 
     def compute(self, packing: Packing, direction="y") -> "ThermalNetwork":
         from granheat.conduction.result import KeffResult
@@ -467,6 +478,9 @@ class ThermalNetwork:
                    "residual": sol.residual, "cutoff": self.cutoff,
                    "spreading": self.spreading, "body": self.body, "contact": self.contact,
                    **{f"{k}_share": v for k, v in shares.items()}}
+        held = [k for k, w in enumerate(packing.walls) if w in walls]
+        self._temperatures = (sol.temperatures[:n],
+                              {k: float(sol.temperatures[n + m]) for m, k in enumerate(held)})
         self._result = KeffResult("network", float(value), self.properties.temperature, axis,
                                   sol.heat_balance_error, net.solid_fraction, packing.n,
                                   boundary, length, area, details)

@@ -22,6 +22,11 @@ CUBE_EDGE_DP = 5.0                 # [D_p], Fig. 3a
 #: Wall-normal thickness [D_p] of the slab that spans what MPR probes: "about 1 mm (or about
 #: 3 D_p) from the wall" (paper, discussion of Fig. 3c); beyond the paper's 1.3 D_p slab.
 MPR_DEPTH_DP = 3.0
+#: Distance [D_p] from each wall beyond which the wall-to-wall slab's particles enter the
+#: line of the wall resistance: the layering of the solid fraction (Fig. 3d) has faded to a
+#: few per cent there. At paper size, moving it from 1.5 to 3 D_p raises D_air by 8 %
+#: (docs/conduction.md).
+WALL_INTERIOR_DP = 2.0
 
 
 def frame_to_packing(frame, geometry: WallGeometry | None = None,
@@ -100,3 +105,27 @@ def _cut(frame, geometry, lo, hi, walls, contacts):
     if sample.n == 0:
         raise DataError("sample holds no sphere centres")
     return sample
+
+
+def wall_to_wall_slab(frame, geometry: WallGeometry, *, size_dp=SLAB_SIZE_DP[:2],
+                      diameter: float | None = None, centre=None,
+                      contacts: ContactCriterion | None = OVERLAP) -> Packing:
+    """A slab that spans the channel from wall to wall, ``size_dp`` (flow, lateral) [D_p]
+    (default the 10 x 8 D_p face of the near-wall slab), centred at ``centre`` (3,) [m]
+    along the flow and lateral axes (default the box centre), carrying both walls: the
+    sample of :func:`granheat.conduction.wall_resistance.wall_resistance` (beyond the
+    paper)."""
+    if len(geometry.walls) != 2:
+        raise ConfigError("a wall-to-wall slab needs a channel with two walls")
+    d_p = _diameter(frame, diameter)
+    box = np.asarray(frame.box, float)
+    c = box.mean(axis=0) if centre is None else np.asarray(centre, float)
+    lo, hi = c.copy(), c.copy()
+    for axis, length in zip((geometry.flow_axis, geometry.lateral_axis), size_dp, strict=True):
+        lo[axis] = c[axis] - 0.5 * length * d_p
+        hi[axis] = c[axis] + 0.5 * length * d_p
+    a = geometry.axis
+    (p0, _), (p1, _) = sorted(geometry.walls)
+    lo[a], hi[a] = p0, p1
+    walls = tuple(Wall(a, p, n) for p, n in geometry.walls)
+    return _cut(frame, geometry, lo, hi, walls, contacts)

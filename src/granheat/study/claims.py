@@ -168,13 +168,13 @@ def energy_exchange(profiles: list[dict], dem_summary: list[dict]) -> Claim:
                  found or "no flowing DEM runs", _verdict(ok), "micromechanics/profiles.csv")
 
 
-def _length_matches_increment(fig4d: list[dict], column: str):
-    rows = [(r["particles"], _f(r["U_m_s"]), _f(r[column]), _f(r["dD_air_m"]))
+def _length_matches_increment(fig4d: list[dict], column: str, label: str = "L_D"):
+    rows = [(r["particles"], _f(r["U_m_s"]), _f(r.get(column)), _f(r["dD_air_m"]))
             for r in fig4d if _f(r["U_m_s"]) > 0]
     rows = [r for r in rows if math.isfinite(r[2]) and math.isfinite(r[3]) and r[3] > 0]
     ok = None if not rows else all(0.5 <= ld / dd <= 2.0 for *_, ld, dd in rows)
-    found = "; ".join(f"{m} {u * 1e3:g} mm/s: L_D {ld * 1e6:.1f} um vs ΔD_air {dd * 1e6:.1f} um"
-                      for m, u, ld, dd in rows)
+    found = "; ".join(f"{m} {u * 1e3:g} mm/s: {label} {ld * 1e6:.1f} um vs ΔD_air "
+                      f"{dd * 1e6:.1f} um" for m, u, ld, dd in rows)
     return found or "no common velocities", _verdict(ok)
 
 
@@ -194,6 +194,38 @@ def trajectory_diffusion_explains_air_gap(fig4d: list[dict]) -> Claim:
     return Claim("ld_msd_vs_dair", "The diffusion length with the D_yy of the trajectories' "
                  "mean-square displacement matches the D_air increment (beyond the paper; "
                  "within a factor of 2)", found, verdict, "fig4d.csv")
+
+
+def packing_increment_explains_air_gap(fig4d: list[dict]) -> Claim:
+    """Beyond the paper: the increment of the packings' own wall resistance, as an air gap
+    (R_NW k_air of the wall-to-wall slabs), against the measured D_air increment: whether
+    the change of the near-wall structure alone, without the particles' motion, explains it
+    (within a factor of 2 at every common flowing velocity)."""
+    found, verdict = _length_matches_increment(fig4d, "dD_air_packing_m", "packing ΔD_air")
+    return Claim("packing_dair_increment", "The change of the packing's wall resistance "
+                 "matches the D_air increment (beyond the paper; within a factor of 2)",
+                 found, verdict, "fig4d.csv")
+
+
+def stationary_gap_is_the_packing(wall_gap: list[dict]) -> Claim:
+    """Beyond the paper: the paper attributes the stationary bed's air gap to "an average
+    particle-wall distance" (the solid fraction vanishes at the wall); the stationary DEM
+    packing's own wall resistance as an air gap (R_NW k_air) is within a factor of 2 of the
+    MPR D_air at U = 0, per particle type."""
+    values: dict = {}
+    for r in wall_gap:
+        if _f(r["U_m_s"]) == 0.0:
+            values.setdefault(r["particles"], {})[r["source"]] = _f(r["D_air_m"])
+    pairs = [(p, v["DEM packing"], v["MPR fit"]) for p, v in sorted(values.items())
+             if math.isfinite(v.get("DEM packing", math.nan))
+             and v.get("MPR fit", math.nan) > 0]
+    ok = None if not pairs else all(0.5 <= d / m <= 2.0 for _, d, m in pairs)
+    found = "; ".join(f"{p}: packing {d * 1e6:.1f} um vs MPR {m * 1e6:.1f} um"
+                      for p, d, m in pairs)
+    return Claim("stationary_gap_packing", "The stationary bed's D_air is the packing's own "
+                 "wall resistance (paper: an average particle-wall distance; beyond the "
+                 "paper, within a factor of 2)", found or "no stationary DEM and MPR values",
+                 _verdict(ok), "wall_gap.csv")
 
 
 def near_wall_below_bulk(keff: list[dict]) -> Claim:
@@ -262,6 +294,8 @@ def all_claims(folder: Path) -> list[Claim]:
             p_center_above_half(dem), fluctuation_peak(prof, dem), energy_exchange(prof, dem),
             diffusion_explains_air_gap(table("fig4d.csv")),
             trajectory_diffusion_explains_air_gap(table("fig4d.csv")),
+            packing_increment_explains_air_gap(table("fig4d.csv")),
+            stationary_gap_is_the_packing(table("wall_gap.csv")),
             near_wall_below_bulk(table("conduction/keff.csv")),
             dem_keff_falls(table("conduction/keff.csv")),
             dem_keff_falls(table("conduction/keff.csv"), "mpr_depth")]

@@ -314,9 +314,10 @@ def samples_of(folder: Path, n_frames: int = 3):
     """The near-wall slabs (at each wall) and bulk cubes of Fig. 3a (10 x 8 x 1.3 D_p and
     5 D_p) from the last ``n_frames`` frames of a run, centred in its measurement section
     (the middle 90 % of the particles where the run records none), and (beyond the paper)
-    slabs as thick as the MPR probing depth (``mpr_depth``: 10 x 8 x 3 D_p). Where the box
-    is smaller than those sizes (the small demo channel) each edge is reduced to what
-    fits. Returns a list of (sample, frame, wall, packing, size)."""
+    slabs as thick as the MPR probing depth (``mpr_depth``: 10 x 8 x 3 D_p) and, in a
+    channel, the ``wall_to_wall`` slab (10 x 8 D_p across the whole gap) of the wall
+    resistance. Where the box is smaller than those sizes (the small demo channel) each edge
+    is reduced to what fits. Returns a list of (sample, frame, wall, packing, size)."""
     from collections import deque
 
     from granheat.micromechanics.pipeline import AnalysisOptions, open_trajectory
@@ -326,6 +327,7 @@ def samples_of(folder: Path, n_frames: int = 3):
         SLAB_SIZE_DP,
         bulk_cube,
         near_wall_slab,
+        wall_to_wall_slab,
     )
 
     traj = open_trajectory(folder, AnalysisOptions())
@@ -358,39 +360,66 @@ def samples_of(folder: Path, n_frames: int = 3):
                           centre)
         out.append(("bulk", index, -1, bulk_cube(frame, g, edge_dp=edge, centre=middle),
                     f"{edge:.3g}"))
+        if len(g.walls) == 2:
+            size = f"{slab_size[0]:.3g}x{slab_size[1]:.3g}x{gap:.3g}"
+            out.append(("wall_to_wall", index, -1,
+                        wall_to_wall_slab(frame, g, size_dp=slab_size[:2], centre=centre), size))
     return out
 
 
 def step_conduction(run) -> None:
     """k_eff of the near-wall slabs (heat flow normal to the wall, as MPR measures; both
     walls) and of the bulk cubes (THW-like) of the last three frames of every DEM run, at
-    each temperature, with the particle-scale thermal network. One row per sample."""
+    each temperature, with the particle-scale thermal network, one row per sample
+    (``keff.csv``); and the wall resistance R_NW of each wall of the wall-to-wall slabs with
+    its air gap D_air = R_NW k_air and the interior k (``wall_resistance.csv``, beyond the
+    paper), from a line fitted to the particles more than ``WALL_INTERIOR_DP`` from the
+    walls."""
     from granheat.conduction import effective_conductivity
+    from granheat.conduction.wall_resistance import wall_resistance
+    from granheat.micromechanics.samples import WALL_INTERIOR_DP
 
-    rows = []
+    rows, walls = [], []
     for particles, u, name in run.dem_cases:
         folder = run.folder / "dem" / name
         wall_axis = _wall_axis(folder)
         for sample, frame, wall, packing, size in samples_of(folder):
+            head = {"run": name, "particles": particles, "U_target_m_s": u,
+                    "sample": sample, "frame": frame}
             for t in run.study.conduction.temperatures:
+                if sample == "wall_to_wall":
+                    lo, hi = (w.position for w in packing.walls)
+                    margin = WALL_INTERIOR_DP * float(np.mean(2 * packing.radii))
+                    res = wall_resistance(packing, t, wall_axis, particles=particles,
+                                          interior=(margin, hi - lo - margin))
+                    walls += [{**head, "wall": k, "size_Dp": size, "temperature_K": t,
+                               "R_NW_m2K_W": r, "R_NW_err": e, "D_air_m": d,
+                               "D_air_err": e * res.gas_conductivity,
+                               "k_interior": res.conductivity,
+                               "k_interior_err": res.conductivity_error,
+                               "n_interior": res.n_interior}
+                              for k, (r, e, d) in enumerate(zip(res.resistance,
+                                                                res.resistance_error,
+                                                                res.air_gap, strict=True))]
+                    continue
                 result = effective_conductivity(packing, t, direction=wall_axis,
                                                 particles=particles)
-                rows.append({"run": name, "particles": particles, "U_target_m_s": u,
-                             "sample": sample, "frame": frame, "wall": wall, "size_Dp": size,
+                rows.append({**head, "wall": wall, "size_Dp": size,
                              "temperature_K": t, "k_eff": result.value,
                              "n_particles": packing.n,
                              "heat_balance_error": result.heat_balance_error})
     write_text(run.folder / "conduction" / "keff.csv", _csv(rows))
+    if walls:
+        write_text(run.folder / "conduction" / "wall_resistance.csv", _csv(walls))
 
 
-def mean_keff(keff_rows: list[dict]) -> dict:
-    """{(run, particles, U [m/s], T [K], sample): (mean k_eff [W/m/K], standard error, n)}
-    over the samples of keff.csv."""
+def group_means(rows: list[dict], column: str, sample: bool = True) -> dict:
+    """{(run, particles, U [m/s], T [K], sample): (mean, standard error, n)} of ``column``
+    over the rows of keff.csv or wall_resistance.csv (without ``sample``, keys end at T)."""
     groups: dict = {}
-    for r in keff_rows:
-        key = (r["run"], r["particles"], float(r["U_target_m_s"]), float(r["temperature_K"]),
-               r["sample"])
-        groups.setdefault(key, []).append(float(r["k_eff"]))
+    for r in rows:
+        key = (r["run"], r["particles"], float(r["U_target_m_s"]), float(r["temperature_K"]))
+        groups.setdefault(key + ((r["sample"],) if sample else ()), []).append(float(r[column]))
     return {k: (float(np.mean(v)), float(np.std(v, ddof=1) / np.sqrt(len(v)))
                 if len(v) > 1 else math.nan, len(v)) for k, v in groups.items()}
 
@@ -418,13 +447,14 @@ def step_comparison(run) -> None:
     keff = read_csv(folder / "conduction" / "keff.csv")
     dem = read_csv(folder / "micromechanics" / "summary.csv")
     t_ref = min(study.conduction.temperatures)
+    packing_gap = _wall_gap_figure(run, mpr, t_ref)
 
     # Fig. 3c
     rows = []
     fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 3.8),
                              squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
-        means = mean_keff(keff)
+        means = group_means(keff, "k_eff")
         for sample, marker in (("bulk", "s-"), ("near_wall", "o-"), ("mpr_depth", "D-")):
             pts = sorted((u, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
                          if pp == p and smp == sample and math.isclose(t, t_ref))
@@ -443,15 +473,9 @@ def step_comparison(run) -> None:
         if fits:
             u, k, s = np.array(fits).T
             ax.errorbar(u * 1e3, k, yerr=np.nan_to_num(s), fmt="^-", capsize=2, label="MPR fit")
-        ax.set_xlabel("U (mm/s)")
-        ax.set_ylabel(r"$k_{eff}$ (W/m/K)")
-        ax.set_title(f"{p}, {t_ref - 273.15:.0f} °C", fontsize=9)
-        ax.legend(fontsize=7, frameon=False)
-    fig.tight_layout()
-    save_figure(fig, folder / "figures" / "fig3c.png")
-    plt.close(fig)
-    write_text(folder / "fig3c.csv", _csv(rows, ["particles", "source", "U_m_s", "k_eff",
-                                                 "k_eff_std"]))
+        _velocity_panel(ax, r"$k_{eff}$ (W/m/K)", p, t_ref)
+    _save_figure_and_table(fig, folder, "fig3c", rows,
+                           ["particles", "source", "U_m_s", "k_eff", "k_eff_std"])
 
     # Fig. 4d
     rows = []
@@ -463,10 +487,14 @@ def step_comparison(run) -> None:
         if 0.0 not in d:
             continue
         d0 = float(np.mean(d[0.0]))
+        g0 = packing_gap.get((p, 0.0), (math.nan, math.nan))
         for r in dem:
             u = float(r["U_target_m_s"])
             if r["particles"] == p and u > 0 and u in d:
+                g = packing_gap.get((p, u), (math.nan, math.nan))
                 rows.append({"particles": p, "U_m_s": u, "L_D_m": float(r["L_D_m"]),
+                             "dD_air_packing_m": g[0] - g0[0],
+                             "dD_air_packing_m_err": math.hypot(g[1], g0[1]),
                              "L_D_m_err": _num(r["L_D_m_err"]),
                              "L_D_msd_m": _num(r["L_D_msd_m"]),
                              "L_D_msd_m_err": _num(r["L_D_msd_m_err"]),
@@ -488,6 +516,10 @@ def step_comparison(run) -> None:
             ax.errorbar(u, [r["dD_air_m"] * 1e6 for r in pts],
                         yerr=[np.nan_to_num(r["dD_air_m_std"]) * 1e6 for r in pts], fmt="s--",
                         capsize=2, label=f"{p}: ΔD_air (MPR)")
+            ax.errorbar(u, [r["dD_air_packing_m"] * 1e6 for r in pts],
+                        yerr=[np.nan_to_num(r["dD_air_packing_m_err"]) * 1e6 for r in pts],
+                        fmt="v-.", capsize=2, mfc="none",
+                        label=f"{p}: ΔD_air of the packing's wall resistance (DEM)")
     ax.set_xlabel("U (mm/s)")
     ax.set_ylabel("length (µm)")
     if rows:
@@ -497,7 +529,64 @@ def step_comparison(run) -> None:
     plt.close(fig)
     write_text(folder / "fig4d.csv", _csv(rows, ["particles", "U_m_s", "L_D_m", "L_D_m_err",
                                                  "L_D_msd_m", "L_D_msd_m_err", "dD_air_m",
-                                                 "dD_air_m_std"]))
+                                                 "dD_air_m_std", "dD_air_packing_m",
+                                                 "dD_air_packing_m_err"]))
+
+
+def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
+    """The air gap of the packings' wall resistance (D_air = R_NW k_air, mean over walls
+    and frames) against U at ``t_ref`` [K], beside the MPR fits (beyond the paper):
+    ``figures/wall_gap.png`` and ``wall_gap.csv``. Returns {(particles, U [m/s]): (mean
+    [m], standard error [m])}."""
+    import matplotlib.pyplot as plt
+
+    from granheat.study.claims import read_csv
+
+    study, folder = run.study, run.folder
+    path = folder / "conduction" / "wall_resistance.csv"
+    means = group_means(read_csv(path), "D_air_m", sample=False) if path.exists() else {}
+    out = {(p, u): (m, e) for (_, p, u, t), (m, e, _) in means.items()
+           if math.isclose(t, t_ref)}
+    rows = [{"particles": p, "source": "DEM packing", "U_m_s": u, "D_air_m": m,
+             "D_air_std": e} for (p, u), (m, e) in sorted(out.items())]
+    rows += [{"particles": r["material"], "source": "MPR fit",
+              "U_m_s": float(r["velocity_m_s"]), "D_air_m": float(r["mean"]),
+              "D_air_std": _num(r["std"])} for r in mpr
+             if r["fit"] == "individual" and r["parameter"] == "d_air"
+             and math.isclose(float(r["temperature_K"]), t_ref)]
+    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 3.8),
+                             squeeze=False)
+    for ax, p in zip(axes[0], study.particles, strict=True):
+        for source, marker in (("DEM packing", "v-"), ("MPR fit", "^-")):
+            pts = sorted((r["U_m_s"], r["D_air_m"], r["D_air_std"]) for r in rows
+                         if r["particles"] == p and r["source"] == source)
+            if pts:
+                u, d, e = np.array(pts).T
+                ax.errorbar(u * 1e3, d * 1e6, yerr=np.nan_to_num(e) * 1e6, fmt=marker,
+                            capsize=2, label=("R_NW k_air of the DEM packing" if
+                                              source == "DEM packing" else "MPR fit"))
+        _velocity_panel(ax, r"$D_{air}$ (µm)", p, t_ref)
+    _save_figure_and_table(fig, folder, "wall_gap", rows,
+                           ["particles", "source", "U_m_s", "D_air_m", "D_air_std"])
+    return out
+
+
+def _velocity_panel(ax, ylabel: str, particles: str, t_ref: float) -> None:
+    """Axis labels, title and legend of a panel against U, for ``particles`` at ``t_ref``."""
+    ax.set_xlabel("U (mm/s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(f"{particles}, {t_ref - 273.15:.0f} °C", fontsize=9)
+    ax.legend(fontsize=7, frameon=False)
+
+
+def _save_figure_and_table(fig, folder: Path, name: str, rows, columns) -> None:
+    """figures/NAME.png and the data behind it, NAME.csv."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    save_figure(fig, folder / "figures" / f"{name}.png")
+    plt.close(fig)
+    write_text(folder / f"{name}.csv", _csv(rows, columns))
 
 
 def _num(text) -> float:
@@ -518,7 +607,11 @@ FIGURES = (
      "fig3c.csv", "Network model on the bulk cube and near-wall slab of each run."),
     ("fig4d", "Fig. 4d: diffusion length L_D vs the measured D_air increment",
      "figures/fig4d.png", "fig4d.csv", "L_D from Eq. 6 with the corrected Eq. 4 (circles) "
-     "and with the D_yy of the first layer's mean-square displacement (diamonds)."),
+     "and with the D_yy of the first layer's mean-square displacement (diamonds); the "
+     "increment of the packing's own wall resistance as an air gap (triangles)."),
+    ("wall_gap", "Beyond the paper: D_air of the DEM packings' wall resistance vs the MPR fits",
+     "figures/wall_gap.png", "wall_gap.csv", "D_air = R_NW k_air, R_NW the temperature jump "
+     "at each wall of a wall-to-wall slab (network model) per unit heat flux."),
 )
 
 
@@ -566,6 +659,7 @@ def step_report(run) -> None:
                 ("DEM runs: first-layer values, L_D, D_air, coordination",
                  "micromechanics/summary.csv"),
                 ("k_eff of DEM samples", "conduction/keff.csv"),
+                ("Wall resistance of DEM samples", "conduction/wall_resistance.csv"),
                 ("Fig. 4d data", "fig4d.csv")],
         timings=timings,
         notes=["MPR sweeps are SYNTHETIC unless the study names measured files: the forward "

@@ -1,0 +1,108 @@
+"""The near-wall thermal resistance of a packing: the temperature jump at the wall.
+
+The MPR model (S5-S6) treats the bed as a continuum of conductivity k_eff that starts at the
+wall behind a stagnant air gap, R_NW = D_air/k_air (main text). A packing between two
+isothermal walls obeys the same picture away from the walls: the mean particle temperature
+falls linearly across the interior, T(z) = a + b z, with k = q/|b| for the heat flux q. The
+wall's own resistance is the jump between the wall temperature and that line extrapolated to
+the wall plane,
+
+    R_NW = s (T_wall - T_line(z_wall)) / q,    s = +1 at the hot wall, -1 at the cold one,
+
+the thermal analogue of the slip length of a fluid (or of the Kapitza resistance). It holds
+everything that makes the first layers conduct differently from the interior: the
+particle-wall gaps, the lower solid fraction of the first layer and its layering. Expressed
+as an air gap, D_air = R_NW k_air. This is beyond the paper, which estimates D_air from
+particle diffusion (Eq. 6) instead; here it comes from the packing's structure alone.
+
+Unlike the k_eff of a slab with a held far face (Eq. 2), the jump does not depend on where
+the far face is cut: only the interior particles, away from both faces, enter the line.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from granheat.conduction.network import ThermalNetwork, axis_index
+from granheat.conduction.properties import BedProperties, bed_properties
+from granheat.errors import ConfigError, DataError
+from granheat.packing import Packing
+
+
+@dataclass(frozen=True)
+class WallResistance:
+    """The near-wall resistance of each wall of a sample and the interior conductivity.
+
+    ``resistance`` R_NW [m2 K/W] and ``air_gap`` D_air = R_NW k_air [m] per wall (in the order
+    of ``packing.walls`` along the heat flow), ``conductivity`` k of the interior [W/m/K]
+    from the slope of the line, with standard errors ``resistance_error`` [m2 K/W] and
+    ``conductivity_error`` [W/m/K] from the least-squares fit, ``gas_conductivity`` k_air
+    [W/m/K], the number of interior particles ``n_interior`` and ``temperature`` [K]."""
+
+    resistance: tuple[float, ...]
+    resistance_error: tuple[float, ...]
+    air_gap: tuple[float, ...]
+    conductivity: float
+    conductivity_error: float
+    gas_conductivity: float
+    n_interior: int
+    temperature: float
+
+
+def wall_resistance(packing: Packing, temperature: float, direction="y", *,
+                    interior: tuple[float, float], particles: str = "hsp-40-70",
+                    properties: BedProperties | None = None, **options) -> WallResistance:
+    """R_NW of every wall of ``packing`` normal to ``direction`` at ``temperature`` [K].
+
+    The packing must carry a wall at both faces along ``direction`` (a wall-to-wall slab of a
+    channel). The thermal network (:class:`ThermalNetwork`, ``options``) holds the walls at
+    1 K and 0 K; the line is fitted to the temperatures of the particles whose centres lie
+    between ``interior`` = (near, far) [m] from the hot wall (choose it at least two particle
+    diameters from each wall, where the layering has faded). Raises :class:`DataError` when
+    fewer than three particles lie in that window.
+    """
+    axis = axis_index(direction)
+    walls = [w for w in packing.walls if w.axis == axis]
+    if len(walls) != 2 or {w.normal for w in walls} != {1, -1}:
+        raise ConfigError("wall_resistance: the sample needs a wall at both faces along "
+                          f"{'xyz'[axis]} (a wall-to-wall slab)")
+    near, far = (float(v) for v in interior)
+    if not (0.0 <= near < far):
+        raise ConfigError(f"wall_resistance: interior {interior!r} m must be 0 <= near < far")
+    props = properties if properties is not None else bed_properties(temperature, particles)
+    net = ThermalNetwork(props, wall_boundary=True, **options).compute(packing, axis)
+    t_particles, t_walls = net.temperatures
+    hot = next(k for k, w in enumerate(packing.walls) if w.axis == axis and w.normal == 1)
+    z = packing.centres[:, axis]
+    depth = z - packing.walls[hot].position
+    chosen = (depth >= near) & (depth <= far) & np.isfinite(t_particles)
+    n = int(chosen.sum())
+    if n < 3:
+        raise DataError(f"wall_resistance: {n} particles between {near:.3g} and {far:.3g} m "
+                        "from the hot wall; the line needs at least 3")
+    a = np.column_stack([np.ones(n), z[chosen]])
+    coef, residual, *_ = np.linalg.lstsq(a, t_particles[chosen], rcond=None)
+    dof = max(n - 2, 1)
+    sigma2 = float(residual[0]) / dof if residual.size else 0.0
+    cov = sigma2 * np.linalg.inv(a.T @ a)
+    q = net.result.value / net.result.length  # heat flux [W/m2] per kelvin between walls
+    slope = float(coef[1])  # the hot wall (normal +1) is the lower one: T falls with z
+    if not slope < 0.0:
+        raise DataError("wall_resistance: the interior temperature does not fall from the hot "
+                        "wall to the cold one")
+    resistance, errors = [], []
+    for k, w in enumerate(packing.walls):
+        if w.axis != axis:
+            continue
+        line = coef[0] + slope * w.position
+        sign = 1.0 if w.normal == 1 else -1.0
+        resistance.append(float(sign * (t_walls[k] - line) / q))
+        x = np.array([1.0, w.position])
+        errors.append(math.sqrt(max(float(x @ cov @ x), 0.0)) / q)
+    k_interior = float(q / abs(slope))
+    k_error = float(k_interior * math.sqrt(cov[1, 1]) / abs(slope))
+    k_air = props.gas_conductivity
+    return WallResistance(tuple(resistance), tuple(errors),
+                          tuple(r * k_air for r in resistance), k_interior, k_error, k_air, n,
+                          props.temperature)

@@ -1,0 +1,75 @@
+"""The wall's temperature jump (R_NW, beyond the paper): exact on a walled lattice, checks."""
+
+import numpy as np
+import pytest
+
+from granheat.conduction import bed_properties
+from granheat.conduction.network import pair_network
+from granheat.conduction.wall_resistance import wall_resistance
+from granheat.errors import ConfigError, DataError
+from granheat.micromechanics.samples import packing_to_frame, wall_to_wall_slab
+from granheat.micromechanics.wall_frame import WallGeometry
+from granheat.testing import random_packing, simple_cubic
+
+R = 2.0e-4
+
+
+def test_walled_simple_cubic_lattice_gives_the_exact_jump_and_lattice_conductivity():
+    # 8 layers between two walls; every sphere has 6 neighbours (walls included), so every
+    # pair has the same conductance g_pp and every sphere-wall gap g_w. Per column the
+    # temperatures fall linearly through the layers (exactly), and the line through them
+    # meets the wall plane r from the first centres: the jump per unit flux is
+    # a^2 (1/g_w - r/(a g_pp)) and the slope gives k = g_pp/a (the periodic lattice value).
+    props = bed_properties(573.15)
+    overlap = 0.01 * R
+    lattice = simple_cubic((3, 3, 8), R, overlap, wall_axis=2)
+    net = pair_network(lattice, props)
+    g_pp, g_w = net.total[0], net.total_wall[0]
+    assert np.allclose(net.total, g_pp) and np.allclose(net.total_wall, g_w)
+    a = 2 * R - overlap
+    exact = a * a * (1.0 / g_w - R / (a * g_pp))
+    gap = lattice.hi[2]
+    res = wall_resistance(lattice, 573.15, "z", interior=(2 * a, gap - 2 * a),
+                          properties=props)
+    assert res.resistance == pytest.approx((exact, exact), rel=1e-9)
+    assert res.conductivity == pytest.approx(g_pp / a, rel=1e-9)
+    assert res.air_gap == pytest.approx(tuple(x * props.gas_conductivity for x in (exact,) * 2))
+    assert max(res.resistance_error) < 1e-9 * exact  # the line is exact
+    assert res.n_interior == 9 * 4  # layers 3-6 of 8 (centres 2.5 a .. 5.5 a from the wall)
+
+
+def test_random_packing_between_walls_conducts_its_interior_like_the_periodic_bed():
+    # The interior slope of a walled random packing and the Eq. 2 value of a periodic one
+    # of the same solid fraction are two methods for the same bulk k (within the packing
+    # scatter: 10 % for a few hundred spheres, as the ZBS comparison in test_conduction_network)
+    from granheat.conduction import effective_conductivity
+
+    walled = random_packing(600, R, solid_fraction=0.58, wall_axis=2, seed=3)
+    bulk = random_packing(600, R, solid_fraction=0.58, seed=3)
+    gap = walled.hi[2] - walled.lo[2]
+    res = wall_resistance(walled, 573.15, "z", interior=(4 * R, gap - 4 * R))
+    periodic = effective_conductivity(bulk, 573.15, "z").value
+    assert res.conductivity == pytest.approx(periodic, rel=0.10)
+    assert all(r > 0 for r in res.resistance)  # the wall layer conducts worse than the bulk
+
+
+def test_wall_resistance_rejects_what_it_cannot_use():
+    lattice = simple_cubic((3, 3, 8), R, 0.01 * R, wall_axis=2)
+    with pytest.raises(ConfigError, match="wall at both faces"):
+        wall_resistance(simple_cubic(3, R), 573.15, "z", interior=(0, 1e-3))
+    with pytest.raises(ConfigError, match="near < far"):
+        wall_resistance(lattice, 573.15, "z", interior=(1e-3, 5e-4))
+    with pytest.raises(DataError, match="at least 3"):
+        wall_resistance(lattice, 573.15, "z", interior=(1.0e-3, 1.01e-3))
+
+
+def test_wall_to_wall_slab_spans_the_channel_and_keeps_both_walls():
+    lattice = simple_cubic((12, 10, 6), R, 0.0, wall_axis=1)
+    frame = packing_to_frame(lattice)
+    geometry = WallGeometry(axis=1, walls=((0.0, 1), (float(lattice.hi[1]), -1)), flow_axis=2)
+    slab = wall_to_wall_slab(frame, geometry, size_dp=(4, 5))
+    assert len(slab.walls) == 2
+    assert slab.lo[1] == 0.0 and slab.hi[1] == pytest.approx(lattice.hi[1])
+    assert slab.n == 4 * 5 * 10  # 4 x 5 columns of the 10 layers between the walls
+    with pytest.raises(ConfigError, match="two walls"):
+        wall_to_wall_slab(frame, WallGeometry(axis=1, walls=((0.0, 1),), flow_axis=2))
