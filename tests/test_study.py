@@ -139,7 +139,7 @@ def test_mpr_depth_slabs_are_the_near_wall_slabs_made_deeper(quick_study):
     deep or 0.45 of the wall gap where that is less (the demo channel: 6 D_p, so 2.7), cut
     from the same frames and walls, so each holds more particles than its 1.3 D_p twin."""
     rows = claims_mod.read_csv(quick_study.folder / "conduction" / "keff.csv")
-    slabs = {(r["run"], r["frame"], r["wall"], r["temperature_K"], r["sample"]): r
+    slabs = {(r["run"], r["frame"], r["position"], r["wall"], r["temperature_K"], r["sample"]): r
              for r in rows if r["sample"] in ("near_wall", "mpr_depth")}
     deep = [k for k in slabs if k[-1] == "mpr_depth"]
     assert deep and len(deep) == len(slabs) // 2
@@ -160,14 +160,28 @@ def test_wall_resistance_rows_cover_both_walls_of_every_frame(quick_study):
     folder = quick_study.folder
     walls = claims_mod.read_csv(folder / "conduction" / "wall_resistance.csv")
     keff = claims_mod.read_csv(folder / "conduction" / "keff.csv")
-    frames = {(r["run"], r["frame"], r["temperature_K"]) for r in keff if r["sample"] == "bulk"}
-    assert {(r["run"], r["frame"], r["temperature_K"]) for r in walls} == frames
+    frames = {(r["run"], r["frame"], r["position"], r["temperature_K"]) for r in keff
+              if r["sample"] == "bulk"}
+    assert {(r["run"], r["frame"], r["position"], r["temperature_K"]) for r in walls} == frames
     assert len(walls) == 2 * len(frames)
     d_p = 404e-6
     for r in walls:
         assert float(r["R_NW_m2K_W"]) > 0
         assert 0.01 < float(r["D_air_m"]) / d_p < 0.5
         assert 0.2 < float(r["k_interior"]) < 1.0
+
+
+def test_frames_of_one_sample_count_once_in_the_errors():
+    """Three frames of one stopped packing are one sample: their mean enters once, so two
+    positions give two values and a standard error from those two (here 0.01/sqrt(2) over
+    0.20 and 0.21), not from six nearly equal rows."""
+    rows = [{"run": "a", "particles": "p", "U_target_m_s": "0.0", "temperature_K": "573.15",
+             "sample": "bulk", "frame": str(f), "position": str(pos), "wall": "-1",
+             "k_eff": str(k + 1e-4 * f)} for pos, k in ((0, 0.20), (1, 0.21)) for f in range(3)]
+    from granheat.study.steps import group_means
+
+    (mean, err, n), = group_means(rows, "k_eff").values()
+    assert n == 2 and mean == pytest.approx(0.2051) and err == pytest.approx(0.005)
 
 
 def test_verdicts_are_computed_from_the_linked_csv(quick_study):
@@ -363,13 +377,13 @@ def test_dem_keff_rule_wants_a_fall_beyond_the_scatter(flowing, verdict):
     (holds), 0.195 within the scatter and 0.210 above (do not hold); without a flowing
     run there is nothing to compare. Bulk cubes and other runs' slower velocities are
     ignored."""
-    def row(u, sample, k):
+    def row(u, sample, k, position=0):
         return {"particles": "hsp-40-70", "temperature_K": "573.15", "U_target_m_s": str(u),
-                "sample": sample, "k_eff": str(k)}
+                "sample": sample, "k_eff": str(k), "position": str(position), "wall": "0"}
 
-    rows = [row(0.0, "near_wall", k) for k in (0.20, 0.19, 0.21)]
+    rows = [row(0.0, "near_wall", k, i) for i, k in enumerate((0.20, 0.19, 0.21))]
     rows += [row(0.0, "bulk", 0.30), row(0.005, "near_wall", 0.30), row(0.01, "bulk", 0.01)]
-    rows += [row(0.01, "near_wall", k) for k in flowing]
+    rows += [row(0.01, "near_wall", k, i) for i, k in enumerate(flowing)]
     if not flowing:
         rows = [r for r in rows if r["U_target_m_s"] == "0.0"]
     assert claims_mod.dem_keff_falls(rows).verdict == verdict

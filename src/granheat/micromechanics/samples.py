@@ -22,6 +22,10 @@ CUBE_EDGE_DP = 5.0                 # [D_p], Fig. 3a
 #: Wall-normal thickness [D_p] of the slab that spans what MPR probes: "about 1 mm (or about
 #: 3 D_p) from the wall" (paper, discussion of Fig. 3c); beyond the paper's 1.3 D_p slab.
 MPR_DEPTH_DP = 3.0
+#: Largest number of sample positions along the flow in a run's measurement section (the
+#: study's samples of each frame sit at up to this many positions that do not overlap: the
+#: independent samples of a run, since its frames are milliseconds apart).
+SAMPLE_POSITIONS = 5
 #: Distance [D_p] from each wall beyond which the wall-to-wall slab's particles enter the
 #: line of the wall resistance: the layering of the solid fraction (Fig. 3d) has faded to a
 #: few per cent there. At paper size, moving it from 1.5 to 3 D_p raises D_air by 8 %

@@ -38,6 +38,28 @@ def _f(value) -> float:
         return math.nan
 
 
+def independent_samples(rows: list[dict], column: str, key) -> dict:
+    """{key(row): [value, ...]}: ``column`` of the DEM sample rows (keff.csv,
+    wall_resistance.csv) averaged over the frames of each independent sample, one value per
+    (position, wall). Frames a few milliseconds apart hold nearly the same packing (a
+    stopped bed exactly the same), so they are not independent; the positions along the
+    measurement section and the two walls are."""
+    units: dict = {}
+    for r in rows:
+        units.setdefault((key(r), r["position"], r["wall"]), []).append(_f(r[column]))
+    out: dict = {}
+    for (k, _, _), values in units.items():
+        out.setdefault(k, []).append(float(np.mean(values)))
+    return out
+
+
+def mean_and_error(values) -> tuple[float, float]:
+    """Mean and standard error of the mean (NaN below two values)."""
+    v = np.asarray(values, float)
+    return float(v.mean()), (float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1
+                             else math.nan)
+
+
 def _verdict(ok: bool | None) -> str:
     return "not tested" if ok is None else ("holds" if ok else "does not hold")
 
@@ -249,23 +271,22 @@ def dem_keff_falls(keff: list[dict], sample: str = "near_wall") -> Claim:
     """The near-wall k_eff of the DEM packings falls with U (Fig. 3c, DEM+COMSOL, which the
     paper finds "consistent with values measured by the MPR"): the fastest run's mean over
     its slabs is below the stationary run's by more than their combined standard error, per
-    particle type and temperature. The MPR claim above tests the fits of the sweeps; this
+    particle type and temperature; the errors count each slab position and wall once
+    (:func:`independent_samples`). The MPR claim above tests the fits of the sweeps; this
     one tests the packings themselves. ``sample`` "near_wall" (the paper's 1.3 D_p slab)
     or "mpr_depth" (3 D_p, what MPR probes; beyond the paper)."""
     groups: dict = {}
-    for r in keff:
-        if r["sample"] == sample:
-            groups.setdefault((r["particles"], r["temperature_K"]), {}).setdefault(
-                _f(r["U_target_m_s"]), []).append(_f(r["k_eff"]))
+    chosen = [r for r in keff if r["sample"] == sample]
+    for (mat, t, u), values in independent_samples(
+            chosen, "k_eff", lambda r: (r["particles"], r["temperature_K"],
+                                        _f(r["U_target_m_s"]))).items():
+        groups.setdefault((mat, t), {})[u] = mean_and_error(values)
     results = []
     for (mat, t), by_u in sorted(groups.items()):
         if len(by_u) < 2 or min(by_u) != 0.0:
             continue
-        lo, hi = np.array(by_u[0.0]), np.array(by_u[max(by_u)])
-        err = math.hypot(*(np.std(v, ddof=1) / math.sqrt(len(v)) if len(v) > 1 else math.nan
-                           for v in (lo, hi)))
-        results.append((mat, _f(t), max(by_u), lo.mean(), hi.mean(),
-                        bool(hi.mean() < lo.mean() - err)))
+        (k0, e0), (k1, e1) = by_u[0.0], by_u[max(by_u)]
+        results.append((mat, _f(t), max(by_u), k0, k1, bool(k1 < k0 - math.hypot(e0, e1))))
     ok = None if not results else all(r[-1] for r in results)
     found = "; ".join(f"{m} {t - 273.15:.0f} °C: {k0:.3f} -> {k1:.3f} W/m/K (0 -> "
                       f"{u * 1e3:g} mm/s)" for m, t, u, k0, k1, _ in results)

@@ -312,18 +312,21 @@ def step_micromechanics(run) -> None:
 
 def samples_of(folder: Path, n_frames: int = 3):
     """The near-wall slabs (at each wall) and bulk cubes of Fig. 3a (10 x 8 x 1.3 D_p and
-    5 D_p) from the last ``n_frames`` frames of a run, centred in its measurement section
-    (the middle 90 % of the particles where the run records none), and (beyond the paper)
+    5 D_p) from the last ``n_frames`` frames of a run, at up to ``SAMPLE_POSITIONS``
+    positions spread evenly along its measurement section (the middle 90 % of the particles
+    where the run records none) that do not overlap, and (beyond the paper)
     slabs as thick as the MPR probing depth (``mpr_depth``: 10 x 8 x 3 D_p) and, in a
     channel, the ``wall_to_wall`` slab (10 x 8 D_p across the whole gap) of the wall
     resistance. Where the box is smaller than those sizes (the small demo channel) each edge
-    is reduced to what fits. Returns a list of (sample, frame, wall, packing, size)."""
+    is reduced to what fits. Returns a list of (sample, frame, position, wall, packing,
+    size)."""
     from collections import deque
 
     from granheat.micromechanics.pipeline import AnalysisOptions, open_trajectory
     from granheat.micromechanics.samples import (
         CUBE_EDGE_DP,
         MPR_DEPTH_DP,
+        SAMPLE_POSITIONS,
         SLAB_SIZE_DP,
         bulk_cube,
         near_wall_slab,
@@ -341,7 +344,6 @@ def samples_of(folder: Path, n_frames: int = 3):
         centre = box.mean(axis=0)
         flow = frame.positions[:, g.flow_axis]
         lo, hi = section or (np.quantile(flow, 0.05), np.quantile(flow, 0.95))
-        centre[g.flow_axis] = 0.5 * (lo + hi)
         filled = (hi - lo) / d
         lateral = (box[1, g.lateral_axis] - box[0, g.lateral_axis]) / d
         gap = ((g.walls[1][0] - g.walls[0][0]) if len(g.walls) == 2
@@ -350,20 +352,24 @@ def samples_of(folder: Path, n_frames: int = 3):
                      min(SLAB_SIZE_DP[1], 0.999 * lateral), SLAB_SIZE_DP[2])
         edge = min(CUBE_EDGE_DP, 0.999 * lateral, 0.8 * gap, 0.8 * filled)
         deep_size = slab_size[:2] + (min(MPR_DEPTH_DP, 0.45 * gap),)
-        for sample, dims in (("near_wall", slab_size), ("mpr_depth", deep_size)):
-            size = "x".join(f"{v:.3g}" for v in dims)
-            for wall in range(len(g.walls)):
-                out.append((sample, index, wall,
-                            near_wall_slab(frame, g, wall=wall, size_dp=dims, centre=centre),
+        n_positions = max(1, min(SAMPLE_POSITIONS, int(filled // slab_size[0])))
+        for position in range(n_positions):
+            centre[g.flow_axis] = lo + (position + 0.5) * (hi - lo) / n_positions
+            for sample, dims in (("near_wall", slab_size), ("mpr_depth", deep_size)):
+                size = "x".join(f"{v:.3g}" for v in dims)
+                for wall in range(len(g.walls)):
+                    out.append((sample, index, position, wall,
+                                near_wall_slab(frame, g, wall=wall, size_dp=dims,
+                                               centre=centre), size))
+            middle = np.where(np.arange(3) == g.axis, 0.5 * (g.walls[0][0] + g.walls[-1][0]),
+                              centre)
+            out.append(("bulk", index, position, -1,
+                        bulk_cube(frame, g, edge_dp=edge, centre=middle), f"{edge:.3g}"))
+            if len(g.walls) == 2:
+                size = f"{slab_size[0]:.3g}x{slab_size[1]:.3g}x{gap:.3g}"
+                out.append(("wall_to_wall", index, position, -1,
+                            wall_to_wall_slab(frame, g, size_dp=slab_size[:2], centre=centre),
                             size))
-        middle = np.where(np.arange(3) == g.axis, 0.5 * (g.walls[0][0] + g.walls[-1][0]),
-                          centre)
-        out.append(("bulk", index, -1, bulk_cube(frame, g, edge_dp=edge, centre=middle),
-                    f"{edge:.3g}"))
-        if len(g.walls) == 2:
-            size = f"{slab_size[0]:.3g}x{slab_size[1]:.3g}x{gap:.3g}"
-            out.append(("wall_to_wall", index, -1,
-                        wall_to_wall_slab(frame, g, size_dp=slab_size[:2], centre=centre), size))
     return out
 
 
@@ -383,9 +389,9 @@ def step_conduction(run) -> None:
     for particles, u, name in run.dem_cases:
         folder = run.folder / "dem" / name
         wall_axis = _wall_axis(folder)
-        for sample, frame, wall, packing, size in samples_of(folder):
+        for sample, frame, position, wall, packing, size in samples_of(folder):
             head = {"run": name, "particles": particles, "U_target_m_s": u,
-                    "sample": sample, "frame": frame}
+                    "sample": sample, "frame": frame, "position": position}
             for t in run.study.conduction.temperatures:
                 if sample == "wall_to_wall":
                     lo, hi = (w.position for w in packing.walls)
@@ -415,13 +421,16 @@ def step_conduction(run) -> None:
 
 def group_means(rows: list[dict], column: str, sample: bool = True) -> dict:
     """{(run, particles, U [m/s], T [K], sample): (mean, standard error, n)} of ``column``
-    over the rows of keff.csv or wall_resistance.csv (without ``sample``, keys end at T)."""
-    groups: dict = {}
-    for r in rows:
-        key = (r["run"], r["particles"], float(r["U_target_m_s"]), float(r["temperature_K"]))
-        groups.setdefault(key + ((r["sample"],) if sample else ()), []).append(float(r[column]))
-    return {k: (float(np.mean(v)), float(np.std(v, ddof=1) / np.sqrt(len(v)))
-                if len(v) > 1 else math.nan, len(v)) for k, v in groups.items()}
+    over the rows of keff.csv or wall_resistance.csv (without ``sample``, keys end at T),
+    with one value per independent sample (:func:`~granheat.study.claims.independent_samples`)."""
+    from granheat.study.claims import independent_samples, mean_and_error
+
+    def key(r):
+        head = (r["run"], r["particles"], float(r["U_target_m_s"]), float(r["temperature_K"]))
+        return head + ((r["sample"],) if sample else ())
+
+    return {k: (*mean_and_error(v), len(v))
+            for k, v in independent_samples(rows, column, key).items()}
 
 
 def _wall_axis(folder: Path) -> int:
