@@ -193,10 +193,15 @@ def test_cli_cuts_the_fig3a_samples(tmp_path, capsys):
     np.testing.assert_allclose(slab.size[[2, 0, 1]] / (2 * R), [10, 8, 1.3], rtol=1e-12)
     np.testing.assert_allclose(cube.size / (2 * R), 5, rtol=1e-12)
     assert len(slab.walls) == 1 and len(slab.contact_pairs) > 0
+    # the wall-to-wall slab spans the gap with both walls, for granheat wall-gap
+    across = read_packing(tmp_path / "samples" / "run_wall_to_wall_slab.npz")
+    assert len(across.walls) == 2
+    assert across.size[1] == pytest.approx(abs(across.walls[1].position
+                                               - across.walls[0].position))
     # the same cut through the Python API
-    same, _ = cut_samples(h5, AnalysisOptions(contacts=ContactCriterion(gap_tolerance=1e-12)))
-    np.testing.assert_array_equal(same.centres, slab.centres)
-    assert "cube" in capsys.readouterr().out
+    same = cut_samples(h5, AnalysisOptions(contacts=ContactCriterion(gap_tolerance=1e-12)))
+    np.testing.assert_array_equal(same["near_wall_slab"].centres, slab.centres)
+    assert "bulk cube" in capsys.readouterr().out
 
 
 def test_stationary_bed_has_zero_diffusion_length(tmp_path):

@@ -18,7 +18,8 @@ HELP = {
     'out': 'Tidy CSV table of the profiles.',
     'summary': 'Summary CSV (first layer, L_D, D_air, coordination); default: <out>_summary.csv.',
     'plot': 'Folder for the figures (Figs. 3d-e, 4, 5, S5, S11).',
-    'samples': 'Folder for the near-wall slab and bulk cube of Fig. 3a (last frame, .npz).',
+    'samples': 'Folder for the near-wall slab and bulk cube of Fig. 3a and, with two walls, '
+               'the wall-to-wall slab for `granheat wall-gap` (last frame, .npz).',
     'wall_axis': "Wall-normal axis x|y|z (default: metadata or the dump's single 'ff' axis).",
     'flow_axis': 'Flow axis x|y|z (default: metadata, else z).',
     'wall': "A wall 'POSITION:NORMAL' (normal +1|-1 into the bed); repeat for two; "
@@ -162,7 +163,8 @@ def analyze(
         from granheat.packing import write_packing
 
         for run, a in zip(runs, analyses, strict=True):
-            slab, cube = cut_samples(run, options)
-            write_packing(samples / f"{a.label}_near_wall_slab.npz", slab)
-            write_packing(samples / f"{a.label}_bulk_cube.npz", cube)
-            typer.echo(f"{a.label}: slab {slab.n} spheres, cube {cube.n} spheres -> {samples}")
+            cut = cut_samples(run, options)
+            for name, packing in cut.items():
+                write_packing(samples / f"{a.label}_{name}.npz", packing)
+            typer.echo(f"{a.label}: " + ", ".join(f"{name.replace('_', ' ')} {p.n} spheres"
+                                                 for name, p in cut.items()) + f" -> {samples}")

@@ -347,8 +347,10 @@ def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: in
                 wall: int = 0):
     """The near-wall slab and bulk cube of Fig. 3a from frame number ``frame`` (of the
     selected frames; -1 the last) of a run, as :class:`granheat.packing.Packing` objects
-    (contacts under ``options.contacts``): returns (slab, cube)."""
-    from granheat.micromechanics.samples import bulk_cube, near_wall_slab
+    (contacts under ``options.contacts``), and in a channel with two walls the wall-to-wall
+    slab of the wall resistance (beyond the paper): returns {"near_wall_slab": ...,
+    "bulk_cube": ..., "wall_to_wall_slab": ...} (the last only with two walls)."""
+    from granheat.micromechanics.samples import bulk_cube, near_wall_slab, wall_to_wall_slab
 
     traj = open_trajectory(path, options)
     index = frame if frame >= 0 else traj.n_frames + frame
@@ -359,8 +361,9 @@ def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: in
         if k == index:
             chosen = f
             break
-    slab = near_wall_slab(chosen, traj.geometry, wall=wall, diameter=options.diameter,
-                          contacts=options.contacts)
-    cube = bulk_cube(chosen, traj.geometry, diameter=options.diameter,
-                     contacts=options.contacts)
-    return slab, cube
+    g, kw = traj.geometry, {"diameter": options.diameter, "contacts": options.contacts}
+    out = {"near_wall_slab": near_wall_slab(chosen, g, wall=wall, **kw),
+           "bulk_cube": bulk_cube(chosen, g, **kw)}
+    if len(g.walls) == 2:
+        out["wall_to_wall_slab"] = wall_to_wall_slab(chosen, g, **kw)
+    return out

@@ -566,13 +566,13 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
     fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 3.8),
                              squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
-        for source, marker in (("DEM packing", "v-"), ("MPR fit", "^-")):
+        for source, marker, color in (("DEM packing", "v-", "C0"), ("MPR fit", "^-", "C1")):
             pts = sorted((r["U_m_s"], r["D_air_m"], r["D_air_std"]) for r in rows
                          if r["particles"] == p and r["source"] == source)
             if pts:
                 u, d, e = np.array(pts).T
                 ax.errorbar(u * 1e3, d * 1e6, yerr=np.nan_to_num(e) * 1e6, fmt=marker,
-                            capsize=2, label=("R_NW k_air of the DEM packing" if
+                            color=color, capsize=2, label=("R_NW k_air of the DEM packing" if
                                               source == "DEM packing" else "MPR fit"))
         _velocity_panel(ax, r"$D_{air}$ (µm)", p, t_ref)
     _save_figure_and_table(fig, folder, "wall_gap", rows,
