@@ -36,6 +36,13 @@ def test_walled_simple_cubic_lattice_gives_the_exact_jump_and_lattice_conductivi
     assert res.air_gap == pytest.approx(tuple(x * props.gas_conductivity for x in (exact,) * 2))
     assert max(res.resistance_error) < 1e-9 * exact  # the line is exact
     assert res.n_interior == 9 * 4  # layers 3-6 of 8 (centres 2.5 a .. 5.5 a from the wall)
+    # from the wall to the centres of layer n the columns are 1/g_w + (n - 1)/g_pp in series
+    for n in (1, 3):
+        depth = R + (n - 1) * a
+        series = depth / (a * a * (1.0 / g_w + (n - 1) / g_pp))
+        assert res.layer_conductivity(depth) == pytest.approx((series, series), rel=1e-9)
+    with pytest.raises(ConfigError, match="positive"):
+        res.layer_conductivity(0.0)
 
 
 def test_random_packing_between_walls_conducts_its_interior_like_the_periodic_bed():

@@ -169,6 +169,10 @@ def test_wall_resistance_rows_cover_both_walls_of_every_frame(quick_study):
         assert float(r["R_NW_m2K_W"]) > 0
         assert 0.01 < float(r["D_air_m"]) / d_p < 0.5
         assert 0.2 < float(r["k_interior"]) < 1.0
+        # with a positive jump the first 1.3 D_p conduct less than the interior
+        assert 0 < float(r["k_first_1.3Dp"]) < float(r["k_interior"])
+    fig3c = claims_mod.read_csv(folder / "fig3c.csv")
+    assert any(r["source"] == "DEM first_1.3Dp" for r in fig3c)
 
 
 def test_frames_of_one_sample_count_once_in_the_errors():

@@ -49,6 +49,16 @@ class WallResistance:
     n_interior: int
     temperature: float
 
+    def layer_conductivity(self, thickness: float) -> tuple[float, ...]:
+        """Mean conductivity [W/m/K] of the bed's first ``thickness`` [m] from each wall in
+        the continuum picture: L/(R_NW + L/k). Unlike the Eq. 2 value of a slab of that
+        thickness, it needs no held face at depth L (which in the layered zone is a
+        resistance of its own, docs/conduction.md)."""
+        if not thickness > 0.0:
+            raise ConfigError(f"layer thickness {thickness!r} m must be positive")
+        return tuple(thickness / (r + thickness / self.conductivity)
+                     for r in self.resistance)
+
 
 def wall_resistance(packing: Packing, temperature: float, direction="y", *,
                     interior: tuple[float, float], particles: str = "hsp-40-70",

@@ -380,10 +380,11 @@ def step_conduction(run) -> None:
     (``keff.csv``); and the wall resistance R_NW of each wall of the wall-to-wall slabs with
     its air gap D_air = R_NW k_air and the interior k (``wall_resistance.csv``, beyond the
     paper), from a line fitted to the particles more than ``WALL_INTERIOR_DP`` from the
-    walls."""
+    walls, with the mean conductivity of the first 1.3 D_p that it implies (the paper's
+    slab thickness, without a held face at 1.3 D_p)."""
     from granheat.conduction import effective_conductivity
     from granheat.conduction.wall_resistance import wall_resistance
-    from granheat.micromechanics.samples import WALL_INTERIOR_DP
+    from granheat.micromechanics.samples import SLAB_SIZE_DP, WALL_INTERIOR_DP
 
     rows, walls = [], []
     for particles, u, name in run.dem_cases:
@@ -395,18 +396,21 @@ def step_conduction(run) -> None:
             for t in run.study.conduction.temperatures:
                 if sample == "wall_to_wall":
                     lo, hi = (w.position for w in packing.walls)
-                    margin = WALL_INTERIOR_DP * float(np.mean(2 * packing.radii))
+                    d_p = float(np.mean(2 * packing.radii))
+                    margin = WALL_INTERIOR_DP * d_p
                     res = wall_resistance(packing, t, wall_axis, particles=particles,
                                           interior=(margin, hi - lo - margin))
+                    layer = res.layer_conductivity(SLAB_SIZE_DP[2] * d_p)
                     walls += [{**head, "wall": k, "size_Dp": size, "temperature_K": t,
                                "R_NW_m2K_W": r, "R_NW_err": e, "D_air_m": d,
                                "D_air_err": e * res.gas_conductivity,
                                "k_interior": res.conductivity,
                                "k_interior_err": res.conductivity_error,
-                               "n_interior": res.n_interior}
-                              for k, (r, e, d) in enumerate(zip(res.resistance,
-                                                                res.resistance_error,
-                                                                res.air_gap, strict=True))]
+                               "k_first_1.3Dp": kl, "n_interior": res.n_interior}
+                              for k, (r, e, d, kl) in enumerate(zip(res.resistance,
+                                                                    res.resistance_error,
+                                                                    res.air_gap, layer,
+                                                                    strict=True))]
                     continue
                 result = effective_conductivity(packing, t, direction=wall_axis,
                                                 particles=particles)
@@ -462,9 +466,13 @@ def step_comparison(run) -> None:
     rows = []
     fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 3.8),
                              squeeze=False)
+    path = folder / "conduction" / "wall_resistance.csv"
+    layer = {k + ("first_1.3Dp",): v for k, v in group_means(
+        read_csv(path), "k_first_1.3Dp", sample=False).items()} if path.exists() else {}
+    means = {**group_means(keff, "k_eff"), **layer}
     for ax, p in zip(axes[0], study.particles, strict=True):
-        means = group_means(keff, "k_eff")
-        for sample, marker in (("bulk", "s-"), ("near_wall", "o-"), ("mpr_depth", "D-")):
+        for sample, marker in (("bulk", "s-"), ("near_wall", "o-"), ("mpr_depth", "D-"),
+                               ("first_1.3Dp", "v:")):
             pts = sorted((u, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
                          if pp == p and smp == sample and math.isclose(t, t_ref))
             rows += [{"particles": p, "source": f"DEM {sample}", "U_m_s": u, "k_eff": k,
@@ -613,7 +621,9 @@ FIGURES = (
     ("figS9", "Fig. S9: sensitivity of |θ_s| to k_eff and D_air", "figures/figS9.png",
      "figS9.csv", "Eq. S9 with a 1 % step, central differences."),
     ("fig3c", "Fig. 3c: k_eff of DEM samples vs the MPR fits", "figures/fig3c.png",
-     "fig3c.csv", "Network model on the bulk cube and near-wall slab of each run."),
+     "fig3c.csv", "Network model on the bulk cube and near-wall slab of each run; the "
+     "first 1.3 D_p from the wall-to-wall slab's wall jump and interior k (triangles, beyond "
+     "the paper)."),
     ("fig4d", "Fig. 4d: diffusion length L_D vs the measured D_air increment",
      "figures/fig4d.png", "fig4d.csv", "L_D from Eq. 6 with the corrected Eq. 4 (circles) "
      "and with the D_yy of the first layer's mean-square displacement (diamonds); the "
