@@ -471,16 +471,16 @@ def step_comparison(run) -> None:
         read_csv(path), "k_first_1.3Dp", sample=False).items()} if path.exists() else {}
     means = {**group_means(keff, "k_eff"), **layer}
     for ax, p in zip(axes[0], study.particles, strict=True):
-        for sample, marker in (("bulk", "s-"), ("near_wall", "o-"), ("mpr_depth", "D-"),
-                               ("first_1.3Dp", "v:")):
+        for sample, marker, color in (("bulk", "s-", "C0"), ("near_wall", "o-", "C1"),
+                                      ("mpr_depth", "D-", "C2"), ("first_1.3Dp", "v:", "C3")):
             pts = sorted((u, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
                          if pp == p and smp == sample and math.isclose(t, t_ref))
             rows += [{"particles": p, "source": f"DEM {sample}", "U_m_s": u, "k_eff": k,
                       "k_eff_std": e} for u, k, e in pts]
             if pts:
                 u, k, e = np.array(pts).T
-                ax.errorbar(u * 1e3, k, yerr=np.nan_to_num(e), fmt=marker, capsize=2,
-                            label=f"DEM + network, {sample}")
+                ax.errorbar(u * 1e3, k, yerr=np.nan_to_num(e), fmt=marker, color=color,
+                            capsize=2, label=f"DEM + network, {sample}")
         fits = sorted((float(r["velocity_m_s"]), float(r["mean"]), _num(r["std"])) for r in mpr
                       if r["fit"] == "individual" and r["material"] == p
                       and r["parameter"] == "k_eff"
@@ -489,7 +489,8 @@ def step_comparison(run) -> None:
                  for u, k, s in fits]
         if fits:
             u, k, s = np.array(fits).T
-            ax.errorbar(u * 1e3, k, yerr=np.nan_to_num(s), fmt="^-", capsize=2, label="MPR fit")
+            ax.errorbar(u * 1e3, k, yerr=np.nan_to_num(s), fmt="^-", color="C4", capsize=2,
+                        label="MPR fit")
         _velocity_panel(ax, r"$k_{eff}$ (W/m/K)", p, t_ref)
     _save_figure_and_table(fig, folder, "fig3c", rows,
                            ["particles", "source", "U_m_s", "k_eff", "k_eff_std"])
