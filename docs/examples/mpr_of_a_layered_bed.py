@@ -1,0 +1,90 @@
+"""What MPR's two-parameter model reports for a bed whose wall resistance is spread out.
+
+    python docs/examples/mpr_of_a_layered_bed.py [FIGURE.png]   # about a minute
+
+See docs/conduction.md ("Near-wall resistance"). The MPR model puts the whole near-wall
+resistance R_NW into a stagnant air gap D_air = R_NW k_air at the wall, in front of a
+uniform bed of conductivity k_eff. In a packing the extra resistance lies in the first
+layer, spread over about a diameter. This script builds, for the paper's HSP 40/70 case at
+300 degC (Table S1), two beds with the same steady resistance from the wall to any depth
+beyond 1.3 D_p, using the paper-size DEM values of docs/conduction.md:
+
+- gap model: an air gap of D_air = R_NW k_air, then the interior k (the MPR model itself);
+- layered: no gap; the first L conduct L/(R_NW + L/k) (WallResistance.
+  layer_conductivity), then the interior k; L = 0.5 D_p (the wall to the first layer's
+  centres, where the particle-wall gaps are) and 1.3 D_p (the paper's slab).
+
+It computes the forward sweep of each (0.03-20 Hz) and fits the gap model's k_eff and
+D_air to the layered bed's sweep without noise: the difference between the fitted and
+the true (D_air, k) is the bias of concentrating the resistance at the wall; the rms misfit
+(in % of |theta_s|) says whether the two-parameter model can represent the layered bed at
+all. The bed's heat capacity is the same in both (the solid fraction's dip at the wall is
+left out).
+"""
+
+import sys
+from dataclasses import replace
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from granheat.mpr.case import Layer
+from granheat.mpr.fit import fit_sweep
+from granheat.mpr.forward import sweep
+from granheat.mpr.presets import paper_case
+from granheat.mpr.sweep_data import SweepData
+
+D_P = 404e-6   # m, HSP 40/70 (Table I)
+T = 573.15     # K
+# The paper-size DEM channel, mean over 5 positions x 2 walls (docs/conduction.md):
+# U [m/s]: (D_air of the packing [m], interior k [W/m/K])
+DEM = {0.0: (35.3e-6, 0.453), 0.005: (37.8e-6, 0.443)}
+LAYERS = (0.5 * D_P, 1.3 * D_P)  # m: wall to the first layer's centres; the paper's slab
+
+
+def gap_model(u: float, d_air: float, k: float):
+    return replace(paper_case("hsp-40-70", T, u, k_eff=k, d_air=d_air))
+
+
+def layered(u: float, d_air: float, k: float, thickness: float):
+    """No gap (1 nm of air, the thinnest layer the model takes); a near-wall layer of
+    L/(R_NW + L/k) over ``thickness`` L [m], moving with the bed, then the interior bed."""
+    case = gap_model(u, 1e-9, k)
+    k_air = case.layer("air_gap").conductivity
+    k_layer = thickness / (d_air / k_air + thickness / k)
+    near = Layer("near_wall", thickness, k_layer, case.bed.density, case.bed.specific_heat,
+                 velocity=u)
+    return replace(case, layers=case.layers + (near,)), k_layer
+
+
+def main(figure=None):
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    print("U (mm/s) | true D_air (um), k | layer L (D_p), k | fitted D_air (um), k_eff "
+          "| rms misfit | largest |theta| difference to the gap model")
+    for u, (d_air, k) in DEM.items():
+        truth = sweep(gap_model(u, d_air, k))
+        x = 1 / np.sqrt(2 * np.pi * np.asarray(truth.frequencies))
+        ax.plot(x, truth.amplitude, "-", label=f"gap model, {u * 1e3:g} mm/s")
+        for thickness, marker in zip(LAYERS, "os", strict=True):
+            case, k_layer = layered(u, d_air, k, thickness)
+            data = sweep(case)
+            measured = SweepData(np.asarray(data.frequencies), data.amplitude)
+            fit = fit_sweep(measured, gap_model(u, d_air, k))
+            misfit = np.sqrt(np.mean((fit.residuals / data.amplitude) ** 2))  # K / K
+            gap = max(abs(truth.amplitude / data.amplitude - 1))
+            print(f"{u * 1e3:8g} | {d_air * 1e6:6.1f}, {k:.3f} | {thickness / D_P:.1f}, "
+                  f"{k_layer:.3f} | {fit['d_air'] * 1e6:6.1f}, {fit['k_eff']:.3f} | "
+                  f"{100 * misfit:.2f} % | {100 * gap:.1f} %")
+            ax.plot(x, data.amplitude, marker, mfc="none",
+                    label=f"layered over {thickness / D_P:.1f} D_p, {u * 1e3:g} mm/s")
+    ax.set_xlabel(r"$1/\sqrt{\omega}$ (s$^{1/2}$)")
+    ax.set_ylabel(r"$|\theta_s|$ (K)")
+    ax.legend(fontsize=7, frameon=False)
+    fig.tight_layout()
+    if figure:
+        fig.savefig(figure, dpi=150)
+        print(f"wrote {figure}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else None)
