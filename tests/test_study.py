@@ -186,6 +186,11 @@ def test_frames_of_one_sample_count_once_in_the_errors():
 
     (mean, err, n), = group_means(rows, "k_eff").values()
     assert n == 2 and mean == pytest.approx(0.2051) and err == pytest.approx(0.005)
+    # a keff.csv of an older study has no position column: one position, as it was cut
+    for r in rows:
+        del r["position"]
+    (mean, err, n), = group_means(rows, "k_eff").values()
+    assert n == 1 and mean == pytest.approx(0.2051)
 
 
 def test_verdicts_are_computed_from_the_linked_csv(quick_study):

@@ -46,7 +46,9 @@ def independent_samples(rows: list[dict], column: str, key) -> dict:
     measurement section and the two walls are."""
     units: dict = {}
     for r in rows:
-        units.setdefault((key(r), r["position"], r["wall"]), []).append(_f(r[column]))
+        # tables written before the positions existed hold one position
+        units.setdefault((key(r), r.get("position", "0"), r["wall"]), []).append(
+            _f(r[column]))
     out: dict = {}
     for (k, _, _), values in units.items():
         out.setdefault(k, []).append(float(np.mean(values)))

@@ -395,7 +395,7 @@ def step_conduction(run) -> None:
                     "sample": sample, "frame": frame, "position": position}
             for t in run.study.conduction.temperatures:
                 if sample == "wall_to_wall":
-                    lo, hi = (w.position for w in packing.walls)
+                    lo, hi = sorted(w.position for w in packing.walls)
                     d_p = float(np.mean(2 * packing.radii))
                     margin = WALL_INTERIOR_DP * d_p
                     res = wall_resistance(packing, t, wall_axis, particles=particles,
