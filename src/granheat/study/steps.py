@@ -382,45 +382,56 @@ def step_conduction(run) -> None:
     paper), from a line fitted to the particles more than ``WALL_INTERIOR_DP`` from the
     walls, with the mean conductivity of the first 1.3 D_p that it implies (the paper's
     slab thickness, without a held face at 1.3 D_p)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
     from granheat.conduction import effective_conductivity
-    from granheat.conduction.wall_resistance import wall_resistance
-    from granheat.micromechanics.samples import SLAB_SIZE_DP, WALL_INTERIOR_DP
 
     rows, walls = [], []
-    for particles, u, name in run.dem_cases:
-        folder = run.folder / "dem" / name
-        wall_axis = _wall_axis(folder)
-        for sample, frame, position, wall, packing, size in samples_of(folder):
-            head = {"run": name, "particles": particles, "U_target_m_s": u,
-                    "sample": sample, "frame": frame, "position": position}
-            for t in run.study.conduction.temperatures:
-                if sample == "wall_to_wall":
-                    lo, hi = sorted(w.position for w in packing.walls)
-                    d_p = float(np.mean(2 * packing.radii))
-                    margin = WALL_INTERIOR_DP * d_p
-                    res = wall_resistance(packing, t, wall_axis, particles=particles,
-                                          interior=(margin, hi - lo - margin))
-                    layer = res.layer_conductivity(SLAB_SIZE_DP[2] * d_p)
-                    walls += [{**head, "wall": k, "size_Dp": size, "temperature_K": t,
-                               "R_NW_m2K_W": r, "R_NW_err": e, "D_air_m": d,
-                               "D_air_err": e * res.gas_conductivity,
-                               "k_interior": res.conductivity,
-                               "k_interior_err": res.conductivity_error,
-                               "k_first_1.3Dp": kl, "n_interior": res.n_interior}
-                              for k, (r, e, d, kl) in enumerate(zip(res.resistance,
-                                                                    res.resistance_error,
-                                                                    res.air_gap, layer,
-                                                                    strict=True))]
-                    continue
-                result = effective_conductivity(packing, t, direction=wall_axis,
-                                                particles=particles)
-                rows.append({**head, "wall": wall, "size_Dp": size,
-                             "temperature_K": t, "k_eff": result.value,
-                             "n_particles": packing.n,
-                             "heat_balance_error": result.heat_balance_error})
+    with Progress("conduction samples", BarColumn(), MofNCompleteColumn(),
+                  TimeRemainingColumn(), disable=not run.progress, transient=True) as bar:
+        task = bar.add_task("conduction", total=len(run.dem_cases))
+        for particles, u, name in run.dem_cases:
+            folder = run.folder / "dem" / name
+            wall_axis = _wall_axis(folder)
+            for sample, frame, position, wall, packing, size in samples_of(folder):
+                head = {"run": name, "particles": particles, "U_target_m_s": u,
+                        "sample": sample, "frame": frame, "position": position}
+                for t in run.study.conduction.temperatures:
+                    if sample == "wall_to_wall":
+                        walls += _wall_rows(packing, t, wall_axis, particles,
+                                            {**head, "size_Dp": size})
+                        continue
+                    result = effective_conductivity(packing, t, direction=wall_axis,
+                                                    particles=particles)
+                    rows.append({**head, "wall": wall, "size_Dp": size,
+                                 "temperature_K": t, "k_eff": result.value,
+                                 "n_particles": packing.n,
+                                 "heat_balance_error": result.heat_balance_error})
+            bar.advance(task)
     write_text(run.folder / "conduction" / "keff.csv", _csv(rows))
     if walls:
         write_text(run.folder / "conduction" / "wall_resistance.csv", _csv(walls))
+
+
+def _wall_rows(packing, temperature: float, wall_axis: int, particles: str,
+               head: dict) -> list[dict]:
+    """Rows of wall_resistance.csv for a wall-to-wall slab at ``temperature`` [K], one per
+    wall: R_NW, D_air, the interior k and the first 1.3 D_p's conductivity."""
+    from granheat.conduction.wall_resistance import wall_resistance
+    from granheat.micromechanics.samples import SLAB_SIZE_DP, WALL_INTERIOR_DP
+
+    lo, hi = sorted(w.position for w in packing.walls)
+    d_p = float(np.mean(2 * packing.radii))
+    margin = WALL_INTERIOR_DP * d_p
+    res = wall_resistance(packing, temperature, wall_axis, particles=particles,
+                          interior=(margin, hi - lo - margin))
+    layer = res.layer_conductivity(SLAB_SIZE_DP[2] * d_p)
+    return [{**head, "wall": k, "temperature_K": temperature, "R_NW_m2K_W": r, "R_NW_err": e,
+             "D_air_m": d, "D_air_err": e * res.gas_conductivity,
+             "k_interior": res.conductivity, "k_interior_err": res.conductivity_error,
+             "k_first_1.3Dp": kl, "n_interior": res.n_interior}
+            for k, (r, e, d, kl) in enumerate(zip(res.resistance, res.resistance_error,
+                                                  res.air_gap, layer, strict=True))]
 
 
 def group_means(rows: list[dict], column: str, sample: bool = True) -> dict:
