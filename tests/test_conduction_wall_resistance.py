@@ -43,6 +43,14 @@ def test_walled_simple_cubic_lattice_gives_the_exact_jump_and_lattice_conductivi
         assert res.layer_conductivity(depth) == pytest.approx((series, series), rel=1e-9)
     with pytest.raises(ConfigError, match="positive"):
         res.layer_conductivity(0.0)
+    # the near-wall zone as layers (4 bins over the 2 a in front of each wall): planes at the
+    # wall and at the first two layers' centres; the wall layer conducts R g_w/a^2 and holds
+    # half of each first sphere, the next a whole lattice cell, g_pp/a and (4/3) pi r^3/a^3
+    for zone in res.profile:
+        assert zone.planes == pytest.approx([0.0, R, R + a], rel=1e-12)
+        assert zone.conductivity == pytest.approx([R * g_w / a**2, g_pp / a], rel=1e-9)
+        assert zone.solid_fraction == pytest.approx(
+            [2 / 3 * np.pi * R**2 / a**2, 4 / 3 * np.pi * R**3 / a**3], rel=1e-9)
 
 
 def test_random_packing_between_walls_conducts_its_interior_like_the_periodic_bed():

@@ -1,6 +1,7 @@
 """What MPR's two-parameter model reports for a bed whose wall resistance is spread out.
 
     python docs/examples/mpr_of_a_layered_bed.py [FIGURE.png]   # about a minute
+    python docs/examples/mpr_of_a_layered_bed.py --slab SLAB.npz --velocity 5mm/s [--direction y]
 
 See docs/conduction.md ("Near-wall resistance"). The MPR model puts the whole near-wall
 resistance R_NW into a stagnant air gap D_air = R_NW k_air at the wall, in front of a
@@ -20,19 +21,30 @@ the true (D_air, k) is the bias of concentrating the resistance at the wall; the
 (in % of |theta_s|) says whether the two-parameter model can represent the layered bed at
 all. The bed's heat capacity is the same in both (the solid fraction's dip at the wall is
 left out).
+
+With ``--slab`` it does the same for a DEM packing: a wall-to-wall slab (as written by
+``granheat analyze RUN --samples DIR``) gives, through the thermal network, the layers in
+front of its first wall (WallResistance.profile: the conductivity and solid fraction of
+each layer between the wall, the mean depths of the particle centres in four bins over
+2 D_p, and the interior), moving at ``--velocity``; the fit says what MPR would report
+for that bed.
 """
 
-import sys
+import argparse
 from dataclasses import replace
 
 import matplotlib.pyplot as plt
 import numpy as np
 
+from granheat.conduction.wall_resistance import wall_resistance
+from granheat.materials import material
 from granheat.mpr.case import Layer
 from granheat.mpr.fit import fit_sweep
 from granheat.mpr.forward import sweep
 from granheat.mpr.presets import paper_case
 from granheat.mpr.sweep_data import SweepData
+from granheat.packing import read_packing
+from granheat.units import to_si
 
 D_P = 404e-6   # m, HSP 40/70 (Table I)
 T = 573.15     # K
@@ -55,6 +67,37 @@ def layered(u: float, d_air: float, k: float, thickness: float):
     near = Layer("near_wall", thickness, k_layer, case.bed.density, case.bed.specific_heat,
                  velocity=u)
     return replace(case, layers=case.layers + (near,)), k_layer
+
+
+def profile_bed(slab_path, u: float, direction: str = "y"):
+    """The paper's case with the layers of a DEM wall-to-wall slab in front of its first
+    wall (no gap), then the interior k; returns (case, its WallResistance)."""
+    slab = read_packing(slab_path)
+    axis = "xyz".index(direction)
+    walls = sorted(w.position for w in slab.walls if w.axis == axis)
+    d_p = float(np.mean(2 * slab.radii))
+    res = wall_resistance(slab, T, direction, interior=(2 * d_p, walls[1] - walls[0] - 2 * d_p))
+    zone = res.profile[0]
+    grain = material("hsp-40-70")
+    rho_s, c_s = grain.value("particle_density", T), grain.value("specific_heat", T)
+    case = gap_model(u, 1e-9, res.conductivity)
+    near = tuple(Layer(f"layer_{j}", float(t), float(k), float(phi * rho_s), c_s, velocity=u)
+                 for j, (t, k, phi) in enumerate(zip(np.diff(zone.planes), zone.conductivity,
+                                                     zone.solid_fraction, strict=True)))
+    return replace(case, layers=case.layers + near), res
+
+
+def fit_profile(slab_path, u: float, direction: str = "y"):
+    case, res = profile_bed(slab_path, u, direction)
+    data = sweep(case)
+    measured = SweepData(np.asarray(data.frequencies), data.amplitude)
+    fit = fit_sweep(measured, gap_model(u, 20e-6, 0.3))
+    misfit = np.sqrt(np.mean((fit.residuals / data.amplitude) ** 2))  # K / K
+    print(f"{slab_path}: U = {u * 1e3:g} mm/s; the packing: R_NW k_air = "
+          f"{res.air_gap[0] * 1e6:.1f} um, interior k = {res.conductivity:.3f} W/m/K; "
+          f"{len(case.layers) - 3} layers over {res.profile[0].planes[-1] * 1e6:.0f} um")
+    print(f"  through the MPR model: D_air = {fit['d_air'] * 1e6:.1f} um, k_eff = "
+          f"{fit['k_eff']:.3f} W/m/K, rms misfit {100 * misfit:.2f} %")
 
 
 def main(figure=None):
@@ -87,4 +130,13 @@ def main(figure=None):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else None)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("figure", nargs="?", help="PNG of the built-in comparison")
+    parser.add_argument("--slab", help="wall-to-wall slab of a DEM run (.npz or .csv)")
+    parser.add_argument("--velocity", default="0 m/s", help="bed velocity, e.g. '5 mm/s'")
+    parser.add_argument("--direction", default="y", help="wall-normal axis of the slab")
+    args = parser.parse_args()
+    if args.slab:
+        fit_profile(args.slab, to_si(args.velocity, "m/s", "--velocity"), args.direction)
+    else:
+        main(args.figure)

@@ -31,6 +31,18 @@ from granheat.packing import Packing
 
 
 @dataclass(frozen=True)
+class WallLayers:
+    """The zone between a wall and the interior line as layers: ``planes`` (m+1,) [m] from
+    the wall (0, then the mean depth of the particle centres of each bin), the conductivity
+    of each layer between consecutive planes (m,) [W/m/K] from the mean temperatures at its
+    planes and the heat flux, and its solid fraction (m,) [-] (exact sphere volumes)."""
+
+    planes: np.ndarray
+    conductivity: np.ndarray
+    solid_fraction: np.ndarray
+
+
+@dataclass(frozen=True)
 class WallResistance:
     """The near-wall resistance of each wall of a sample and the interior conductivity.
 
@@ -38,7 +50,8 @@ class WallResistance:
     of ``packing.walls`` along the heat flow), ``conductivity`` k of the interior [W/m/K]
     from the slope of the line, with standard errors ``resistance_error`` [m2 K/W] and
     ``conductivity_error`` [W/m/K] from the least-squares fit, ``gas_conductivity`` k_air
-    [W/m/K], the number of interior particles ``n_interior`` and ``temperature`` [K]."""
+    [W/m/K], the number of interior particles ``n_interior``, ``temperature`` [K], and per
+    wall the near-wall zone as :class:`WallLayers` (``profile``)."""
 
     resistance: tuple[float, ...]
     resistance_error: tuple[float, ...]
@@ -48,6 +61,7 @@ class WallResistance:
     gas_conductivity: float
     n_interior: int
     temperature: float
+    profile: tuple[WallLayers, ...] = ()
 
     def layer_conductivity(self, thickness: float) -> tuple[float, ...]:
         """Mean conductivity [W/m/K] of the bed's first ``thickness`` [m] from each wall in
@@ -61,8 +75,9 @@ class WallResistance:
 
 
 def wall_resistance(packing: Packing, temperature: float, direction="y", *,
-                    interior: tuple[float, float], particles: str = "hsp-40-70",
-                    properties: BedProperties | None = None, **options) -> WallResistance:
+                    interior: tuple[float, float], layers: int = 4,
+                    particles: str = "hsp-40-70", properties: BedProperties | None = None,
+                    **options) -> WallResistance:
     """R_NW of every wall of ``packing`` normal to ``direction`` at ``temperature`` [K].
 
     The packing must carry a wall at both faces along ``direction`` (a wall-to-wall slab of a
@@ -70,7 +85,9 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     1 K and 0 K; the line is fitted to the temperatures of the particles whose centres lie
     between ``interior`` = (near, far) [m] from the hot wall (choose it at least two particle
     diameters from each wall, where the layering has faded). Raises :class:`DataError` when
-    fewer than three particles lie in that window.
+    fewer than three particles lie in that window. The zone between each wall and ``near``
+    is described by ``layers`` equal bins of particle depth (:class:`WallLayers`; empty
+    bins are skipped).
     """
     axis = axis_index(direction)
     walls = [w for w in packing.walls if w.axis == axis]
@@ -113,6 +130,36 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     k_interior = float(q / abs(slope))
     k_error = float(k_interior * math.sqrt(cov[1, 1]) / abs(slope))
     k_air = props.gas_conductivity
+    area = float(np.prod(np.delete(packing.size, axis)))
+    profile = tuple(_wall_layers(packing, axis, w, t_walls[k], t_particles, q, near, layers,
+                                 area)
+                    for k, w in enumerate(packing.walls) if w.axis == axis)
     return WallResistance(tuple(resistance), tuple(errors),
                           tuple(r * k_air for r in resistance), k_interior, k_error, k_air, n,
-                          props.temperature)
+                          props.temperature, profile)
+
+
+def _wall_layers(packing, axis, wall, t_wall, t_particles, q, near, n_bins, area):
+    """:class:`WallLayers` of the zone [0, near] [m] in front of ``wall``: theta, the
+    temperature drop from the wall per unit flux, at the wall (0) and at the mean depth of
+    each bin's particles; k = q dz/d(theta) between consecutive planes."""
+    from granheat.micromechanics.slab_volume import binned_solid_volume
+
+    if int(n_bins) != n_bins or n_bins < 1:
+        raise ConfigError(f"wall_resistance: layers {n_bins!r} must be a positive integer")
+    depth = wall.normal * (packing.centres[:, axis] - wall.position)
+    drop = wall.normal * (t_wall - t_particles)   # > 0: the temperature falls into the bed
+    edges = np.linspace(0.0, near, int(n_bins) + 1)
+    planes, drops = [0.0], [0.0]
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        inside = (depth >= lo) & (depth < hi) & np.isfinite(drop)
+        if inside.any():
+            planes.append(float(depth[inside].mean()))
+            drops.append(float(drop[inside].mean()))
+    planes, drops = np.array(planes), np.array(drops)
+    if np.any(np.diff(drops) <= 0.0) or np.any(np.diff(planes) <= 0.0):
+        raise DataError("wall_resistance: the mean temperature does not fall monotonically "
+                        f"through the {n_bins} layers next to a wall; use fewer layers")
+    conductivity = q * np.diff(planes) / np.diff(drops)
+    solid = binned_solid_volume(depth, packing.radii, planes) / (area * np.diff(planes))
+    return WallLayers(planes, conductivity, solid)
