@@ -46,4 +46,4 @@ def test_a_slab_profile_becomes_moving_layers_that_add_up_to_the_jump(tmp_path):
     k_air = case.layer("air_gap").conductivity
     assert resistance == pytest.approx(res.air_gap[0] / k_air + depth / res.conductivity,
                                        rel=0.05)
-    assert all(0.2 * 3600 < x.density < 0.8 * 3600 for x in layers)  # phi rho_s, HSP 3.6 t/m3
+    assert all(0.2 * 3480 < x.density < 0.8 * 3480 for x in layers)  # phi rho_s (Table I)
