@@ -31,18 +31,15 @@ for that bed.
 """
 
 import argparse
-from dataclasses import replace
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 from granheat.conduction.wall_resistance import wall_resistance
 from granheat.materials import material
-from granheat.mpr.case import Layer
-from granheat.mpr.fit import fit_sweep
 from granheat.mpr.forward import sweep
+from granheat.mpr.layered_bed import apparent_parameters, layered_case
 from granheat.mpr.presets import paper_case
-from granheat.mpr.sweep_data import SweepData
 from granheat.packing import read_packing
 from granheat.units import to_si
 
@@ -55,18 +52,20 @@ LAYERS = (0.5 * D_P, 1.3 * D_P)  # m: wall to the first layer's centres; the pap
 
 
 def gap_model(u: float, d_air: float, k: float):
-    return replace(paper_case("hsp-40-70", T, u, k_eff=k, d_air=d_air))
+    return paper_case("hsp-40-70", T, u, k_eff=k, d_air=d_air)
 
 
 def layered(u: float, d_air: float, k: float, thickness: float):
-    """No gap (1 nm of air, the thinnest layer the model takes); a near-wall layer of
-    L/(R_NW + L/k) over ``thickness`` L [m], moving with the bed, then the interior bed."""
-    case = gap_model(u, 1e-9, k)
+    """No gap; one near-wall layer of L/(R_NW + L/k) over ``thickness`` L [m], of the bed's
+    density, moving with the bed, then the interior bed."""
+    case = gap_model(u, d_air, k)
     k_air = case.layer("air_gap").conductivity
     k_layer = thickness / (d_air / k_air + thickness / k)
-    near = Layer("near_wall", thickness, k_layer, case.bed.density, case.bed.specific_heat,
-                 velocity=u)
-    return replace(case, layers=case.layers + (near,)), k_layer
+    grain = material("hsp-40-70")
+    rho_s = grain.value("particle_density", T)
+    phi = case.bed.density / rho_s  # the bed's own heat capacity in the layer
+    return layered_case(case, [0.0, thickness], [k_layer], [phi], k, rho_s,
+                        case.bed.specific_heat), k_layer
 
 
 def profile_bed(slab_path, u: float, direction: str = "y"):
@@ -79,20 +78,15 @@ def profile_bed(slab_path, u: float, direction: str = "y"):
     res = wall_resistance(slab, T, direction, interior=(2 * d_p, walls[1] - walls[0] - 2 * d_p))
     zone = res.profile[0]
     grain = material("hsp-40-70")
-    rho_s, c_s = grain.value("particle_density", T), grain.value("specific_heat", T)
-    case = gap_model(u, 1e-9, res.conductivity)
-    near = tuple(Layer(f"layer_{j}", float(t), float(k), float(phi * rho_s), c_s, velocity=u)
-                 for j, (t, k, phi) in enumerate(zip(np.diff(zone.planes), zone.conductivity,
-                                                     zone.solid_fraction, strict=True)))
-    return replace(case, layers=case.layers + near), res
+    case = layered_case(gap_model(u, res.air_gap[0], res.conductivity), zone.planes,
+                        zone.conductivity, zone.solid_fraction, res.conductivity,
+                        grain.value("particle_density", T), grain.value("specific_heat", T))
+    return case, res
 
 
 def fit_profile(slab_path, u: float, direction: str = "y"):
     case, res = profile_bed(slab_path, u, direction)
-    data = sweep(case)
-    measured = SweepData(np.asarray(data.frequencies), data.amplitude)
-    fit = fit_sweep(measured, gap_model(u, 20e-6, 0.3))
-    misfit = np.sqrt(np.mean((fit.residuals / data.amplitude) ** 2))  # K / K
+    fit, misfit = apparent_parameters(case, gap_model(u, 20e-6, 0.3))
     print(f"{slab_path}: U = {u * 1e3:g} mm/s; the packing: R_NW k_air = "
           f"{res.air_gap[0] * 1e6:.1f} um, interior k = {res.conductivity:.3f} W/m/K; "
           f"{len(case.layers) - 3} layers over {res.profile[0].planes[-1] * 1e6:.0f} um")
@@ -111,9 +105,7 @@ def main(figure=None):
         for thickness, marker in zip(LAYERS, "os", strict=True):
             case, k_layer = layered(u, d_air, k, thickness)
             data = sweep(case)
-            measured = SweepData(np.asarray(data.frequencies), data.amplitude)
-            fit = fit_sweep(measured, gap_model(u, d_air, k))
-            misfit = np.sqrt(np.mean((fit.residuals / data.amplitude) ** 2))  # K / K
+            fit, misfit = apparent_parameters(case, gap_model(u, d_air, k))
             gap = max(abs(truth.amplitude / data.amplitude - 1))
             print(f"{u * 1e3:8g} | {d_air * 1e6:6.1f}, {k:.3f} | {thickness / D_P:.1f}, "
                   f"{k_layer:.3f} | {fit['d_air'] * 1e6:6.1f}, {fit['k_eff']:.3f} | "

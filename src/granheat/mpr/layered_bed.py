@@ -1,0 +1,59 @@
+"""A bed with a layered near-wall zone in the MPR model, and what the gap model fits to it.
+
+The MPR model (S5-S6) is a stagnant air gap D_air in front of a uniform bed. A packing's
+near-wall zone is layered instead (:class:`granheat.conduction.wall_resistance.WallLayers`:
+planes at the wall and at the mean depths of the particle centres, each layer with its own
+conductivity and solid fraction). :func:`layered_case` puts those layers between the steel
+sheet and the interior bed, without a gap, moving with the bed (plug flow, Eq. S5), with
+the density phi rho_s of the particles they hold (the gas's heat capacity is neglected);
+:func:`apparent_parameters` fits the gap model's k_eff and D_air to that bed's noise-free
+sweep: what MPR would report for the packing (beyond the paper; docs/conduction.md).
+"""
+
+from dataclasses import replace
+
+import numpy as np
+
+from granheat.errors import ConfigError
+from granheat.mpr.case import Case, Layer
+
+#: Air-gap thickness [m] that stands for "no gap" (the stack needs positive thicknesses):
+#: its resistance, 1e-9/0.044 m2 K/W, is 1e-5 of a 35 um gap's.
+NO_GAP = 1e-9
+
+
+def layered_case(case: Case, planes, conductivity, solid_fraction, interior: float,
+                 particle_density: float, particle_specific_heat: float) -> Case:
+    """``case`` with its air gap closed and the near-wall layers between consecutive
+    ``planes`` [m] (from the wall; (m+1,)), of ``conductivity`` (m,) [W/m/K] and
+    ``solid_fraction`` (m,) [-], in front of a bed of the ``interior`` conductivity [W/m/K];
+    the layers weigh solid_fraction x ``particle_density`` [kg/m3] with the particles'
+    specific heat [J/kg/K] and move at the bed's velocity."""
+    planes = np.asarray(planes, float)
+    k = np.asarray(conductivity, float)
+    phi = np.asarray(solid_fraction, float)
+    thickness = np.diff(planes)
+    if not (len(thickness) == len(k) == len(phi) >= 1 and np.all(thickness > 0)
+            and np.all(k > 0) and np.all((phi > 0) & (phi < 1)) and interior > 0):
+        raise ConfigError("layered bed: need m >= 1 layers of positive thickness and "
+                          "conductivity, solid fractions in (0, 1) and a positive interior k")
+    near = tuple(Layer(f"bed_layer_{j}", float(t), float(kj), float(p * particle_density),
+                       float(particle_specific_heat), velocity=case.bed.velocity)
+                 for j, (t, kj, p) in enumerate(zip(thickness, k, phi, strict=True)))
+    gapless = case.with_layer("air_gap", thickness=NO_GAP)
+    return replace(gapless, layers=gapless.layers + near,
+                   bed=replace(case.bed, conductivity=float(interior)))
+
+
+def apparent_parameters(layered: Case, model: Case):
+    """Fit ``model``'s k_eff and D_air (the gap model, its values the starting point) to the
+    noise-free sweep of ``layered`` at ``model``'s frequencies. Returns (FitResult, rms
+    misfit as a fraction of |theta_s|)."""
+    from granheat.mpr.fit import fit_sweep
+    from granheat.mpr.forward import sweep
+    from granheat.mpr.sweep_data import SweepData
+
+    data = sweep(replace(layered, frequencies=model.frequencies))
+    fit = fit_sweep(SweepData(np.asarray(data.frequencies), data.amplitude), model)
+    misfit = float(np.sqrt(np.mean((fit.residuals / data.amplitude) ** 2)))  # K / K
+    return fit, misfit
