@@ -173,6 +173,16 @@ def test_wall_resistance_rows_cover_both_walls_of_every_frame(quick_study):
         assert 0 < float(r["k_first_1.3Dp"]) < float(r["k_interior"])
     fig3c = claims_mod.read_csv(folder / "fig3c.csv")
     assert any(r["source"] == "DEM first_1.3Dp" for r in fig3c)
+    # the packings through the MPR model: the last frame, lowest temperature, both walls
+    view = claims_mod.read_csv(folder / "conduction" / "mpr_view.csv")
+    runs = {r["run"] for r in walls}
+    # each run at rest, and the flowing one also moving at its U: 2 walls x (1 + 1) + 2
+    assert len(view) == 2 * len(runs) + 2 and {r["run"] for r in view} == runs
+    assert {float(r["seen_at_m_s"]) for r in view} == {0.0, 0.01}
+    for r in view:
+        assert 0.1 < float(r["k_eff"]) < 1.0 and 0 < float(r["D_air_m"]) / d_p < 0.5
+        assert float(r["rms_misfit"]) < 0.2  # the gap model roughly fits (docs: 1-8 %)
+    assert any(r["source"] == "DEM mpr_view" for r in fig3c)
 
 
 def test_frames_of_one_sample_count_once_in_the_errors():
@@ -198,7 +208,7 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     parser = _Report()
     parser.feed((folder / "report.html").read_text())
     shown = {row["key"]: (row["cells"][2], row["cells"][3]) for row in parser.claims}
-    assert len(shown) == 13
+    assert len(shown) == 15
     recomputed = {c.key: c for c in claims_mod.all_claims(folder)}
     for key, (verdict, source) in shown.items():
         assert verdict in ("holds", "does not hold", "not tested")
@@ -426,3 +436,27 @@ def test_packing_increment_rule_reads_its_own_column(increment, verdict):
     rows = [{"particles": "hsp-40-70", "U_m_s": "0.005", "L_D_m": "1e-3", "L_D_msd_m": "1e-3",
              "dD_air_m": "1.05e-05", "dD_air_packing_m": str(increment)}]
     assert claims_mod.packing_increment_explains_air_gap(rows).verdict == verdict
+
+
+@pytest.mark.parametrize("flowing_k, flowing_d, k_verdict, d_verdict", [
+    ((0.25, 0.26), (31e-6, 32e-6), "holds", "holds"),
+    ((0.30, 0.31), (17e-6, 18e-6), "does not hold", "does not hold")])
+def test_mpr_view_rules_compare_the_fastest_run_with_the_stationary(flowing_k, flowing_d,
+                                                                    k_verdict, d_verdict):
+    """The packings through the MPR model: k_eff must fall and D_air rise by more than 50 %,
+    both beyond the combined standard error of two walls each (stationary 0.30 ± 0.005 and
+    20 ± 0.5 um): 0.255 and 31.5 um do; 0.305 and 17.5 um do not. A 5 mm/s run in between
+    and the 650 °C rows are ignored (the fastest run, the lowest temperature), and so are
+    the rows that see a packing moving (the rule compares structures)."""
+    def row(u, wall, k, d, t="573.15", seen=0.0):
+        return {"particles": "hsp-40-70", "U_target_m_s": str(u), "temperature_K": t,
+                "position": "0", "wall": str(wall), "k_eff": str(k), "D_air_m": str(d),
+                "seen_at_m_s": str(seen)}
+
+    rows = [row(0.0, 0, 0.295, 19.5e-6), row(0.0, 1, 0.305, 20.5e-6),
+            row(0.005, 0, 0.9, 1e-6), row(0.015, 0, 0.1, 1e-3, "923.15"),
+            row(0.015, 0, 0.9, 1e-9, seen=0.015)]   # seen moving: not the structure alone
+    rows += [row(0.015, w, k, d) for w, (k, d) in enumerate(zip(flowing_k, flowing_d, strict=True))]
+    assert claims_mod.mpr_view_keff_falls(rows).verdict == k_verdict
+    assert claims_mod.mpr_view_dair_rises(rows).verdict == d_verdict
+    assert claims_mod.mpr_view_keff_falls([]).verdict == "not tested"

@@ -252,6 +252,60 @@ def stationary_gap_is_the_packing(wall_gap: list[dict]) -> Claim:
                  _verdict(ok), "wall_gap.csv")
 
 
+def _view_trend(view: list[dict], column: str):
+    """Per particle type (at the lowest temperature of the table): the stationary and the
+    fastest run's mean of ``column`` of mpr_view.csv, each packing seen at rest (its
+    structure alone), and the combined standard error, over the independent samples."""
+    view = [r for r in view if _f(r["seen_at_m_s"]) == 0.0]
+    if not view:
+        return []
+    t_low = min(_f(r["temperature_K"]) for r in view)
+    by: dict = {}
+    for (mat, u), values in independent_samples(
+            [r for r in view if _f(r["temperature_K"]) == t_low], column,
+            lambda r: (r["particles"], _f(r["U_target_m_s"]))).items():
+        by.setdefault(mat, {})[u] = mean_and_error(values)
+    out = []
+    for mat, by_u in sorted(by.items()):
+        if len(by_u) >= 2 and min(by_u) == 0.0:
+            (v0, e0), (v1, e1) = by_u[0.0], by_u[max(by_u)]
+            out.append((mat, t_low, max(by_u), v0, v1, math.hypot(e0, e1)))
+    return out
+
+
+def _view_claim(view, column: str, key: str, text: str, passes, scale: float, unit: str):
+    rows = _view_trend(view, column)
+    ok = None if not rows else all(passes(v0, v1, e) for *_, v0, v1, e in rows)
+    found = "; ".join(f"{m} {t - 273.15:.0f} °C: {v0 * scale:.3g} -> {v1 * scale:.3g} ± "
+                      f"{e * scale:.2g} {unit} (0 -> {u * 1e3:g} mm/s)"
+                      for m, t, u, v0, v1, e in rows)
+    return Claim(key, text, found or "no stationary and flowing DEM samples", _verdict(ok),
+                 "conduction/mpr_view.csv")
+
+
+def mpr_view_keff_falls(view: list[dict]) -> Claim:
+    """Beyond the paper's method, its claim from the packings: the DEM packings seen through
+    the MPR model (their near-wall layers in the MPR stack, the gap model fitted,
+    :mod:`granheat.mpr.layered_bed`), each at rest so that only its structure differs, give
+    a k_eff that falls with U: the fastest run's mean below the stationary run's by more
+    than the combined standard error, per particle type (Fig. 2a-b)."""
+    return _view_claim(view, "k_eff", "mpr_view_keff_falls",
+                       "k_eff falls with U, in the structure of the DEM packings seen through "
+                       "the MPR model (Fig. 2a-b from the packings; beyond the paper)",
+                       lambda k0, k1, e: k1 < k0 - e, 1.0, "W/m/K")
+
+
+def mpr_view_dair_rises(view: list[dict]) -> Claim:
+    """The same for D_air: the paper measures a rise of more than 50 % (Fig. 2c-d); here
+    the fastest run's D_air must exceed the stationary run's by more than 50 % and by more
+    than the combined standard error."""
+    return _view_claim(view, "D_air_m", "mpr_view_dair_rises",
+                       "D_air rises by more than 50 % with U, in the structure of the DEM "
+                       "packings seen through the MPR model (Fig. 2c-d from the packings; "
+                       "beyond the paper)",
+                       lambda d0, d1, e: d1 > 1.5 * d0 and d1 > d0 + e, 1e6, "um")
+
+
 def near_wall_below_bulk(keff: list[dict]) -> Claim:
     """The near-wall slab conducts less than the bulk cube (Fig. 3c: THW vs MPR): the mean
     over a run's slabs is below the mean over its cubes, for every run and temperature."""
@@ -319,6 +373,8 @@ def all_claims(folder: Path) -> list[Claim]:
             trajectory_diffusion_explains_air_gap(table("fig4d.csv")),
             packing_increment_explains_air_gap(table("fig4d.csv")),
             stationary_gap_is_the_packing(table("wall_gap.csv")),
+            mpr_view_keff_falls(table("conduction/mpr_view.csv")),
+            mpr_view_dair_rises(table("conduction/mpr_view.csv")),
             near_wall_below_bulk(table("conduction/keff.csv")),
             dem_keff_falls(table("conduction/keff.csv")),
             dem_keff_falls(table("conduction/keff.csv"), "mpr_depth")]

@@ -8,12 +8,16 @@ Outputs, relative to the study folder:
 - ``dem/<particles>_<U>mm_s/``: one DEM run folder each (``frames.h5``)
 - ``micromechanics/``: ``profiles.csv``, ``summary.csv`` and the figures of Figs. 3d, 3e, 4a-c,
   5, S5, S11
-- ``conduction/``: ``keff.csv`` (bulk cube and near-wall slab of every run, per temperature)
-- ``fig3c.csv``, ``figures/fig3c.png``; ``fig4d.csv``, ``figures/fig4d.png``
+- ``conduction/``: ``keff.csv`` (bulk cube and near-wall slabs of every run, per
+  temperature), ``wall_resistance.csv`` (R_NW, D_air, interior k of the wall-to-wall slabs)
+  and ``mpr_view.csv`` (the packings seen through the MPR model)
+- ``fig3c.csv``, ``figures/fig3c.png``; ``fig4d.csv``, ``figures/fig4d.png``;
+  ``wall_gap.csv``, ``figures/wall_gap.png``
 - ``claims.csv`` and ``report.html``
 """
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -161,8 +165,6 @@ def _fig1d(run, sweeps: Path, entries, summary) -> None:
 
 
 def _figs9(run) -> None:
-    from dataclasses import replace
-
     from granheat.mpr.presets import paper_case
     from granheat.mpr.sensitivity import plot_sensitivity, sensitivities
 
@@ -386,20 +388,26 @@ def step_conduction(run) -> None:
 
     from granheat.conduction import effective_conductivity
 
-    rows, walls = [], []
+    rows, walls, views = [], [], []
+    t_ref = min(run.study.conduction.temperatures)
     with Progress("conduction samples", BarColumn(), MofNCompleteColumn(),
                   TimeRemainingColumn(), disable=not run.progress, transient=True) as bar:
         task = bar.add_task("conduction", total=len(run.dem_cases))
         for particles, u, name in run.dem_cases:
             folder = run.folder / "dem" / name
             wall_axis = _wall_axis(folder)
-            for sample, frame, position, wall, packing, size in samples_of(folder):
+            samples = samples_of(folder)
+            last = max(s[1] for s in samples)
+            for sample, frame, position, wall, packing, size in samples:
                 head = {"run": name, "particles": particles, "U_target_m_s": u,
                         "sample": sample, "frame": frame, "position": position}
                 for t in run.study.conduction.temperatures:
                     if sample == "wall_to_wall":
-                        walls += _wall_rows(packing, t, wall_axis, particles,
-                                            {**head, "size_Dp": size})
+                        view = ((u, run.study.mpr.frequencies)
+                                if frame == last and t == t_ref else None)
+                        w, v = _wall_rows(packing, t, wall_axis, particles,
+                                          {**head, "size_Dp": size}, view)
+                        walls, views = walls + w, views + v
                         continue
                     result = effective_conductivity(packing, t, direction=wall_axis,
                                                     particles=particles)
@@ -411,12 +419,18 @@ def step_conduction(run) -> None:
     write_text(run.folder / "conduction" / "keff.csv", _csv(rows))
     if walls:
         write_text(run.folder / "conduction" / "wall_resistance.csv", _csv(walls))
+        write_text(run.folder / "conduction" / "mpr_view.csv", _csv(views))
 
 
-def _wall_rows(packing, temperature: float, wall_axis: int, particles: str,
-               head: dict) -> list[dict]:
+def _wall_rows(packing, temperature: float, wall_axis: int, particles: str, head: dict,
+               mpr_view: tuple | None = None) -> tuple[list[dict], list[dict]]:
     """Rows of wall_resistance.csv for a wall-to-wall slab at ``temperature`` [K], one per
-    wall: R_NW, D_air, the interior k and the first 1.3 D_p's conductivity."""
+    wall: R_NW, D_air, the interior k and the first 1.3 D_p's conductivity; and with
+    ``mpr_view`` = (U [m/s], frequencies [Hz]) the rows of mpr_view.csv: the k_eff and
+    D_air that the gap model fits to the sweep of the paper's MPR case with this slab's
+    near-wall layers (:mod:`granheat.mpr.layered_bed`), with the bed at rest
+    (``seen_at_m_s`` = 0: the structure alone) and, for a flowing run, moving at U (the
+    moving layers carry heat where the model's stagnant gap cannot)."""
     from granheat.conduction.wall_resistance import wall_resistance
     from granheat.micromechanics.samples import SLAB_SIZE_DP, WALL_INTERIOR_DP
 
@@ -426,12 +440,34 @@ def _wall_rows(packing, temperature: float, wall_axis: int, particles: str,
     res = wall_resistance(packing, temperature, wall_axis, particles=particles,
                           interior=(margin, hi - lo - margin))
     layer = res.layer_conductivity(SLAB_SIZE_DP[2] * d_p)
-    return [{**head, "wall": k, "temperature_K": temperature, "R_NW_m2K_W": r, "R_NW_err": e,
+    rows = [{**head, "wall": k, "temperature_K": temperature, "R_NW_m2K_W": r, "R_NW_err": e,
              "D_air_m": d, "D_air_err": e * res.gas_conductivity,
              "k_interior": res.conductivity, "k_interior_err": res.conductivity_error,
              "k_first_1.3Dp": kl, "n_interior": res.n_interior}
             for k, (r, e, d, kl) in enumerate(zip(res.resistance, res.resistance_error,
                                                   res.air_gap, layer, strict=True))]
+    if mpr_view is None:
+        return rows, []
+    from granheat.materials import material
+    from granheat.mpr.layered_bed import apparent_parameters, layered_case
+    from granheat.mpr.presets import paper_case
+
+    u, frequencies = mpr_view
+    grain = material(particles)
+    view = []
+    for seen_at in sorted({0.0, u}):   # the structure alone (at rest), and moving at U
+        model = replace(paper_case(particles, temperature, seen_at),
+                        frequencies=tuple(frequencies))
+        for k, zone in enumerate(res.profile):
+            bed = layered_case(model, zone.planes, zone.conductivity, zone.solid_fraction,
+                               res.conductivity, grain.value("particle_density", temperature),
+                               grain.value("specific_heat", temperature))
+            fit, misfit = apparent_parameters(bed, model)
+            view.append({**head, "wall": k, "temperature_K": temperature,
+                         "seen_at_m_s": seen_at, "D_air_m": fit["d_air"],
+                         "k_eff": fit["k_eff"], "rms_misfit": misfit,
+                         "layers": len(zone.conductivity)})
+    return rows, view
 
 
 def group_means(rows: list[dict], column: str, sample: bool = True) -> dict:
@@ -477,13 +513,15 @@ def step_comparison(run) -> None:
     rows = []
     fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 3.8),
                              squeeze=False)
-    path = folder / "conduction" / "wall_resistance.csv"
-    layer = {k + ("first_1.3Dp",): v for k, v in group_means(
-        read_csv(path), "k_first_1.3Dp", sample=False).items()} if path.exists() else {}
-    means = {**group_means(keff, "k_eff"), **layer}
+    means = {**group_means(keff, "k_eff"),
+             **_extra_means(folder / "conduction" / "wall_resistance.csv", "k_first_1.3Dp",
+                            "first_1.3Dp"),
+             **_extra_means(folder / "conduction" / "mpr_view.csv", "k_eff", "mpr_view",
+                            at_rest=True)}
     for ax, p in zip(axes[0], study.particles, strict=True):
         for sample, marker, color in (("bulk", "s-", "C0"), ("near_wall", "o-", "C1"),
-                                      ("mpr_depth", "D-", "C2"), ("first_1.3Dp", "v:", "C3")):
+                                      ("mpr_depth", "D-", "C2"), ("first_1.3Dp", "v:", "C3"),
+                                      ("mpr_view", "P--", "C5")):
             pts = sorted((u, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
                          if pp == p and smp == sample and math.isclose(t, t_ref))
             rows += [{"particles": p, "source": f"DEM {sample}", "U_m_s": u, "k_eff": k,
@@ -562,6 +600,20 @@ def step_comparison(run) -> None:
                                                  "dD_air_packing_m_err"]))
 
 
+def _extra_means(path: Path, column: str, sample: str, at_rest: bool = False) -> dict:
+    """:func:`group_means` of ``column`` of a per-wall table (wall_resistance.csv,
+    mpr_view.csv), keyed like keff.csv's with the name ``sample``; {} without the file.
+    ``at_rest``: only the rows of mpr_view.csv that see the structure alone."""
+    from granheat.study.claims import read_csv
+
+    if not path.exists():
+        return {}
+    rows = read_csv(path)
+    if at_rest:
+        rows = [r for r in rows if float(r["seen_at_m_s"]) == 0.0]
+    return {k + (sample,): v for k, v in group_means(rows, column, sample=False).items()}
+
+
 def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
     """The air gap of the packings' wall resistance (D_air = R_NW k_air, mean over walls
     and frames) against U at ``t_ref`` [K], beside the MPR fits (beyond the paper):
@@ -569,15 +621,17 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
     [m], standard error [m])}."""
     import matplotlib.pyplot as plt
 
-    from granheat.study.claims import read_csv
 
     study, folder = run.study, run.folder
-    path = folder / "conduction" / "wall_resistance.csv"
-    means = group_means(read_csv(path), "D_air_m", sample=False) if path.exists() else {}
-    out = {(p, u): (m, e) for (_, p, u, t), (m, e, _) in means.items()
-           if math.isclose(t, t_ref)}
-    rows = [{"particles": p, "source": "DEM packing", "U_m_s": u, "D_air_m": m,
-             "D_air_std": e} for (p, u), (m, e) in sorted(out.items())]
+    means = {**_extra_means(folder / "conduction" / "wall_resistance.csv", "D_air_m",
+                            "DEM packing"),
+             **_extra_means(folder / "conduction" / "mpr_view.csv", "D_air_m",
+                            "DEM through the MPR model", at_rest=True)}
+    at_t = {(p, u, source): (m, e) for (_, p, u, t, source), (m, e, _) in means.items()
+            if math.isclose(t, t_ref)}
+    out = {(p, u): v for (p, u, source), v in at_t.items() if source == "DEM packing"}
+    rows = [{"particles": p, "source": source, "U_m_s": u, "D_air_m": m, "D_air_std": e}
+            for (p, u, source), (m, e) in sorted(at_t.items())]
     rows += [{"particles": r["material"], "source": "MPR fit",
               "U_m_s": float(r["velocity_m_s"]), "D_air_m": float(r["mean"]),
               "D_air_std": _num(r["std"])} for r in mpr
@@ -586,14 +640,16 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
     fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 3.8),
                              squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
-        for source, marker, color in (("DEM packing", "v-", "C0"), ("MPR fit", "^-", "C1")):
+        for source, marker, color in (("DEM packing", "v-", "C0"), ("MPR fit", "^-", "C1"),
+                                      ("DEM through the MPR model", "P--", "C5")):
             pts = sorted((r["U_m_s"], r["D_air_m"], r["D_air_std"]) for r in rows
                          if r["particles"] == p and r["source"] == source)
             if pts:
                 u, d, e = np.array(pts).T
                 ax.errorbar(u * 1e3, d * 1e6, yerr=np.nan_to_num(e) * 1e6, fmt=marker,
-                            color=color, capsize=2, label=("R_NW k_air of the DEM packing" if
-                                              source == "DEM packing" else "MPR fit"))
+                            color=color, capsize=2,
+                            label={"DEM packing": "R_NW k_air of the DEM packing"}.get(
+                                source, source))
         _velocity_panel(ax, r"$D_{air}$ (µm)", p, t_ref)
     _save_figure_and_table(fig, folder, "wall_gap", rows,
                            ["particles", "source", "U_m_s", "D_air_m", "D_air_std"])
@@ -691,6 +747,7 @@ def step_report(run) -> None:
                  "micromechanics/summary.csv"),
                 ("k_eff of DEM samples", "conduction/keff.csv"),
                 ("Wall resistance of DEM samples", "conduction/wall_resistance.csv"),
+                ("DEM samples seen through the MPR model", "conduction/mpr_view.csv"),
                 ("Fig. 4d data", "fig4d.csv")],
         timings=timings,
         notes=["MPR sweeps are SYNTHETIC unless the study names measured files: the forward "
