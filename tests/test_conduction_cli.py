@@ -87,6 +87,26 @@ def test_cli_wall_gap_prints_and_tabulates_both_walls(tmp_path, capsys):
         assert r[5] == pytest.approx(r[3] * air.conductivity(r[0] + 273.15), rel=1e-6)
 
 
+def test_cli_wall_gap_mpr_view_matches_the_library(tmp_path, capsys):
+    # --mpr-view prints and tabulates what seen_by_mpr returns for each wall's layers
+    from granheat.conduction.wall_resistance import wall_resistance
+    from granheat.mpr.layered_bed import seen_by_mpr
+
+    bed = random_packing(400, D / 2, seed=2, wall_axis=1)
+    path = write_packing(tmp_path / "bed.npz", bed)
+    main(["wall-gap", str(path), "-T", "300degC", "-d", "y", "--mpr-view", "--velocity",
+          "5 mm/s", "--table", str(tmp_path / "gap.csv")])
+    assert capsys.readouterr().out.count("through the MPR gap model at 5 mm/s") == 2
+    rows = [line.split(",") for line in (tmp_path / "gap.csv").read_text().splitlines()]
+    assert rows[0][-4:] == ["mpr_velocity_m_s", "mpr_D_air_m", "mpr_k_eff_W_m_K",
+                            "mpr_rms_misfit"]
+    gap = bed.hi[1] - bed.lo[1]
+    res = wall_resistance(bed, 573.15, "y", interior=(2 * D, gap - 2 * D))
+    fit, _ = seen_by_mpr(res.profile[1], res.conductivity, "hsp-40-70", 573.15, 0.005)
+    assert float(rows[2][-3]) == pytest.approx(fit["d_air"], rel=1e-6)
+    assert float(rows[2][-2]) == pytest.approx(fit["k_eff"], rel=1e-6)
+
+
 @pytest.mark.parametrize("args, message", [(["--interior", "-1"], "--interior"),
                                            (["--interior", "4"], "near < far"),
                                            (["-d", "x"], "wall at both faces")])

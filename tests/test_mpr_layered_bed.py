@@ -44,3 +44,30 @@ def test_layered_case_rejects_what_is_not_a_layering():
                            ([0.0, 1e-4], [0.2], [1.2]), ([1e-4, 0.0], [0.2], [0.5])):
         with pytest.raises(ConfigError, match="layered bed"):
             layered_case(case, planes, k, phi, 0.4, RHO_S, 800.0)
+
+
+def test_a_slab_profile_becomes_moving_layers_that_add_up_to_the_jump():
+    # A random bed between walls: the layers in front of the first wall telescope to the
+    # temperature drop at the last plane, which lies on the interior line up to the scatter
+    # of the bins' mean temperatures (a few per cent), so their resistance is R_NW + p/k;
+    # they move with the bed and weigh phi rho_s.
+    from granheat.conduction.wall_resistance import wall_resistance
+    from granheat.testing import random_packing
+
+    d_p = 404e-6
+    bed = random_packing(400, d_p / 2, seed=2, wall_axis=1)
+    gap = bed.hi[1] - bed.lo[1]
+    res = wall_resistance(bed, 573.15, "y", interior=(2 * d_p, gap - 2 * d_p))
+    zone = res.profile[0]
+    case = layered_case(paper_case("hsp-40-70", 573.15, 0.004), zone.planes,
+                        zone.conductivity, zone.solid_fraction, res.conductivity, RHO_S, 800.0)
+    layers = case.layers[3:]
+    assert len(layers) >= 2 and all(x.velocity == 0.004 for x in layers)
+    depth = sum(x.thickness for x in layers)
+    assert depth == pytest.approx(zone.planes[-1], rel=1e-12)
+    resistance = sum(x.thickness / x.conductivity for x in layers)
+    k_air = case.layer("air_gap").conductivity
+    assert resistance == pytest.approx(res.air_gap[0] / k_air + depth / res.conductivity,
+                                       rel=0.05)
+    assert all(0.2 * RHO_S < x.density < 0.8 * RHO_S for x in layers)
+    assert case.bed.conductivity == res.conductivity

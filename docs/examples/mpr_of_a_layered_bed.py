@@ -38,7 +38,7 @@ import numpy as np
 from granheat.conduction.wall_resistance import wall_resistance
 from granheat.materials import material
 from granheat.mpr.forward import sweep
-from granheat.mpr.layered_bed import apparent_parameters, layered_case
+from granheat.mpr.layered_bed import apparent_parameters, layered_case, seen_by_mpr
 from granheat.mpr.presets import paper_case
 from granheat.packing import read_packing
 from granheat.units import to_si
@@ -68,28 +68,19 @@ def layered(u: float, d_air: float, k: float, thickness: float):
                         case.bed.specific_heat), k_layer
 
 
-def profile_bed(slab_path, u: float, direction: str = "y"):
+def fit_profile(slab_path, u: float, direction: str = "y"):
     """The paper's case with the layers of a DEM wall-to-wall slab in front of its first
-    wall (no gap), then the interior k; returns (case, its WallResistance)."""
+    wall (no gap), then the interior k, through the gap model (``seen_by_mpr``)."""
     slab = read_packing(slab_path)
     axis = "xyz".index(direction)
     walls = sorted(w.position for w in slab.walls if w.axis == axis)
     d_p = float(np.mean(2 * slab.radii))
     res = wall_resistance(slab, T, direction, interior=(2 * d_p, walls[1] - walls[0] - 2 * d_p))
-    zone = res.profile[0]
-    grain = material("hsp-40-70")
-    case = layered_case(gap_model(u, res.air_gap[0], res.conductivity), zone.planes,
-                        zone.conductivity, zone.solid_fraction, res.conductivity,
-                        grain.value("particle_density", T), grain.value("specific_heat", T))
-    return case, res
-
-
-def fit_profile(slab_path, u: float, direction: str = "y"):
-    case, res = profile_bed(slab_path, u, direction)
-    fit, misfit = apparent_parameters(case, gap_model(u, 20e-6, 0.3))
+    fit, misfit = seen_by_mpr(res.profile[0], res.conductivity, "hsp-40-70", T, u)
     print(f"{slab_path}: U = {u * 1e3:g} mm/s; the packing: R_NW k_air = "
           f"{res.air_gap[0] * 1e6:.1f} um, interior k = {res.conductivity:.3f} W/m/K; "
-          f"{len(case.layers) - 3} layers over {res.profile[0].planes[-1] * 1e6:.0f} um")
+          f"{len(res.profile[0].conductivity)} layers over "
+          f"{res.profile[0].planes[-1] * 1e6:.0f} um")
     print(f"  through the MPR model: D_air = {fit['d_air'] * 1e6:.1f} um, k_eff = "
           f"{fit['k_eff']:.3f} W/m/K, rms misfit {100 * misfit:.2f} %")
 

@@ -61,10 +61,15 @@ def wall_gap(
     particles: str = typer.Option("hsp-40-70", help="Particle material (name or .toml)."),
     interior: float = typer.Option(2.0, help="Particles further than this many mean "
                                              "diameters from both walls enter the line."),
+    mpr_view: bool = typer.Option(False, "--mpr-view",
+                                  help="Also fit the paper's MPR gap model to the bed with "
+                                       "these near-wall layers (hsp-40-70, cp-40-100)."),
+    velocity: str = typer.Option("0 m/s", help="Bed velocity for --mpr-view."),
     table: Path = typer.Option(None, help="Write the results (CSV) here."),
 ):
     """Near-wall resistance R_NW of each wall of PACKING and its air gap D_air = R_NW k_air
-    (the temperature jump at the wall; beyond the paper, docs/conduction.md)."""
+    (the temperature jump at the wall; beyond the paper, docs/conduction.md); with
+    --mpr-view, the D_air and k_eff that MPR's gap model would report for the bed."""
     import numpy as np
 
     from granheat.conduction.network import axis_index
@@ -76,13 +81,16 @@ def wall_gap(
     if not (interior >= 0.0):
         raise ConfigError(f"--interior {interior!r}: expected a number of diameters >= 0")
     temps = [to_si(t, "K", "--temperature") for t in temperature.split(",") if t.strip()]
+    u = to_si(velocity, "m/s", "--velocity")
     bed = read_packing(packing)
     axis = axis_index(direction)
     d_p = float(np.mean(2.0 * bed.radii))
     walls = [w.position for w in bed.walls if w.axis == axis]  # the order of the result
     margin = interior * d_p
     lines = ["T_degC,wall,position_m,R_NW_m2K_W,R_NW_err,D_air_m,D_air_err,"
-             "k_interior_W_m_K,k_interior_err"]
+             "k_interior_W_m_K,k_interior_err"
+             + (",mpr_velocity_m_s,mpr_D_air_m,mpr_k_eff_W_m_K,mpr_rms_misfit" if mpr_view
+                else "")]
     for t in temps:
         span = (margin, (max(walls) - min(walls) - margin) if walls else np.inf)
         res = wall_resistance(bed, t, axis, interior=span, particles=particles)
@@ -94,7 +102,16 @@ def wall_gap(
             err = e * res.gas_conductivity
             typer.echo(f"  wall {k} at {position:.6g} m: R_NW = {r:.4g} m2K/W, D_air = "
                        f"{gap * 1e6:.2f} +- {err * 1e6:.2f} um ({gap / d_p:.3f} D_p)")
-            lines.append(f"{t - 273.15:.6g},{k},{position:.9g},{r:.9g},{e:.9g},{gap:.9g},"
-                         f"{err:.9g},{res.conductivity:.9g},{res.conductivity_error:.9g}")
+            line = (f"{t - 273.15:.6g},{k},{position:.9g},{r:.9g},{e:.9g},{gap:.9g},"
+                    f"{err:.9g},{res.conductivity:.9g},{res.conductivity_error:.9g}")
+            if mpr_view:
+                from granheat.mpr.layered_bed import seen_by_mpr
+
+                fit, misfit = seen_by_mpr(res.profile[k], res.conductivity, particles, t, u)
+                typer.echo(f"    through the MPR gap model at {u * 1e3:g} mm/s: D_air = "
+                           f"{fit['d_air'] * 1e6:.2f} um, k_eff = {fit['k_eff']:.4f} W/m/K "
+                           f"(rms misfit {100 * misfit:.1f} %)")
+                line += f",{u:.9g},{fit['d_air']:.9g},{fit['k_eff']:.9g},{misfit:.9g}"
+            lines.append(line)
     if table is not None:
         write_text(table, "\n".join(lines) + "\n")

@@ -57,3 +57,24 @@ def apparent_parameters(layered: Case, model: Case):
     fit = fit_sweep(SweepData(np.asarray(data.frequencies), data.amplitude), model)
     misfit = float(np.sqrt(np.mean((fit.residuals / data.amplitude) ** 2)))  # K / K
     return fit, misfit
+
+
+def seen_by_mpr(zone, interior: float, particles: str, temperature: float, velocity: float,
+                frequencies=None):
+    """What MPR's gap model reports for a packing: the paper's case (Table S1) for
+    ``particles`` at ``temperature`` [K] and ``velocity`` [m/s] (``frequencies`` [Hz], default
+    Table S1's), with the near-wall layers ``zone``
+    (:class:`~granheat.conduction.wall_resistance.WallLayers`) in front of the ``interior``
+    conductivity [W/m/K], fitted from the paper's reported values. Returns (FitResult, rms
+    misfit [-])."""
+    from granheat.materials import material
+    from granheat.mpr.presets import paper_case
+
+    model = paper_case(particles, temperature, velocity)
+    if frequencies is not None:
+        model = replace(model, frequencies=tuple(frequencies))
+    grain = material(particles)
+    bed = layered_case(model, zone.planes, zone.conductivity, zone.solid_fraction, interior,
+                       grain.value("particle_density", temperature),
+                       grain.value("specific_heat", temperature))
+    return apparent_parameters(bed, model)

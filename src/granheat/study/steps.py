@@ -448,21 +448,14 @@ def _wall_rows(packing, temperature: float, wall_axis: int, particles: str, head
                                                   res.air_gap, layer, strict=True))]
     if mpr_view is None:
         return rows, []
-    from granheat.materials import material
-    from granheat.mpr.layered_bed import apparent_parameters, layered_case
-    from granheat.mpr.presets import paper_case
+    from granheat.mpr.layered_bed import seen_by_mpr
 
     u, frequencies = mpr_view
-    grain = material(particles)
     view = []
     for seen_at in sorted({0.0, u}):   # the structure alone (at rest), and moving at U
-        model = replace(paper_case(particles, temperature, seen_at),
-                        frequencies=tuple(frequencies))
         for k, zone in enumerate(res.profile):
-            bed = layered_case(model, zone.planes, zone.conductivity, zone.solid_fraction,
-                               res.conductivity, grain.value("particle_density", temperature),
-                               grain.value("specific_heat", temperature))
-            fit, misfit = apparent_parameters(bed, model)
+            fit, misfit = seen_by_mpr(zone, res.conductivity, particles, temperature, seen_at,
+                                      frequencies)
             view.append({**head, "wall": k, "temperature_K": temperature,
                          "seen_at_m_s": seen_at, "D_air_m": fit["d_air"],
                          "k_eff": fit["k_eff"], "rms_misfit": misfit,
