@@ -91,8 +91,8 @@ def wall_gap(
              "k_interior_W_m_K,k_interior_err"
              + (",mpr_velocity_m_s,mpr_D_air_m,mpr_k_eff_W_m_K,mpr_rms_misfit" if mpr_view
                 else "")]
+    span = (margin, (max(walls) - min(walls) - margin) if walls else np.inf)
     for t in temps:
-        span = (margin, (max(walls) - min(walls) - margin) if walls else np.inf)
         res = wall_resistance(bed, t, axis, interior=span, particles=particles)
         typer.echo(f"T = {t - 273.15:.1f} degC: interior k = {res.conductivity:.4f} "
                    f"+- {res.conductivity_error:.4f} W/m/K ({res.n_interior} particles)")

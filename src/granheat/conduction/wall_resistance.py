@@ -90,8 +90,8 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     bins are skipped).
     """
     axis = axis_index(direction)
-    walls = [w for w in packing.walls if w.axis == axis]
-    if len(walls) != 2 or {w.normal for w in walls} != {1, -1}:
+    walls = [(k, w) for k, w in enumerate(packing.walls) if w.axis == axis]
+    if len(walls) != 2 or {w.normal for _, w in walls} != {1, -1}:
         raise ConfigError("wall_resistance: the sample needs a wall at both faces along "
                           f"{'xyz'[axis]} (a wall-to-wall slab)")
     near, far = (float(v) for v in interior)
@@ -100,9 +100,9 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     props = properties if properties is not None else bed_properties(temperature, particles)
     net = ThermalNetwork(props, wall_boundary=True, **options).compute(packing, axis)
     t_particles, t_walls = net.temperatures
-    hot = next(k for k, w in enumerate(packing.walls) if w.axis == axis and w.normal == 1)
+    hot = next(w for _, w in walls if w.normal == 1)
     z = packing.centres[:, axis]
-    depth = z - packing.walls[hot].position
+    depth = z - hot.position
     chosen = (depth >= near) & (depth <= far) & np.isfinite(t_particles)
     n = int(chosen.sum())
     if n < 3:
@@ -119,9 +119,7 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
         raise DataError("wall_resistance: the interior temperature does not fall from the hot "
                         "wall to the cold one")
     resistance, errors = [], []
-    for k, w in enumerate(packing.walls):
-        if w.axis != axis:
-            continue
+    for k, w in walls:
         line = coef[0] + slope * w.position
         sign = 1.0 if w.normal == 1 else -1.0
         resistance.append(float(sign * (t_walls[k] - line) / q))
@@ -132,8 +130,7 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     k_air = props.gas_conductivity
     area = float(np.prod(np.delete(packing.size, axis)))
     profile = tuple(_wall_layers(packing, axis, w, t_walls[k], t_particles, q, near, layers,
-                                 area)
-                    for k, w in enumerate(packing.walls) if w.axis == axis)
+                                 area) for k, w in walls)
     return WallResistance(tuple(resistance), tuple(errors),
                           tuple(r * k_air for r in resistance), k_interior, k_error, k_air, n,
                           props.temperature, profile)

@@ -252,6 +252,22 @@ def stationary_gap_is_the_packing(wall_gap: list[dict]) -> Claim:
                  _verdict(ok), "wall_gap.csv")
 
 
+def _rest_and_fastest(rows: list[dict], column: str, group) -> list[tuple]:
+    """Per ``group(row)``: (group, U_top [m/s], stationary mean, fastest run's mean, their
+    combined standard error) of ``column`` over the independent samples, for the groups
+    with a stationary run and a flowing one."""
+    by: dict = {}
+    for key, values in independent_samples(
+            rows, column, lambda r: (group(r), _f(r["U_target_m_s"]))).items():
+        by.setdefault(key[0], {})[key[1]] = mean_and_error(values)
+    out = []
+    for g, by_u in sorted(by.items()):
+        if len(by_u) >= 2 and min(by_u) == 0.0:
+            (v0, e0), (v1, e1) = by_u[0.0], by_u[max(by_u)]
+            out.append((g, max(by_u), v0, v1, math.hypot(e0, e1)))
+    return out
+
+
 def _view_trend(view: list[dict], column: str):
     """Per particle type (at the lowest temperature of the table): the stationary and the
     fastest run's mean of ``column`` of mpr_view.csv, each packing seen at rest (its
@@ -260,17 +276,9 @@ def _view_trend(view: list[dict], column: str):
     if not view:
         return []
     t_low = min(_f(r["temperature_K"]) for r in view)
-    by: dict = {}
-    for (mat, u), values in independent_samples(
-            [r for r in view if _f(r["temperature_K"]) == t_low], column,
-            lambda r: (r["particles"], _f(r["U_target_m_s"]))).items():
-        by.setdefault(mat, {})[u] = mean_and_error(values)
-    out = []
-    for mat, by_u in sorted(by.items()):
-        if len(by_u) >= 2 and min(by_u) == 0.0:
-            (v0, e0), (v1, e1) = by_u[0.0], by_u[max(by_u)]
-            out.append((mat, t_low, max(by_u), v0, v1, math.hypot(e0, e1)))
-    return out
+    return [(mat, t_low, u, v0, v1, e) for mat, u, v0, v1, e in _rest_and_fastest(
+        [r for r in view if _f(r["temperature_K"]) == t_low], column,
+        lambda r: r["particles"])]
 
 
 def _view_claim(view, column: str, key: str, text: str, passes, scale: float, unit: str):
@@ -331,18 +339,9 @@ def dem_keff_falls(keff: list[dict], sample: str = "near_wall") -> Claim:
     (:func:`independent_samples`). The MPR claim above tests the fits of the sweeps; this
     one tests the packings themselves. ``sample`` "near_wall" (the paper's 1.3 D_p slab)
     or "mpr_depth" (3 D_p, what MPR probes; beyond the paper)."""
-    groups: dict = {}
-    chosen = [r for r in keff if r["sample"] == sample]
-    for (mat, t, u), values in independent_samples(
-            chosen, "k_eff", lambda r: (r["particles"], r["temperature_K"],
-                                        _f(r["U_target_m_s"]))).items():
-        groups.setdefault((mat, t), {})[u] = mean_and_error(values)
-    results = []
-    for (mat, t), by_u in sorted(groups.items()):
-        if len(by_u) < 2 or min(by_u) != 0.0:
-            continue
-        (k0, e0), (k1, e1) = by_u[0.0], by_u[max(by_u)]
-        results.append((mat, _f(t), max(by_u), k0, k1, bool(k1 < k0 - math.hypot(e0, e1))))
+    results = [(mat, _f(t), u, k0, k1, bool(k1 < k0 - e)) for (mat, t), u, k0, k1, e in
+               _rest_and_fastest([r for r in keff if r["sample"] == sample], "k_eff",
+                                 lambda r: (r["particles"], r["temperature_K"]))]
     ok = None if not results else all(r[-1] for r in results)
     found = "; ".join(f"{m} {t - 273.15:.0f} °C: {k0:.3f} -> {k1:.3f} W/m/K (0 -> "
                       f"{u * 1e3:g} mm/s)" for m, t, u, k0, k1, _ in results)
