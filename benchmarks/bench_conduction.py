@@ -6,9 +6,12 @@
    300 degC) at 16 voxels per diameter;
 3. the network of the same 5 D_p cube (baseline), and ZBS;
 4. the wall resistance (R_NW, D_air) of a 1,000-particle random bed between two walls, and
-   the plain Eq. 2 solve of the same bed (baseline: the line fit's overhead).
-Prints wall times and the ratios voxel/network, network(45,900)/network(cube) and
-wall resistance/Eq. 2.
+   the plain Eq. 2 solve of the same bed (baseline: the line fit's overhead);
+5. the voxel wall resistance (the resolved check) of a 300-particle walled bed at 12
+   voxels per diameter, and the plain voxel Eq. 2 solve of that bed (baseline: the
+   overhead of the particle means and the line).
+Prints wall times and the ratios voxel/network, network(45,900)/network(cube),
+wall resistance/Eq. 2 and voxel wall resistance/voxel Eq. 2.
 """
 
 import argparse
@@ -19,7 +22,7 @@ import numpy as np
 from granheat.conduction import bed_properties, effective_conductivity
 from granheat.conduction.network import ThermalNetwork, pair_network
 from granheat.conduction.voxel import VoxelConduction
-from granheat.conduction.wall_resistance import wall_resistance
+from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resistance
 from granheat.packing import Packing
 from granheat.testing import random_packing
 
@@ -88,6 +91,18 @@ def main(argv=None):
           f"{walled.conductivity:.4f} W/m/K in {t_wall * 1e3:.1f} ms; Eq. 2 of the same bed "
           f"{plain.value:.4f} W/m/K in {t_plain * 1e3:.1f} ms")
     print(f"ratio wall resistance/Eq. 2 = {t_wall / t_plain:.2f}")
+    small = random_packing(300, DIAMETER / 2, solid_fraction=0.58, seed=3, wall_axis=1)
+    gap = small.hi[1] - small.lo[1]
+    ks, kg = props.solid_conductivity, props.gas_conductivity
+    vox_wall, t_vox_wall = timed(lambda: voxel_wall_resistance(
+        small, ks, kg, "y", interior=(DIAMETER, gap - DIAMETER), resolution=12), 2)
+    vox_plain, t_vox_plain = timed(lambda: VoxelConduction(ks, kg, resolution=12)
+                                   .compute(small, "y").result, 2)
+    print(f"voxel wall resistance, {small.n} particles at 12/D "
+          f"({vox_plain.details['voxels']} voxels): D_air = {vox_wall.air_gap[0] * 1e6:.1f}, "
+          f"{vox_wall.air_gap[1] * 1e6:.1f} um (continuum gas) in {t_vox_wall:.1f} s; voxel "
+          f"Eq. 2 of the same bed in {t_vox_plain:.1f} s")
+    print(f"ratio voxel wall resistance/voxel Eq. 2 = {t_vox_wall / t_vox_plain:.2f}")
 
 
 if __name__ == "__main__":

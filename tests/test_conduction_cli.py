@@ -107,9 +107,29 @@ def test_cli_wall_gap_mpr_view_matches_the_library(tmp_path, capsys):
     assert float(rows[2][-2]) == pytest.approx(fit["k_eff"], rel=1e-6)
 
 
+def test_cli_wall_gap_voxel_model_matches_the_library(tmp_path, capsys):
+    # --model voxel prints and tabulates voxel_wall_resistance with the bed's k_s and k_air
+    from granheat.conduction.properties import bed_properties
+    from granheat.conduction.wall_resistance import voxel_wall_resistance
+
+    bed = random_packing(150, D / 2, seed=2, wall_axis=1, solid_fraction=0.58)
+    path = write_packing(tmp_path / "bed.npz", bed)
+    main(["wall-gap", str(path), "-T", "300degC", "-d", "y", "--interior", "1.5",
+          "--model", "voxel", "--resolution", "6", "--table", str(tmp_path / "gap.csv")])
+    assert capsys.readouterr().out.count("D_air =") == 2
+    props = bed_properties(573.15)
+    gap = bed.hi[1] - bed.lo[1]
+    res = voxel_wall_resistance(bed, props.solid_conductivity, props.gas_conductivity, "y",
+                                interior=(1.5 * D, gap - 1.5 * D), resolution=6)
+    rows = [line.split(",") for line in (tmp_path / "gap.csv").read_text().splitlines()]
+    assert [float(r[5]) for r in rows[1:]] == pytest.approx(res.air_gap, rel=1e-6)
+
+
 @pytest.mark.parametrize("args, message", [(["--interior", "-1"], "--interior"),
                                            (["--interior", "4"], "near < far"),
-                                           (["-d", "x"], "wall at both faces")])
+                                           (["-d", "x"], "wall at both faces"),
+                                           (["--model", "fem"], "network or voxel"),
+                                           (["--model", "voxel", "--mpr-view"], "network model")])
 def test_cli_wall_gap_bad_input_is_one_line(tmp_path, capsys, args, message):
     bed = random_packing(400, D / 2, seed=2, wall_axis=1)
     path = write_packing(tmp_path / "bed.npz", bed)

@@ -88,3 +88,67 @@ def test_wall_to_wall_slab_spans_the_channel_and_keeps_both_walls():
     assert slab.n == 4 * 5 * 10  # 4 x 5 columns of the 10 layers between the walls
     with pytest.raises(ConfigError, match="two walls"):
         wall_to_wall_slab(frame, WallGeometry(axis=1, walls=((0.0, 1),), flow_axis=2))
+
+
+def test_voxel_jump_vanishes_at_walls_on_the_symmetry_planes_of_a_lattice():
+    # A simple cubic array is mirror-symmetric about its sphere-centre planes and about the
+    # planes midway between its layers, so with the flux across them both are isothermal.
+    # Walls on the mid-planes therefore leave the periodic solution unchanged: the jump is
+    # zero and the interior line has the periodic lattice's slope. It holds in the discrete
+    # problem too: the wall's face conductance 2 k h to T_m = (T1 + T2)/2 carries what the
+    # mirrored voxel pair exchanged, k h (T1 - T2). The grid must share the symmetry: 14
+    # voxels per cell (16 per diameter, spacing 1.75 r) put no voxel centre or subsample on
+    # a sphere surface, where rounding would break the tie. Solver tolerance 1e-10: 1e-8.
+    from granheat.conduction.voxel import VoxelConduction
+    from granheat.conduction.wall_resistance import voxel_wall_resistance
+    from granheat.packing import Packing, Wall
+
+    a = 1.75 * R
+    periodic = simple_cubic((3, 3, 6), R, overlap=2 * R - a)
+    top = float(periodic.hi[2])
+    walled = Packing(periodic.centres, periodic.radii, periodic.lo, periodic.hi,
+                     [True, True, False], (Wall(2, 0.0, +1), Wall(2, top, -1)))
+    res = voxel_wall_resistance(walled, 10.0, 1.0, "z", interior=(2 * a, 4 * a),
+                                resolution=16)
+    k = VoxelConduction(10.0, 1.0, resolution=16).compute(
+        simple_cubic(1, R, overlap=2 * R - a), "z").result.value
+    assert res.conductivity == pytest.approx(k, rel=1e-8)
+    scale = top / k  # the resistance of the whole sample [m2 K/W]
+    assert max(abs(r) for r in res.resistance) < 1e-8 * scale
+    assert res.n_interior == 9 * 2 and res.air_gap == res.resistance  # k_gas = 1
+    # walls off the box faces cannot be held by the voxel solver
+    inner = Packing(periodic.centres, periodic.radii, periodic.lo, periodic.hi + [0, 0, R],
+                    [True, True, False], (Wall(2, 0.0, +1), Wall(2, top, -1)))
+    with pytest.raises(ConfigError, match="box faces"):
+        voxel_wall_resistance(inner, 10.0, 1.0, "z", interior=(2 * a, 4 * a), resolution=8)
+
+
+@pytest.mark.slow
+def test_network_wall_jump_against_the_resolved_voxel_jump_at_the_papers_contrast():
+    # A walled random packing (radii inflated 3 %: necks of ~0.25 r that a grid resolves),
+    # k_s/k_g = 100 (HSP in air: 117 at 300 degC, 71 at 650 degC), continuum gas. Voxel
+    # jumps (mean of both walls, um of gas of k_g = 1): 2.21, 2.58 and 2.84 at 12, 16 and
+    # 24 voxels/D, growing as the staircase necks are resolved (first order). The order-1
+    # Richardson value from 12 and 16/D, 3.69, is an upper estimate of the converged jump
+    # (the 24/D value lies below its line, 2.95), as in test_conduction_network. The
+    # network gives 4.44: it overestimates the jump, by 20 % on that estimate and 56 % on
+    # the 24/D value. The test holds the claim of docs/conduction.md: above the upper
+    # estimate, and by less than half of it. (At k_s/k_g = 10 the network's jump is twice
+    # the voxel's: the wall edge carries too much body resistance, docs/conduction.md.)
+    from dataclasses import replace
+
+    from granheat.conduction.properties import BedProperties
+    from granheat.conduction.wall_resistance import voxel_wall_resistance
+
+    pk = random_packing(300, R, solid_fraction=0.58, wall_axis=2, seed=3)
+    pk = replace(pk, radii=pk.radii * 1.03)
+    window = (4 * R, pk.hi[2] - 4 * R)
+    v12, v16 = (np.mean(voxel_wall_resistance(pk, 100.0, 1.0, "z", interior=window,
+                                              resolution=n, solver="amg-cg").resistance)
+                for n in (12, 16))
+    reference = (16 * v16 - 12 * v12) / (16 - 12)
+    props = BedProperties(573.15, 101325.0, 100.0, 1.0, 0.0, 0.0, 0.0, 2 * R)
+    net = wall_resistance(pk, 573.15, "z", interior=window, properties=props,
+                          contact="geometric")
+    assert v12 < v16 < reference  # the jump grows as the necks are resolved
+    assert reference < np.mean(net.resistance) < 1.5 * reference

@@ -61,6 +61,10 @@ def wall_gap(
     particles: str = typer.Option("hsp-40-70", help="Particle material (name or .toml)."),
     interior: float = typer.Option(2.0, help="Particles further than this many mean "
                                              "diameters from both walls enter the line."),
+    model: str = typer.Option("network", "--model", "-m",
+                              help="network, or voxel (the resolved check: continuum gas, "
+                                   "no radiation)."),
+    resolution: int = typer.Option(16, help="Voxels per particle diameter (voxel model)."),
     mpr_view: bool = typer.Option(False, "--mpr-view",
                                   help="Also fit the paper's MPR gap model to the bed with "
                                        "these near-wall layers (hsp-40-70, cp-40-100)."),
@@ -69,17 +73,23 @@ def wall_gap(
 ):
     """Near-wall resistance R_NW of each wall of PACKING and its air gap D_air = R_NW k_air
     (the temperature jump at the wall; beyond the paper, docs/conduction.md); with
-    --mpr-view, the D_air and k_eff that MPR's gap model would report for the bed."""
+    --mpr-view, the D_air and k_eff that MPR's gap model would report for the bed. With
+    --model voxel the jump comes from the resolved voxel solution instead of the network."""
     import numpy as np
 
     from granheat.conduction.network import axis_index
-    from granheat.conduction.wall_resistance import wall_resistance
+    from granheat.conduction.properties import bed_properties
+    from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resistance
     from granheat.errors import ConfigError
     from granheat.outputs import write_text
     from granheat.packing import read_packing
 
     if not (interior >= 0.0):
         raise ConfigError(f"--interior {interior!r}: expected a number of diameters >= 0")
+    if model not in ("network", "voxel"):
+        raise ConfigError(f"--model {model!r}: expected network or voxel")
+    if model == "voxel" and mpr_view:
+        raise ConfigError("--mpr-view needs the network model (the voxel gives no layers)")
     temps = [to_si(t, "K", "--temperature") for t in temperature.split(",") if t.strip()]
     u = to_si(velocity, "m/s", "--velocity")
     bed = read_packing(packing)
@@ -93,7 +103,12 @@ def wall_gap(
                 else "")]
     span = (margin, (max(walls) - min(walls) - margin) if walls else np.inf)
     for t in temps:
-        res = wall_resistance(bed, t, axis, interior=span, particles=particles)
+        if model == "voxel":
+            props = bed_properties(t, particles)
+            res = voxel_wall_resistance(bed, props.solid_conductivity, props.gas_conductivity,
+                                        axis, interior=span, resolution=resolution)
+        else:
+            res = wall_resistance(bed, t, axis, interior=span, particles=particles)
         typer.echo(f"T = {t - 273.15:.1f} degC: interior k = {res.conductivity:.4f} "
                    f"+- {res.conductivity_error:.4f} W/m/K ({res.n_interior} particles)")
         for k, (position, r, e, gap) in enumerate(zip(walls, res.resistance,

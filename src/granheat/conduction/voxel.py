@@ -21,35 +21,53 @@ from granheat.errors import ConfigError
 from granheat.packing import Packing
 
 
+def _sphere_voxels(packing: Packing, shape):
+    """For each sphere, the voxel index ranges (ix, iy, iz) of its bounding box in a grid of
+    ``shape`` over the box (periodic axes wrap, others are clipped) and the mask (3-D) of
+    the voxels whose centre lies inside it."""
+    shape = np.asarray(shape)
+    h = packing.size / shape
+    for c, r in zip(packing.centres - packing.lo, packing.radii, strict=True):
+        ranges = []
+        for axis in range(3):
+            first = int(np.floor((c[axis] - r) / h[axis] - 0.5))
+            last = int(np.ceil((c[axis] + r) / h[axis] - 0.5))
+            index = np.arange(first, last + 1)
+            centre = (index + 0.5) * h[axis]
+            if packing.periodic[axis]:
+                index = np.mod(index, shape[axis])
+            else:
+                keep = (index >= 0) & (index < shape[axis])
+                index, centre = index[keep], centre[keep]
+            ranges.append((index, (centre - c[axis]) ** 2))
+        (ix, dx), (iy, dy), (iz, dz) = ranges
+        yield (ix, iy, iz), dx[:, None, None] + dy[None, :, None] + dz[None, None, :] < r * r
+
+
 def voxelise(packing: Packing, spacing: float, subsamples: int = 1) -> np.ndarray:
     """Solid volume fraction (nx, ny, nz) [-] of voxels of edge ~``spacing`` [m] (each box
     edge is split into a whole number of voxels, so the edges differ from ``spacing`` by
     < 1/n), sampled at ``subsamples``^3 points per voxel (1: a voxel is solid when its
     centre is inside a sphere)."""
     counts = np.maximum(np.round(packing.size / spacing).astype(int), 1)
-    h = packing.size / counts
     s = int(subsamples)
-    fine = counts * s
-    solid = np.zeros(tuple(fine), bool)
-    hf = h / s
-    for c, r in zip(packing.centres - packing.lo, packing.radii, strict=True):
-        ranges = []
-        for axis in range(3):
-            first = int(np.floor((c[axis] - r) / hf[axis] - 0.5))
-            last = int(np.ceil((c[axis] + r) / hf[axis] - 0.5))
-            index = np.arange(first, last + 1)
-            centre = (index + 0.5) * hf[axis]
-            if packing.periodic[axis]:
-                index = np.mod(index, fine[axis])
-            else:
-                keep = (index >= 0) & (index < fine[axis])
-                index, centre = index[keep], centre[keep]
-            ranges.append((index, (centre - c[axis]) ** 2))
-        (ix, dx), (iy, dy), (iz, dz) = ranges
-        inside = dx[:, None, None] + dy[None, :, None] + dz[None, None, :] < r * r
+    solid = np.zeros(tuple(counts * s), bool)
+    for index, inside in _sphere_voxels(packing, counts * s):
         # unbuffered OR: a sphere wider than a periodic box meets its own image twice
-        np.logical_or.at(solid, np.ix_(ix, iy, iz), inside)
+        np.logical_or.at(solid, np.ix_(*index), inside)
     return solid.reshape(counts[0], s, counts[1], s, counts[2], s).mean(axis=(1, 3, 5))
+
+
+def sphere_means(packing: Packing, field: np.ndarray) -> np.ndarray:
+    """Mean of a voxel ``field`` (nx, ny, nz) over the voxels whose centre lies inside each
+    sphere (n,) [units of the field; NaN for a sphere that holds no voxel centre]: a
+    particle's temperature in the resolved solution, the quantity a thermal network node
+    carries."""
+    means = np.full(packing.n, np.nan)
+    for k, (index, inside) in enumerate(_sphere_voxels(packing, field.shape)):
+        if inside.any():
+            means[k] = float(field[np.ix_(*index)][inside].mean())
+    return means
 
 
 def voxel_graph(conductivity: np.ndarray, spacing: np.ndarray, periodic, axis: int):
@@ -136,12 +154,22 @@ class VoxelConduction:
         self.tolerance = tolerance
         self.temperature = temperature
         self._result = None
+        self._temperatures = None
 
     @property
     def result(self):
         if self._result is None:
             raise ConfigError("VoxelConduction: call compute(packing, direction) first")
         return self._result
+
+    @property
+    def temperatures(self) -> np.ndarray:
+        """The solved voxel temperatures (nx, ny, nz) of the last :meth:`compute` [K above
+        the cold face, per kelvin between the faces; the hot face is the lower one], or for
+        a periodic direction the periodic part theta (T = -G z + theta)."""
+        if self._temperatures is None:
+            raise ConfigError("VoxelConduction: call compute(packing, direction) first")
+        return self._temperatures
 
     def compute(self, packing: Packing, direction="y") -> "VoxelConduction":
         from granheat.conduction.result import KeffResult
@@ -180,6 +208,7 @@ class VoxelConduction:
                               smoothed=True)
             value = sol.heat * length / area
             boundary = "faces"
+        self._temperatures = sol.temperatures[:solid.size].reshape(solid.shape)
         details = {"voxels": int(solid.size), "shape": [int(s) for s in shape],
                    "resolution": self.resolution, "voxel_solid_fraction": float(solid.mean()),
                    "k_solid": self.k_solid, "k_gas": self.k_gas, "solver": sol.solver,
@@ -208,5 +237,5 @@ def convergence_study(packing: Packing, k_solid: float, k_gas: float, resolution
     return values, p, extrapolated
 
 
-__all__ = ["MIXING", "VoxelConduction", "convergence_study", "mixed_conductivity", "voxel_graph",
-           "voxelise"]
+__all__ = ["MIXING", "VoxelConduction", "convergence_study", "mixed_conductivity",
+           "sphere_means", "voxel_graph", "voxelise"]

@@ -89,6 +89,49 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     is described by ``layers`` equal bins of particle depth (:class:`WallLayers`; empty
     bins are skipped).
     """
+    axis, walls, near, far = _walls_and_window(packing, direction, interior)
+    props = properties if properties is not None else bed_properties(temperature, particles)
+    net = ThermalNetwork(props, wall_boundary=True, **options).compute(packing, axis)
+    t_particles, t_walls = net.temperatures
+    q = net.result.value / net.result.length  # heat flux [W/m2] per kelvin between walls
+    area = float(np.prod(np.delete(packing.size, axis)))
+    profile = tuple(_wall_layers(packing, axis, w, t_walls[k], t_particles, q, near, layers,
+                                 area) for k, w in walls)
+    return _interior_line(packing, axis, walls, t_particles, t_walls, q, (near, far),
+                          props.gas_conductivity, props.temperature, profile)
+
+
+def voxel_wall_resistance(packing: Packing, k_solid: float, k_gas: float, direction="y", *,
+                          interior: tuple[float, float], resolution: int = 16,
+                          **options) -> WallResistance:
+    """R_NW of every wall of ``packing`` from the resolved voxel solution
+    (:class:`~granheat.conduction.voxel.VoxelConduction`: continuum gas of conductivity
+    ``k_gas``, solid ``k_solid`` [W/m/K], no radiation, ``resolution`` voxels per diameter,
+    ``options`` passed on), the independent reference for :func:`wall_resistance`.
+
+    The walls must lie on the box faces (the voxel solver holds those). A particle's
+    temperature is the mean over the voxels inside it
+    (:func:`~granheat.conduction.voxel.sphere_means`), and the interior line, the jumps and
+    their errors follow as in :func:`wall_resistance`; ``profile`` is empty and
+    ``temperature`` NaN."""
+    from granheat.conduction.voxel import VoxelConduction, sphere_means
+
+    axis, walls, near, far = _walls_and_window(packing, direction, interior)
+    faces = {float(packing.lo[axis]): 1, float(packing.hi[axis]): -1}
+    if any(faces.get(w.position) != w.normal for _, w in walls):
+        raise ConfigError("voxel_wall_resistance: the walls must lie on the box faces along "
+                          f"{'xyz'[axis]}, where the voxel solver holds the temperature")
+    vc = VoxelConduction(k_solid, k_gas, resolution=resolution, **options).compute(packing, axis)
+    t_particles = sphere_means(packing, vc.temperatures)
+    t_walls = {k: 1.0 if w.normal == 1 else 0.0 for k, w in walls}  # hot face: the lower one
+    q = vc.result.value / vc.result.length
+    return _interior_line(packing, axis, walls, t_particles, t_walls, q, (near, far), k_gas,
+                          math.nan)
+
+
+def _walls_and_window(packing: Packing, direction, interior):
+    """The axis, the two walls across it as (index into ``packing.walls``, wall) and the
+    interior window (near, far) [m], checked."""
     axis = axis_index(direction)
     walls = [(k, w) for k, w in enumerate(packing.walls) if w.axis == axis]
     if len(walls) != 2 or {w.normal for _, w in walls} != {1, -1}:
@@ -97,9 +140,15 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     near, far = (float(v) for v in interior)
     if not (0.0 <= near < far):
         raise ConfigError(f"wall_resistance: interior {interior!r} m must be 0 <= near < far")
-    props = properties if properties is not None else bed_properties(temperature, particles)
-    net = ThermalNetwork(props, wall_boundary=True, **options).compute(packing, axis)
-    t_particles, t_walls = net.temperatures
+    return axis, walls, near, far
+
+
+def _interior_line(packing, axis, walls, t_particles, t_walls, q, window, k_gas,
+                   temperature, profile=()) -> WallResistance:
+    """The least-squares line T = a + b z through the temperatures of the particles whose
+    centres lie ``window`` = (near, far) [m] from the hot wall, and each wall's jump from it
+    per unit heat flux ``q`` [W/m2 per K between the walls], as a :class:`WallResistance`."""
+    near, far = window
     hot = next(w for _, w in walls if w.normal == 1)
     z = packing.centres[:, axis]
     depth = z - hot.position
@@ -113,27 +162,21 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     dof = max(n - 2, 1)
     sigma2 = float(residual[0]) / dof if residual.size else 0.0
     cov = sigma2 * np.linalg.inv(a.T @ a)
-    q = net.result.value / net.result.length  # heat flux [W/m2] per kelvin between walls
     slope = float(coef[1])  # the hot wall (normal +1) is the lower one: T falls with z
     if not slope < 0.0:
         raise DataError("wall_resistance: the interior temperature does not fall from the hot "
                         "wall to the cold one")
     resistance, errors = [], []
     for k, w in walls:
-        line = coef[0] + slope * w.position
         sign = 1.0 if w.normal == 1 else -1.0
-        resistance.append(float(sign * (t_walls[k] - line) / q))
+        resistance.append(float(sign * (t_walls[k] - coef[0] - slope * w.position) / q))
         x = np.array([1.0, w.position])
         errors.append(math.sqrt(max(float(x @ cov @ x), 0.0)) / q)
     k_interior = float(q / abs(slope))
     k_error = float(k_interior * math.sqrt(cov[1, 1]) / abs(slope))
-    k_air = props.gas_conductivity
-    area = float(np.prod(np.delete(packing.size, axis)))
-    profile = tuple(_wall_layers(packing, axis, w, t_walls[k], t_particles, q, near, layers,
-                                 area) for k, w in walls)
     return WallResistance(tuple(resistance), tuple(errors),
-                          tuple(r * k_air for r in resistance), k_interior, k_error, k_air, n,
-                          props.temperature, profile)
+                          tuple(r * k_gas for r in resistance), k_interior, k_error, k_gas, n,
+                          temperature, profile)
 
 
 def _wall_layers(packing, axis, wall, t_wall, t_particles, q, near, n_bins, area):
