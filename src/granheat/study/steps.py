@@ -504,7 +504,7 @@ def step_comparison(run) -> None:
 
     # Fig. 3c
     rows = []
-    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 3.8),
+    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
                              squeeze=False)
     means = {**group_means(keff, "k_eff"),
              **_extra_means(folder / "conduction" / "wall_resistance.csv", "k_first_1.3Dp",
@@ -630,7 +630,7 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
               "D_air_std": _num(r["std"])} for r in mpr
              if r["fit"] == "individual" and r["parameter"] == "d_air"
              and math.isclose(float(r["temperature_K"]), t_ref)]
-    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 3.8),
+    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
                              squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
         for source, marker, color in (("DEM packing", "v-", "C0"), ("MPR fit", "^-", "C1"),
@@ -654,7 +654,9 @@ def _velocity_panel(ax, ylabel: str, particles: str, t_ref: float) -> None:
     ax.set_xlabel("U (mm/s)")
     ax.set_ylabel(ylabel)
     ax.set_title(f"{particles}, {t_ref - 273.15:.0f} °C", fontsize=9)
-    ax.legend(fontsize=7, frameon=False)
+    # below the axes: with six series on a panel no corner inside it is free
+    ax.legend(fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.18),
+              ncol=2)
 
 
 def _save_figure_and_table(fig, folder: Path, name: str, rows, columns) -> None:
