@@ -9,6 +9,7 @@ from granheat.conduction.voxel import (
     VoxelConduction,
     convergence_study,
     mixed_conductivity,
+    sphere_means,
     voxelise,
 )
 from granheat.errors import ConfigError
@@ -92,3 +93,25 @@ def test_tensor_mixing_is_the_laminate_rule_at_a_flat_interface():
     np.testing.assert_allclose(k[:, 4], 1.0, rtol=1e-12)
     with pytest.raises(ConfigError, match="mixing"):
         VoxelConduction(10.0, 1.0, mixing="average")
+
+
+def test_sphere_means_average_the_voxels_inside_each_sphere():
+    # a field linear in z averages to the z of the voxel centres inside a sphere: its centre
+    # when the grid is symmetric about it (exact), less where a box face clips it
+    pk = Packing([[0.25, 0.25, 0.5], [0.75, 0.75, 0.1], [0.5, 0.5, 0.85]],
+                 [0.2, 0.2, 0.004], np.zeros(3), np.ones(3), [True, True, False])
+    n = 40
+    z = np.broadcast_to((np.arange(n) + 0.5) / n, (n, n, n))
+    means = sphere_means(pk, z)
+    assert means[0] == pytest.approx(0.5, abs=1e-12)
+    # the second sphere (r = 0.2 at z = 0.1) reaches 0.1 below the bottom face: only the
+    # part above it counts. That part's centroid is 0.1 + z_c V_c/(V - V_c) = 0.125, with the
+    # cut cap's volume V_c = pi h^2 (3 r - h)/3 and centroid depth z_c = 3 (2r - h)^2/(4 (3r -
+    # h)) for h = 0.1. Measured 0.12549 at 40 voxels per edge (0.12511 at 80: second order
+    # in the staircase); 2e-3 holds that and is a tenth of the 0.025 the clipping moves it
+    r, h = 0.2, 0.1
+    cap = math.pi * h * h * (3 * r - h) / 3
+    depth = 3 * (2 * r - h) ** 2 / (4 * (3 * r - h))
+    assert means[1] == pytest.approx(0.1 + depth * cap / (4 / 3 * math.pi * r**3 - cap),
+                                     abs=2e-3)
+    assert np.isnan(means[2])  # radius 0.004 < half a voxel: no voxel centre inside
