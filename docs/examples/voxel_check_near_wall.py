@@ -1,0 +1,121 @@
+"""The near-wall results of the thermal network checked against the resolved voxel solution.
+
+    python docs/examples/voxel_check_near_wall.py STUDY/dem/RUN_AT_REST STUDY/dem/RUN_FLOWING
+        [--ratio 10] [--resolution 12] [--jump-ratios 10,100]
+
+See docs/conduction.md ("The jump checked against the resolved voxel solution") and
+docs/reproduce.md (eighth session). Both checks use continuum gas of k_g = 1 W/m/K and
+solid of k_s = ratio k_g, with no radiation, in both solvers, so that they see the same
+physics. The network uses geometric contacts, as the voxel grid sees the undeformed spheres.
+
+1. Near-wall slabs (the paper's 10 x 8 x 1.3 D_p, Fig. 3a) of the last frame of each run, at
+   every position and wall the study cuts: the network's Eq. 2 value, with the particles
+   touching the far face held, against the voxel's, with the far face held as a plane at
+   1.3 D_p. The two define the slab differently, so their values differ; the question is
+   whether both fall from the first run to the second. Prints each slab and the means with
+   standard errors.
+2. The wall jump R_NW (wall_resistance against voxel_wall_resistance) of a 5 x 5 D_p (or
+   what the box holds) wall-to-wall slab of the first run's last frame, radii inflated 3 %
+   so that the necks are resolvable, at each of ``--jump-ratios``; in um of gas of
+   k_g = 1, mean of both walls.
+
+A few minutes on a 2-core machine at the default resolution.
+"""
+
+import argparse
+import time
+from collections import deque
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from granheat.conduction.network import ThermalNetwork
+from granheat.conduction.properties import BedProperties
+from granheat.conduction.voxel import VoxelConduction
+from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resistance
+from granheat.micromechanics.pipeline import AnalysisOptions, open_trajectory
+from granheat.micromechanics.samples import WALL_INTERIOR_DP, wall_to_wall_slab
+from granheat.study.steps import samples_of
+
+INFLATION = 1.03  # the radii of the wall-jump check: necks of ~0.25 r
+
+
+def continuum(ratio: float, diameter: float) -> BedProperties:
+    """k_s = ``ratio`` W/m/K, k_g = 1 W/m/K, no temperature jump, no radiation."""
+    return BedProperties(573.15, 101325.0, ratio, 1.0, 0.0, 0.0, 0.0, diameter)
+
+
+def slab_values(folder: Path, ratio: float, resolution: int) -> np.ndarray:
+    """(network, voxel) k_eff [W/m/K] of each near-wall slab of the run's last frame."""
+    values = []
+    for sample, _, position, wall, packing, _ in samples_of(folder, n_frames=1):
+        if sample != "near_wall":
+            continue
+        axis = packing.walls[0].axis
+        props = continuum(ratio, float(np.mean(2 * packing.radii)))
+        start = time.perf_counter()
+        network = ThermalNetwork(props, contact="geometric").compute(packing, axis).result
+        voxel = VoxelConduction(ratio, 1.0, resolution=resolution).compute(packing, axis).result
+        values.append((network.value, voxel.value))
+        print(f"  {folder.name} position {position} wall {wall}: {packing.n} particles, "
+              f"network {network.value:.4f}, voxel {voxel.value:.4f} W/m/K "
+              f"({time.perf_counter() - start:.0f} s)")
+    return np.array(values)
+
+
+def mean_and_error(values: np.ndarray) -> tuple[float, float]:
+    return float(values.mean()), float(values.std(ddof=1) / np.sqrt(len(values)))
+
+
+def wall_jumps(folder: Path, ratios, resolution: int) -> None:
+    traj = open_trajectory(folder, AnalysisOptions())
+    frame = deque(traj.frames(), maxlen=1)[0]
+    g = traj.geometry
+    diameter = float(np.mean(2 * frame.radii))
+    box = np.asarray(frame.box, float)
+    face = tuple(min(5.0, 0.999 * (box[1, a] - box[0, a]) / diameter)  # what fits
+                 for a in (g.flow_axis, g.lateral_axis))
+    slab = wall_to_wall_slab(frame, g, size_dp=face)
+    slab = replace(slab, radii=slab.radii * INFLATION)
+    lo, hi = sorted(w.position for w in slab.walls)
+    margin = WALL_INTERIOR_DP * diameter
+    window = (margin, hi - lo - margin)
+    axis = g.axis
+    for ratio in ratios:
+        net = wall_resistance(slab, 573.15, axis, interior=window,
+                              properties=continuum(ratio, diameter), contact="geometric")
+        vox = voxel_wall_resistance(slab, ratio, 1.0, axis, interior=window,
+                                    resolution=resolution)
+        print(f"  k_s/k_g = {ratio:g}: R_NW network {np.mean(net.resistance) * 1e6:.2f}, "
+              f"voxel {np.mean(vox.resistance) * 1e6:.2f} um of gas ({slab.n} particles)")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", nargs=2, type=Path, help="DEM run folders (rest, flowing)")
+    parser.add_argument("--ratio", type=float, default=10.0, help="k_s/k_g of the slab check")
+    parser.add_argument("--resolution", type=int, default=12, help="voxels per diameter")
+    parser.add_argument("--jump-ratios", default="10,100", help="k_s/k_g of the jump check")
+    parser.add_argument("--jump-resolution", type=int, default=16,
+                        help="voxels per diameter of the jump check")
+    args = parser.parse_args(argv)
+    print(f"near-wall 1.3 D_p slabs, k_s/k_g = {args.ratio:g}, {args.resolution} voxels/D:")
+    means = {}
+    for folder in args.runs:
+        values = slab_values(folder, args.ratio, args.resolution)
+        means[folder.name] = [mean_and_error(values[:, k]) for k in (0, 1)]
+    first, second = (means[f.name] for f in args.runs)
+    for k, name in enumerate(("network (held particles)", "voxel (held plane)")):
+        (a, ea), (b, eb) = first[k], second[k]
+        change = (b - a) / a
+        print(f"{name}: {a:.4f} +- {ea:.4f} -> {b:.4f} +- {eb:.4f} W/m/K, "
+              f"{100 * change:+.1f} +- {100 * np.hypot(ea, eb) / a:.1f} %")
+    print(f"wall jump of a 5 x 5 D_p wall-to-wall slab of {args.runs[0].name} (radii x "
+          f"{INFLATION:g}):")
+    wall_jumps(args.runs[0], [float(r) for r in args.jump_ratios.split(",")],
+               args.jump_resolution)
+
+
+if __name__ == "__main__":
+    main()
