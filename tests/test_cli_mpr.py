@@ -99,6 +99,21 @@ def test_entry_point_error_has_no_traceback(tmp_path):
     assert "Traceback" not in proc.stderr and "no such file" in proc.stderr
 
 
+@pytest.mark.parametrize("args, message", [
+    (["reproduce"], "granheat reproduce: Missing option '--out'"),
+    (["reproduce", "--out", "x", "--bogus"], "No such option: --bogus"),
+    (["keff"], "granheat keff: Missing argument"),
+    (["no-such-command"], "No such command 'no-such-command'"),
+    (["reproduce", "--out", "x"], "give a STUDY file or --preset"),
+    (["reproduce", "s.toml", "--preset", "quick", "--out", "x"], "or --preset, not both")])
+def test_usage_errors_are_one_line_with_exit_2(capsys, args, message):
+    """click's usage errors (raised by the click that typer vendors, since typer 0.2x) and
+    the commands' own argument checks: one line naming the command, exit code 2."""
+    code, _, err = run(args, capsys)
+    assert code == 2
+    assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
 def test_case_command_writes_an_editable_case(tmp_path, capsys):
     code, out, _ = run(["mpr", "case", "--preset", "cp-40-100", "--temperature", "450 degC"],
                        capsys)

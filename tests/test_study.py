@@ -410,6 +410,28 @@ def test_dem_keff_rule_wants_a_fall_beyond_the_scatter(flowing, verdict):
     assert claims_mod.dem_keff_falls(rows, "mpr_depth").verdict == "not tested"
 
 
+@pytest.mark.parametrize("gap, verdict", [(15, "holds"), (6, "holds"), (None, "holds"),
+                                          (9, "does not hold")])
+def test_near_wall_rule_takes_the_interior_k_where_the_cube_is_not_bulk(gap, verdict):
+    """Near-wall slabs at 0.20 W/m/K against a 5 D_p cube at 0.30 and a wall-to-wall interior
+    k of 0.45 (both hold). The cube's faces lie (gap - 5)/2 from the walls: 5 D_p in the
+    15 D_p channel (the cube is bulk), 0.5 D_p in a 6 D_p one and 2 D_p in a 9 D_p one. The
+    rule takes the interior k only where that distance is below 2 D_p (the 6 D_p channel),
+    and the cube without wall-to-wall rows. A cube at 0.15 in the 9 D_p channel is still
+    the bulk, so the slabs (0.20) conduct more than it and the claim does not hold."""
+    cube = 0.15 if gap == 9 else 0.30
+    keff = [{"run": "r", "temperature_K": "573.15", "sample": s, "k_eff": str(k),
+             "size_Dp": size} for s, k, size in (("near_wall", 0.20, "10x8x1.3"),
+                                                 ("bulk", cube, "5"))]
+    walls = [] if gap is None else [
+        {"run": "r", "temperature_K": "573.15", "size_Dp": f"10x8x{gap}", "k_interior": "0.45"}]
+    claim = claims_mod.near_wall_below_bulk(keff, walls)
+    assert claim.verdict == verdict
+    ratio = 0.20 / (0.45 if gap == 6 else cube)
+    assert f"from {ratio:.2f} to {ratio:.2f}" in claim.found
+    assert ("interior k in 1" in claim.found) == (gap == 6)
+
+
 @pytest.mark.parametrize("packing, verdict", [(37e-6, "holds"), (45e-6, "does not hold"),
                                               (9e-6, "does not hold"), (None, "not tested")])
 def test_stationary_gap_rule_compares_the_packing_with_the_fit_at_rest(packing, verdict):

@@ -56,12 +56,20 @@ def main(argv=None) -> None:
     except typer.Abort:
         print("granheat: aborted", file=sys.stderr)
         sys.exit(1)
-    except Exception as exc:  # click usage errors
-        import click
-
-        if isinstance(exc, click.ClickException):
-            exc.show()
-            sys.exit(2)
-        raise
+    except Exception as exc:
+        # click's usage errors, told by their interface: typer >= 0.2x raises those of the
+        # click it vendors, which are not click.ClickException
+        if not (callable(getattr(exc, "format_message", None))
+                and isinstance(getattr(exc, "exit_code", None), int)):
+            raise
+        message = " ".join(exc.format_message().split())
+        if message:  # (a command without its arguments has printed its help instead)
+            names, ctx = [], getattr(exc, "ctx", None)
+            while ctx is not None and ctx.parent is not None:  # the root: "granheat"
+                names.insert(0, ctx.info_name)
+                ctx = ctx.parent
+            where = " ".join(["granheat", *names]) + ": " if names else ""
+            print(f"granheat: error: {where}{message} (see --help)", file=sys.stderr)
+        sys.exit(2)
     if isinstance(code, int) and code != 0:
         sys.exit(code)

@@ -47,7 +47,8 @@ def simulate_command(
     from granheat.mpr.presets import paper_case
 
     if (case_file is None) == (preset is None):
-        raise ConfigError("give either a CASE file or --preset (not both)")
+        raise ConfigError("give a CASE file or --preset"
+                          + (", not both" if case_file is not None else ""))
     if preset is not None:
         t = to_si(temperature, "K", "--temperature")
         u = to_si(velocity, "m/s", "--velocity")

@@ -22,7 +22,8 @@ def reproduce(
     from granheat.study.runner import StudyRun
 
     if (study_file is None) == (preset is None):
-        raise ConfigError("give either a STUDY file or --preset (not both)")
+        raise ConfigError("give a STUDY file or --preset"
+                          + (", not both" if study_file is not None else ""))
     if preset is not None:
         study = preset_study(preset)
         text = f"preset {preset}\n"

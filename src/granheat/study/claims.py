@@ -314,19 +314,44 @@ def mpr_view_dair_rises(view: list[dict]) -> Claim:
                        lambda d0, d1, e: d1 > 1.5 * d0 and d1 > d0 + e, 1e6, "um")
 
 
-def near_wall_below_bulk(keff: list[dict]) -> Claim:
-    """The near-wall slab conducts less than the bulk cube (Fig. 3c: THW vs MPR): the mean
-    over a run's slabs is below the mean over its cubes, for every run and temperature."""
+def near_wall_below_bulk(keff: list[dict], walls: list[dict] = ()) -> Claim:
+    """The near-wall slab conducts less than the bulk (Fig. 3c: THW vs MPR): the mean over
+    a run's slabs is below the bulk's, for every run and temperature.
+
+    The bulk is the run's 5 D_p cube (THW-like) where its held faces lie at least
+    ``WALL_INTERIOR_DP`` (2 D_p) from both walls. In a narrower channel (the demo's 6 D_p)
+    the cube's faces fall in the layered zone next to the walls, and the cube measures that
+    zone instead of the bulk; there the interior k of the run's wall-to-wall slabs
+    (``walls``, the rows of wall_resistance.csv, fitted beyond 2 D_p from the walls) stands
+    for it."""
+    from granheat.micromechanics.samples import WALL_INTERIOR_DP
+
     groups: dict = {}
     for r in keff:
         groups.setdefault((r["run"], r["temperature_K"]), {}).setdefault(
-            r["sample"], []).append(_f(r["k_eff"]))
-    checks = [(k, np.mean(v["bulk"]), np.mean(v["near_wall"])) for k, v in groups.items()
-              if "bulk" in v and "near_wall" in v]
-    ok = None if not checks else all(nw < b for _, b, nw in checks)
-    ratios = [nw / b for _, b, nw in checks]
-    found = (f"mean near-wall/bulk k_eff from {min(ratios):.2f} to {max(ratios):.2f} over "
+            r["sample"], []).append(r)
+    gap = {r["run"]: _f(str(r["size_Dp"]).split("x")[-1]) for r in walls}
+    interior: dict = {}
+    for r in walls:
+        interior.setdefault((r["run"], r["temperature_K"]), []).append(_f(r["k_interior"]))
+    checks, replaced = [], 0
+    for key, samples in groups.items():
+        if "near_wall" not in samples or "bulk" not in samples:
+            continue
+        near = float(np.mean([_f(r["k_eff"]) for r in samples["near_wall"]]))
+        edge = max(_f(r["size_Dp"]) for r in samples["bulk"])
+        if key in interior and (gap.get(key[0], math.inf) - edge) / 2 < WALL_INTERIOR_DP:
+            bulk = float(np.mean(interior[key]))
+            replaced += 1
+        else:
+            bulk = float(np.mean([_f(r["k_eff"]) for r in samples["bulk"]]))
+        checks.append(near / bulk)
+    ok = None if not checks else all(ratio < 1.0 for ratio in checks)
+    found = (f"mean near-wall/bulk k_eff from {min(checks):.2f} to {max(checks):.2f} over "
              f"{len(checks)} runs x temperatures" if checks else "no samples")
+    if replaced:
+        found += (f" (bulk: the wall-to-wall interior k in {replaced}, where the cube's faces "
+                  f"come within {WALL_INTERIOR_DP:g} D_p of a wall)")
     return Claim("near_wall_keff", "The near-wall bed conducts less than the bulk "
                  "(DEM samples, Fig. 3c)", found, _verdict(ok), "conduction/keff.csv")
 
@@ -374,6 +399,7 @@ def all_claims(folder: Path) -> list[Claim]:
             stationary_gap_is_the_packing(table("wall_gap.csv")),
             mpr_view_keff_falls(table("conduction/mpr_view.csv")),
             mpr_view_dair_rises(table("conduction/mpr_view.csv")),
-            near_wall_below_bulk(table("conduction/keff.csv")),
+            near_wall_below_bulk(table("conduction/keff.csv"),
+                                 table("conduction/wall_resistance.csv")),
             dem_keff_falls(table("conduction/keff.csv")),
             dem_keff_falls(table("conduction/keff.csv"), "mpr_depth")]
