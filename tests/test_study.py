@@ -130,8 +130,32 @@ def test_quick_study_report_has_every_figure_and_table(quick_study):
     for link in parser.links:           # every linked data file exists and is CSV
         assert (folder / link).is_file() and link.endswith(".csv"), link
     for table in ("mpr/summary.csv", "micromechanics/summary.csv", "conduction/keff.csv",
-                  "conduction/wall_resistance.csv", "fig4d.csv", "wall_gap.csv"):
+                  "conduction/wall_resistance.csv", "fig4d.csv", "wall_gap.csv",
+                  "dem_run_times.csv"):
         assert table in parser.links
+
+
+def test_dem_run_times_are_the_cases_own_counts_over_all_sessions(quick_study):
+    """A resumed study's dem step times only its last session, so the report also sums the
+    wall time each case's state.json has counted over every session (dem_run_times.csv):
+    one row per DEM case, its steps as the case's state records them, and the sum in the
+    Run times table. The forked stationary case names its source."""
+    import json
+
+    from granheat.study.steps import DEM_TOTAL
+
+    folder = quick_study.folder
+    rows = claims_mod.read_csv(folder / "dem_run_times.csv")
+    assert sorted(r["case"] for r in rows) == sorted(c[2] for c in quick_study.dem_cases)
+    for r in rows:
+        state = json.loads((folder / "dem" / r["case"] / "state.json").read_text())
+        assert float(r["wall_s"]) == pytest.approx(state["wall_seconds"], rel=1e-9)
+        assert int(r["steps"]) == state["step"] and r["phase"] == "done"
+        assert 0 < int(r["counted_steps"]) <= int(r["steps"])
+    assert [r["forked_from"] != "" for r in rows].count(True) == 1
+    report = (folder / "report.html").read_text()
+    total = sum(float(r["wall_s"]) for r in rows)
+    assert f"{DEM_TOTAL}</td><td>{total:.1f}</td>" in report
 
 
 def test_mpr_depth_slabs_are_the_near_wall_slabs_made_deeper(quick_study):

@@ -74,10 +74,13 @@ def run_status(folder) -> dict:
     simulated, ``frames`` written and ``frames_wanted``, ``target_velocity`` of the flow
     and ``last_velocities`` [m/s] (the last ``window`` flow blocks, then the frames), ``blocks``,
     ``steps_per_second`` over the last checkpoint interval (None before the first; the whole
-    run's mean is ``wall_steps / wall_seconds`` in state.json) and
+    run's mean is ``wall_steps / wall_seconds``) and
     ``remaining_seconds``: the least wall time left at that rate (settling and the steady-
     flow test can take longer; None if unknown), ``load_imbalance`` (MPI runs, or None),
-    ``stop`` (True for a channel whose outlet is shut once the flow is steady).
+    ``stop`` (True for a channel whose outlet is shut once the flow is steady),
+    ``wall_seconds`` [s] the run has taken over every session that ran it, counted for its
+    last ``wall_steps`` steps (runs begun before the count existed cover fewer than all),
+    and ``forked_from`` (the source run's folder of a forked stopped channel, or None).
     """
     folder = Path(folder)
     state = _read_state(folder)
@@ -101,7 +104,10 @@ def run_status(folder) -> dict:
             "stop": bool(recipe.flow and recipe.flow.stop),
             "last_velocities": velocities, "blocks": len(state["blocks"]),
             "steps_per_second": rate, "remaining_seconds": remaining,
-            "load_imbalance": state.get("load_imbalance")}
+            "load_imbalance": state.get("load_imbalance"),
+            "wall_seconds": float(state.get("wall_seconds", 0.0)),
+            "wall_steps": int(state.get("wall_steps") or 0),
+            "forked_from": state.get("forked_from", {}).get("run")}
 
 
 def status_text(folder) -> str:

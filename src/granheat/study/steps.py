@@ -713,6 +713,34 @@ def _micromechanics_figures(folder: Path):
     return out
 
 
+#: The run-time row of the DEM cases' own wall time, summed over the sessions that ran them.
+DEM_TOTAL = "dem cases, all sessions (one rank each; sum)"
+DEM_TIMES = "dem_run_times.csv"
+
+
+def _dem_run_times(run) -> float:
+    """Write dem_run_times.csv, one row per DEM case of the report: its phase, steps, the
+    wall time [s] its state.json has counted over every session that ran it (a resumed
+    study's dem step only times its last session) and the steps that count covers (the
+    runs started before the count existed cover fewer than all). Returns the sum [s]."""
+    from granheat.dem.status import run_status
+
+    rows = []
+    for _, _, name in run.dem_cases:
+        folder = run.folder / "dem" / name
+        if not folder.is_dir():
+            continue
+        st = run_status(folder)
+        seconds, counted = st["wall_seconds"], st["wall_steps"]
+        rows.append({"case": name, "phase": st["phase"], "steps": st["step"],
+                     "counted_steps": counted, "wall_s": seconds,
+                     "steps_per_s": counted / seconds if seconds > 0 else math.nan,
+                     "forked_from": Path(st["forked_from"]).name if st["forked_from"] else ""})
+    if rows:
+        write_text(run.folder / DEM_TIMES, _csv(rows, list(rows[0])))
+    return math.fsum(r["wall_s"] for r in rows)
+
+
 def step_report(run) -> None:
     """claims.csv and the self-contained report.html."""
     from granheat.study.claims import all_claims
@@ -733,6 +761,9 @@ def step_report(run) -> None:
         figures.append(Figure(*spec))
     figures = [f for f in figures if (folder / f.png).exists()]
     timings = dict(run.timings)
+    dem_seconds = _dem_run_times(run)
+    if dem_seconds:
+        timings[DEM_TOTAL] = dem_seconds
     title = f"granheat study: {run.study.name}" + (" (INTERIM)" if run.interim_note else "")
     content = ReportContent(
         title=title, inputs=run.inputs_text, figures=figures,
@@ -743,7 +774,8 @@ def step_report(run) -> None:
                 ("k_eff of DEM samples", "conduction/keff.csv"),
                 ("Wall resistance of DEM samples", "conduction/wall_resistance.csv"),
                 ("DEM samples seen through the MPR model", "conduction/mpr_view.csv"),
-                ("Fig. 4d data", "fig4d.csv")],
+                ("Fig. 4d data", "fig4d.csv"),
+                ("DEM run times, summed over every session that ran them", DEM_TIMES)],
         timings=timings,
         notes=["MPR sweeps are SYNTHETIC unless the study names measured files: the forward "
                "model with the paper's reported k_eff and D_air plus the stated noise "
