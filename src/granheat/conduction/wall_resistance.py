@@ -117,8 +117,8 @@ def voxel_wall_resistance(packing: Packing, k_solid: float, k_gas: float, direct
     from granheat.conduction.voxel import VoxelConduction, sphere_means
 
     axis, walls, near, far = _walls_and_window(packing, direction, interior)
-    faces = {float(packing.lo[axis]): 1, float(packing.hi[axis]): -1}
-    if any(faces.get(w.position) != w.normal for _, w in walls):
+    faces = {1: packing.lo[axis], -1: packing.hi[axis]}  # by the normal into the bed
+    if any(abs(w.position - faces[w.normal]) > 1e-9 * packing.size[axis] for _, w in walls):
         raise ConfigError("voxel_wall_resistance: the walls must lie on the box faces along "
                           f"{'xyz'[axis]}, where the voxel solver holds the temperature")
     vc = VoxelConduction(k_solid, k_gas, resolution=resolution, **options).compute(packing, axis)
