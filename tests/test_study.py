@@ -197,11 +197,15 @@ def test_wall_resistance_rows_cover_both_walls_of_every_frame(quick_study):
         assert 0 < float(r["k_first_1.3Dp"]) < float(r["k_interior"])
     fig3c = claims_mod.read_csv(folder / "fig3c.csv")
     assert any(r["source"] == "DEM first_1.3Dp" for r in fig3c)
-    # the packings through the MPR model: the last frame, lowest temperature, both walls
+    # the packings through the MPR model: the last frame, every temperature, both walls
     view = claims_mod.read_csv(folder / "conduction" / "mpr_view.csv")
     runs = {r["run"] for r in walls}
-    # each run at rest, and the flowing one also moving at its U: 2 walls x (1 + 1) + 2
-    assert len(view) == 2 * len(runs) + 2 and {r["run"] for r in view} == runs
+    temps = {float(r["temperature_K"]) for r in walls}
+    assert {float(r["temperature_K"]) for r in view} == temps and len(temps) == 2
+    # per temperature, each run at rest and the flowing one also moving at its U:
+    # 2 walls x (1 + 1) + 2
+    assert len(view) == len(temps) * (2 * len(runs) + 2)
+    assert {r["run"] for r in view} == runs
     assert {float(r["seen_at_m_s"]) for r in view} == {0.0, 0.01}
     for r in view:
         assert 0.1 < float(r["k_eff"]) < 1.0 and 0 < float(r["D_air_m"]) / d_p < 0.5
@@ -232,7 +236,7 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     parser = _Report()
     parser.feed((folder / "report.html").read_text())
     shown = {row["key"]: (row["cells"][2], row["cells"][3]) for row in parser.claims}
-    assert len(shown) == 15
+    assert len(shown) == 16
     recomputed = {c.key: c for c in claims_mod.all_claims(folder)}
     for key, (verdict, source) in shown.items():
         assert verdict in ("holds", "does not hold", "not tested")
@@ -482,6 +486,35 @@ def test_packing_increment_rule_reads_its_own_column(increment, verdict):
     rows = [{"particles": "hsp-40-70", "U_m_s": "0.005", "L_D_m": "1e-3", "L_D_msd_m": "1e-3",
              "dD_air_m": "1.05e-05", "dD_air_packing_m": str(increment)}]
     assert claims_mod.packing_increment_explains_air_gap(rows).verdict == verdict
+
+
+@pytest.mark.parametrize("k_650, d_650, verdict", [(0.39, 22e-6, "holds"),
+                                                  (0.42, 22e-6, "does not hold"),
+                                                  (0.39, 9e-6, "does not hold")])
+def test_stationary_view_rule_wants_the_fits_at_rest_at_every_temperature(k_650, d_650,
+                                                                         verdict):
+    """The stationary bed seen at rest through the MPR model against the MPR fits at U = 0
+    (0.298 and 0.370 W/m/K, 20.9 and 21.2 um: the paper-size values at 300 and 650 degC):
+    0.302/16.4 um at 300 degC passes (+1 %, 0.78 x); at 650 degC 0.39 W/m/K (+5 %) with
+    22 um passes, 0.42 (+13.5 %) fails the 10 % and 9 um (0.42 x) the factor of 2. Flowing
+    runs and views of a moving bed are ignored."""
+    def view(u, t, k, d, seen=0.0, wall=0):
+        return {"particles": "hsp-40-70", "U_target_m_s": str(u), "temperature_K": t,
+                "position": "0", "wall": str(wall), "k_eff": str(k), "D_air_m": str(d),
+                "seen_at_m_s": str(seen)}
+
+    def fit(t, parameter, mean):
+        return {"fit": "individual", "material": "hsp-40-70", "temperature_K": t,
+                "velocity_m_s": "0.0", "parameter": parameter, "mean": str(mean)}
+
+    rows = [view(0.0, "573.15", 0.302, 16.4e-6), view(0.0, "923.15", k_650, d_650),
+            view(0.01, "573.15", 0.9, 1e-3), view(0.0, "573.15", 0.9, 1e-3, seen=0.01)]
+    mpr = [fit("573.15", "k_eff", 0.298), fit("573.15", "d_air", 20.9e-6),
+           fit("923.15", "k_eff", 0.370), fit("923.15", "d_air", 21.2e-6)]
+    claim = claims_mod.mpr_view_stationary(rows, mpr)
+    assert claim.verdict == verdict
+    assert "300 °C: k_eff 0.302 vs 0.298" in claim.found
+    assert claims_mod.mpr_view_stationary(rows, []).verdict == "not tested"
 
 
 @pytest.mark.parametrize("flowing_k, flowing_d, k_verdict, d_verdict", [

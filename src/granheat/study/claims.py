@@ -314,6 +314,37 @@ def mpr_view_dair_rises(view: list[dict]) -> Claim:
                        lambda d0, d1, e: d1 > 1.5 * d0 and d1 > d0 + e, 1e6, "um")
 
 
+def mpr_view_stationary(view: list[dict], mpr_summary: list[dict]) -> Claim:
+    """Beyond the paper: the stationary DEM bed seen through the MPR model (its near-wall
+    layers in the MPR stack, the gap model fitted, :mod:`granheat.mpr.layered_bed`) gives
+    the MPR fit's k_eff and D_air at U = 0, per particle type and temperature: k_eff within
+    10 %, below the 14-26 % fall with U that the chain has to resolve, and D_air within a
+    factor of 2, as for ``stationary_gap_packing``. The means are over the independent
+    samples (positions and walls) of the stationary run's last frame."""
+    fits_k, fits_d = _by_condition(mpr_summary, "k_eff"), _by_condition(mpr_summary, "d_air")
+    rest = [r for r in view if _f(r["U_target_m_s"]) == 0.0 and _f(r["seen_at_m_s"]) == 0.0]
+    def key(r):
+        return r["particles"], round(_f(r["temperature_K"]), 2)
+
+    k_view = independent_samples(rest, "k_eff", key)
+    d_view = independent_samples(rest, "D_air_m", key)
+    rows = []
+    for (mat, t), ks in sorted(k_view.items()):
+        k_fit, d_fit = fits_k.get((mat, t, 0.0)), fits_d.get((mat, t, 0.0))
+        if k_fit and d_fit:
+            rows.append((mat, t, float(np.mean(ks)), k_fit, float(np.mean(d_view[(mat, t)])),
+                         d_fit))
+    ok = None if not rows else all(abs(k / kf - 1.0) <= 0.10 and 0.5 <= d / df <= 2.0
+                                   for _, _, k, kf, d, df in rows)
+    found = "; ".join(f"{m} {t - 273.15:.0f} °C: k_eff {k:.3f} vs {kf:.3f} W/m/K, D_air "
+                      f"{d * 1e6:.1f} vs {df * 1e6:.1f} um" for m, t, k, kf, d, df in rows)
+    return Claim("mpr_view_stationary", "The stationary DEM bed seen through the MPR model "
+                 "gives the MPR fit's k_eff (within 10 %) and D_air (within a factor of 2) "
+                 "at every temperature (beyond the paper)",
+                 found or "no stationary DEM view and MPR fit", _verdict(ok),
+                 "conduction/mpr_view.csv")
+
+
 def near_wall_below_bulk(keff: list[dict], walls: list[dict] = ()) -> Claim:
     """The near-wall slab conducts less than the bulk (Fig. 3c: THW vs MPR): the mean over
     a run's slabs is below the bulk's, for every run and temperature.
@@ -399,6 +430,7 @@ def all_claims(folder: Path) -> list[Claim]:
             stationary_gap_is_the_packing(table("wall_gap.csv")),
             mpr_view_keff_falls(table("conduction/mpr_view.csv")),
             mpr_view_dair_rises(table("conduction/mpr_view.csv")),
+            mpr_view_stationary(table("conduction/mpr_view.csv"), mpr),
             near_wall_below_bulk(table("conduction/keff.csv"),
                                  table("conduction/wall_resistance.csv")),
             dem_keff_falls(table("conduction/keff.csv")),

@@ -389,7 +389,6 @@ def step_conduction(run) -> None:
     from granheat.conduction import effective_conductivity
 
     rows, walls, views = [], [], []
-    t_ref = min(run.study.conduction.temperatures)
     with Progress("conduction samples", BarColumn(), MofNCompleteColumn(),
                   TimeRemainingColumn(), disable=not run.progress, transient=True) as bar:
         task = bar.add_task("conduction", total=len(run.dem_cases))
@@ -403,8 +402,7 @@ def step_conduction(run) -> None:
                         "sample": sample, "frame": frame, "position": position}
                 for t in run.study.conduction.temperatures:
                     if sample == "wall_to_wall":
-                        view = ((u, run.study.mpr.frequencies)
-                                if frame == last and t == t_ref else None)
+                        view = (u, run.study.mpr.frequencies) if frame == last else None
                         w, v = _wall_rows(packing, t, wall_axis, particles,
                                           {**head, "size_Dp": size}, view)
                         walls, views = walls + w, views + v
