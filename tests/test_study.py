@@ -124,7 +124,8 @@ def test_quick_study_report_has_every_figure_and_table(quick_study):
     expected = {"fig1d_hsp-40-70_300C", "fig1d_hsp-40-70_650C", "fig2", "figS9", "fig3c",
                 "fig4d", "fig3d_solid_fraction", "fig3e_coordination",
                 "fig4ab_fluctuation_diffusivity", "fig4c_first_layer_diffusivity",
-                "fig5_p_center", "figS5_velocity", "figS11_kinetic_energy", "wall_gap"}
+                "fig5_p_center", "figS5_velocity", "figS11_kinetic_energy", "wall_gap",
+                "keff_T"}
     assert expected <= {f.removeprefix("fig-") for f in parser.figures}
     assert parser.images == len(parser.figures)
     for link in parser.links:           # every linked data file exists and is CSV
@@ -133,6 +134,30 @@ def test_quick_study_report_has_every_figure_and_table(quick_study):
                   "conduction/wall_resistance.csv", "fig4d.csv", "wall_gap.csv",
                   "dem_run_times.csv"):
         assert table in parser.links
+
+
+def test_keff_temperature_figure_is_the_stationary_bed_beside_the_fits_at_rest(quick_study):
+    """keff_T.csv: per source a point at each temperature; the MPR rows are the fits at
+    U = 0 of mpr/summary.csv, and the DEM rows are the stationary run's means (the bulk
+    cube's here equals the mean of keff.csv's bulk rows of that run, one position)."""
+    folder = quick_study.folder
+    rows = claims_mod.read_csv(folder / "keff_T.csv")
+    temps = {float(t) for t in (573.15, 923.15)}
+    by_source: dict = {}
+    for r in rows:
+        by_source.setdefault(r["source"], {})[float(r["temperature_K"])] = float(r["k_eff"])
+    assert set(by_source) >= {"MPR fit", "DEM bulk", "DEM near_wall", "DEM mpr_view"}
+    assert all(set(v) == temps for v in by_source.values())
+    fits = {float(r["temperature_K"]): float(r["mean"])
+            for r in claims_mod.read_csv(folder / "mpr" / "summary.csv")
+            if r["fit"] == "individual" and r["parameter"] == "k_eff"
+            and float(r["velocity_m_s"]) == 0.0}
+    assert by_source["MPR fit"] == pytest.approx(fits, rel=1e-9)
+    keff = claims_mod.read_csv(folder / "conduction" / "keff.csv")
+    for t in temps:
+        bulk = [float(r["k_eff"]) for r in keff if r["sample"] == "bulk"
+                and float(r["U_target_m_s"]) == 0.0 and float(r["temperature_K"]) == t]
+        assert by_source["DEM bulk"][t] == pytest.approx(np.mean(bulk), rel=1e-9)
 
 
 def test_dem_run_times_are_the_cases_own_counts_over_all_sessions(quick_study):

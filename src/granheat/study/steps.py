@@ -510,9 +510,7 @@ def step_comparison(run) -> None:
              **_extra_means(folder / "conduction" / "mpr_view.csv", "k_eff", "mpr_view",
                             at_rest=True)}
     for ax, p in zip(axes[0], study.particles, strict=True):
-        for sample, marker, color in (("bulk", "s-", "C0"), ("near_wall", "o-", "C1"),
-                                      ("mpr_depth", "D-", "C2"), ("first_1.3Dp", "v:", "C3"),
-                                      ("mpr_view", "P--", "C5")):
+        for sample, marker, color in SERIES:
             pts = sorted((u, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
                          if pp == p and smp == sample and math.isclose(t, t_ref))
             rows += [{"particles": p, "source": f"DEM {sample}", "U_m_s": u, "k_eff": k,
@@ -534,6 +532,7 @@ def step_comparison(run) -> None:
         _velocity_panel(ax, r"$k_{eff}$ (W/m/K)", p, t_ref)
     _save_figure_and_table(fig, folder, "fig3c", rows,
                            ["particles", "source", "U_m_s", "k_eff", "k_eff_std"])
+    _temperature_figure(run, mpr, means)
 
     # Fig. 4d
     rows = []
@@ -589,6 +588,49 @@ def step_comparison(run) -> None:
                                                  "L_D_msd_m", "L_D_msd_m_err", "dD_air_m",
                                                  "dD_air_m_std", "dD_air_packing_m",
                                                  "dD_air_packing_m_err"]))
+
+
+#: The series of the k_eff(T) figure: (sample of the means, marker, colour), as in Fig. 3c.
+SERIES = (("bulk", "s-", "C0"), ("near_wall", "o-", "C1"), ("mpr_depth", "D-", "C2"),
+          ("first_1.3Dp", "v:", "C3"), ("mpr_view", "P--", "C5"))
+
+
+def _temperature_figure(run, mpr: list[dict], means: dict) -> None:
+    """Beyond the paper: k_eff of the bed at rest against T, per particle type: the MPR fits
+    at U = 0 beside the stationary DEM run's samples and its structure seen through the MPR
+    model (``means`` as in Fig. 3c): ``figures/keff_T.png`` and ``keff_T.csv``."""
+    import matplotlib.pyplot as plt
+
+    study = run.study
+    rows = []
+    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
+                             squeeze=False)
+    for ax, p in zip(axes[0], study.particles, strict=True):
+        for sample, marker, color in SERIES:
+            pts = sorted((t, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
+                         if pp == p and smp == sample and u == 0.0)
+            rows += [{"particles": p, "source": f"DEM {sample}", "temperature_K": t,
+                      "k_eff": k, "k_eff_std": e} for t, k, e in pts]
+            if pts:
+                t, k, e = np.array(pts).T
+                ax.errorbar(t - 273.15, k, yerr=np.nan_to_num(e), fmt=marker, color=color,
+                            capsize=2, label=f"DEM + network, {sample}")
+        fits = sorted((float(r["temperature_K"]), float(r["mean"]), _num(r["std"]))
+                      for r in mpr if r["fit"] == "individual" and r["material"] == p
+                      and r["parameter"] == "k_eff" and float(r["velocity_m_s"]) == 0.0)
+        rows += [{"particles": p, "source": "MPR fit", "temperature_K": t, "k_eff": k,
+                  "k_eff_std": e} for t, k, e in fits]
+        if fits:
+            t, k, e = np.array(fits).T
+            ax.errorbar(t - 273.15, k, yerr=np.nan_to_num(e), fmt="^-", color="C4",
+                        capsize=2, label="MPR fit")
+        ax.set_xlabel("T (°C)")
+        ax.set_ylabel(r"$k_{eff}$ (W/m/K)")
+        ax.set_title(f"{p}, bed at rest", fontsize=9)
+        ax.legend(fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.18),
+                  ncol=2)
+    _save_figure_and_table(fig, run.folder, "keff_T", rows,
+                           ["particles", "source", "temperature_K", "k_eff", "k_eff_std"])
 
 
 def _extra_means(path: Path, column: str, sample: str, at_rest: bool = False) -> dict:
@@ -689,6 +731,9 @@ FIGURES = (
      "figures/fig4d.png", "fig4d.csv", "L_D from Eq. 6 with the corrected Eq. 4 (circles) "
      "and with the D_yy of the first layer's mean-square displacement (diamonds); the "
      "increment of the packing's own wall resistance as an air gap (triangles)."),
+    ("keff_T", "Beyond the paper: k_eff of the bed at rest vs temperature",
+     "figures/keff_T.png", "keff_T.csv", "The MPR fits at U = 0 beside the stationary DEM "
+     "run's samples (network model) and its structure seen through the MPR model (crosses)."),
     ("wall_gap", "Beyond the paper: D_air of the DEM packings' wall resistance vs the MPR fits",
      "figures/wall_gap.png", "wall_gap.csv", "D_air = R_NW k_air, R_NW the temperature jump "
      "at each wall of a wall-to-wall slab (network model) per unit heat flux."),
