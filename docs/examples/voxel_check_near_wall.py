@@ -36,6 +36,7 @@ from granheat.conduction.voxel import VoxelConduction
 from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resistance
 from granheat.micromechanics.pipeline import AnalysisOptions, open_trajectory
 from granheat.micromechanics.samples import WALL_INTERIOR_DP, wall_to_wall_slab
+from granheat.study.claims import mean_and_error
 from granheat.study.steps import samples_of
 
 INFLATION = 1.03  # the radii of the wall-jump check: necks of ~0.25 r
@@ -62,10 +63,6 @@ def slab_values(folder: Path, ratio: float, resolution: int) -> np.ndarray:
               f"network {network.value:.4f}, voxel {voxel.value:.4f} W/m/K "
               f"({time.perf_counter() - start:.0f} s)")
     return np.array(values)
-
-
-def mean_and_error(values: np.ndarray) -> tuple[float, float]:
-    return float(values.mean()), float(values.std(ddof=1) / np.sqrt(len(values)))
 
 
 def wall_jumps(folder: Path, ratios, resolution: int) -> None:

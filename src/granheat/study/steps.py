@@ -500,39 +500,14 @@ def step_comparison(run) -> None:
     t_ref = min(study.conduction.temperatures)
     packing_gap = _wall_gap_figure(run, mpr, t_ref)
 
-    # Fig. 3c
-    rows = []
-    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
-                             squeeze=False)
+    # Fig. 3c, and (beyond the paper) the bed at rest against T
     means = {**group_means(keff, "k_eff"),
              **_extra_means(folder / "conduction" / "wall_resistance.csv", "k_first_1.3Dp",
                             "first_1.3Dp"),
              **_extra_means(folder / "conduction" / "mpr_view.csv", "k_eff", "mpr_view",
                             at_rest=True)}
-    for ax, p in zip(axes[0], study.particles, strict=True):
-        for sample, marker, color in SERIES:
-            pts = sorted((u, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
-                         if pp == p and smp == sample and math.isclose(t, t_ref))
-            rows += [{"particles": p, "source": f"DEM {sample}", "U_m_s": u, "k_eff": k,
-                      "k_eff_std": e} for u, k, e in pts]
-            if pts:
-                u, k, e = np.array(pts).T
-                ax.errorbar(u * 1e3, k, yerr=np.nan_to_num(e), fmt=marker, color=color,
-                            capsize=2, label=f"DEM + network, {sample}")
-        fits = sorted((float(r["velocity_m_s"]), float(r["mean"]), _num(r["std"])) for r in mpr
-                      if r["fit"] == "individual" and r["material"] == p
-                      and r["parameter"] == "k_eff"
-                      and math.isclose(float(r["temperature_K"]), t_ref))
-        rows += [{"particles": p, "source": "MPR fit", "U_m_s": u, "k_eff": k, "k_eff_std": s}
-                 for u, k, s in fits]
-        if fits:
-            u, k, s = np.array(fits).T
-            ax.errorbar(u * 1e3, k, yerr=np.nan_to_num(s), fmt="^-", color="C4", capsize=2,
-                        label="MPR fit")
-        _velocity_panel(ax, r"$k_{eff}$ (W/m/K)", p, t_ref)
-    _save_figure_and_table(fig, folder, "fig3c", rows,
-                           ["particles", "source", "U_m_s", "k_eff", "k_eff_std"])
-    _temperature_figure(run, mpr, means)
+    _keff_figure(run, mpr, means, "fig3c", "U")
+    _keff_figure(run, mpr, means, "keff_T", "T")
 
     # Fig. 4d
     rows = []
@@ -595,42 +570,52 @@ SERIES = (("bulk", "s-", "C0"), ("near_wall", "o-", "C1"), ("mpr_depth", "D-", "
           ("first_1.3Dp", "v:", "C3"), ("mpr_view", "P--", "C5"))
 
 
-def _temperature_figure(run, mpr: list[dict], means: dict) -> None:
-    """Beyond the paper: k_eff of the bed at rest against T, per particle type: the MPR fits
-    at U = 0 beside the stationary DEM run's samples and its structure seen through the MPR
-    model (``means`` as in Fig. 3c): ``figures/keff_T.png`` and ``keff_T.csv``."""
+def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> None:
+    """k_eff of the DEM samples (``means``: group means keyed (run, particles, U, T,
+    sample)) beside the MPR fits, one panel per particle type: against U at the lowest
+    conduction temperature (``against`` "U": Fig. 3c) or, beyond the paper, the bed at
+    rest against T ("T"). Writes ``figures/NAME.png`` and ``NAME.csv``."""
     import matplotlib.pyplot as plt
 
     study = run.study
+    t_ref = min(study.conduction.temperatures)
+    if against == "U":
+        column, shown = "U_m_s", lambda x: x * 1e3
+
+        def at(u, t):
+            return u if math.isclose(t, t_ref) else None
+    else:
+        column, shown = "temperature_K", lambda x: x - 273.15
+
+        def at(u, t):
+            return t if u == 0.0 else None
     rows = []
     fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
                              squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
-        for sample, marker, color in SERIES:
-            pts = sorted((t, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
-                         if pp == p and smp == sample and u == 0.0)
-            rows += [{"particles": p, "source": f"DEM {sample}", "temperature_K": t,
-                      "k_eff": k, "k_eff_std": e} for t, k, e in pts]
+        series = [(f"DEM {sample}", f"DEM + network, {sample}", marker, color,
+                   sorted((x, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
+                          if pp == p and smp == sample and (x := at(u, t)) is not None))
+                  for sample, marker, color in SERIES]
+        fits = sorted((x, float(r["mean"]), _num(r["std"])) for r in mpr
+                      if r["fit"] == "individual" and r["material"] == p
+                      and r["parameter"] == "k_eff"
+                      and (x := at(float(r["velocity_m_s"]), float(r["temperature_K"])))
+                      is not None)
+        for source, label, marker, color, pts in series + [("MPR fit", "MPR fit", "^-", "C4",
+                                                            fits)]:
+            rows += [{"particles": p, "source": source, column: x, "k_eff": k,
+                      "k_eff_std": e} for x, k, e in pts]
             if pts:
-                t, k, e = np.array(pts).T
-                ax.errorbar(t - 273.15, k, yerr=np.nan_to_num(e), fmt=marker, color=color,
-                            capsize=2, label=f"DEM + network, {sample}")
-        fits = sorted((float(r["temperature_K"]), float(r["mean"]), _num(r["std"]))
-                      for r in mpr if r["fit"] == "individual" and r["material"] == p
-                      and r["parameter"] == "k_eff" and float(r["velocity_m_s"]) == 0.0)
-        rows += [{"particles": p, "source": "MPR fit", "temperature_K": t, "k_eff": k,
-                  "k_eff_std": e} for t, k, e in fits]
-        if fits:
-            t, k, e = np.array(fits).T
-            ax.errorbar(t - 273.15, k, yerr=np.nan_to_num(e), fmt="^-", color="C4",
-                        capsize=2, label="MPR fit")
-        ax.set_xlabel("T (°C)")
-        ax.set_ylabel(r"$k_{eff}$ (W/m/K)")
-        ax.set_title(f"{p}, bed at rest", fontsize=9)
-        ax.legend(fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.18),
-                  ncol=2)
-    _save_figure_and_table(fig, run.folder, "keff_T", rows,
-                           ["particles", "source", "temperature_K", "k_eff", "k_eff_std"])
+                x, k, e = np.array(pts).T
+                ax.errorbar(shown(x), k, yerr=np.nan_to_num(e), fmt=marker, color=color,
+                            capsize=2, label=label)
+        if against == "U":
+            _velocity_panel(ax, r"$k_{eff}$ (W/m/K)", p, t_ref)
+        else:
+            _panel(ax, "T (°C)", r"$k_{eff}$ (W/m/K)", f"{p}, bed at rest")
+    _save_figure_and_table(fig, run.folder, name, rows,
+                           ["particles", "source", column, "k_eff", "k_eff_std"])
 
 
 def _extra_means(path: Path, column: str, sample: str, at_rest: bool = False) -> dict:
@@ -691,9 +676,14 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
 
 def _velocity_panel(ax, ylabel: str, particles: str, t_ref: float) -> None:
     """Axis labels, title and legend of a panel against U, for ``particles`` at ``t_ref``."""
-    ax.set_xlabel("U (mm/s)")
+    _panel(ax, "U (mm/s)", ylabel, f"{particles}, {t_ref - 273.15:.0f} °C")
+
+
+def _panel(ax, xlabel: str, ylabel: str, title: str) -> None:
+    """Axis labels, title and legend of a comparison panel."""
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.set_title(f"{particles}, {t_ref - 273.15:.0f} °C", fontsize=9)
+    ax.set_title(title, fontsize=9)
     # below the axes: with six series on a panel no corner inside it is free
     ax.legend(fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.18),
               ncol=2)
