@@ -4,6 +4,8 @@ Each subcommand calls the same public function a script would. A :class:`Granhea
 becomes one line on stderr and exit code 2, with no traceback.
 """
 
+import inspect
+import re
 import sys
 
 import typer
@@ -43,11 +45,32 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version, is
     """granheat: measurement model, inverse analysis, DEM, micromechanics, conduction."""
 
 
+def _reflow(text: str | None) -> str | None:
+    """Help text with each prose paragraph on one line: typer's rich help keeps the line
+    breaks of a docstring, so a wrapped docstring prints as ragged lines. Paragraphs that
+    are lists (lines starting with -, * or a number) keep their breaks."""
+    if not text:
+        return text
+    paragraphs = inspect.cleandoc(text).split("\n\n")
+    listed = re.compile(r"^\s*([-*]|\d+[.)])\s")
+    return "\n\n".join(part if any(listed.match(line) for line in part.splitlines())
+                       else " ".join(part.split()) for part in paragraphs)
+
+
+def _reflowed(command):
+    """``command`` (a click command or group) with its help and its subcommands' reflowed."""
+    command.help = _reflow(command.help)
+    for sub in getattr(command, "commands", {}).values():
+        _reflowed(sub)
+    return command
+
+
 def main(argv=None) -> None:
     """Entry point: run the app, turning granheat errors into one line and exit code 2."""
     try:
         # without standalone mode click returns the code of ctx.exit / typer.Exit
-        code = app(args=argv, standalone_mode=False)
+        code = _reflowed(typer.main.get_command(app)).main(
+            args=argv, prog_name="granheat", standalone_mode=False)
     except GranheatError as exc:
         print(f"granheat: error: {exc}", file=sys.stderr)
         sys.exit(2)

@@ -72,8 +72,10 @@ def stop_command(
     np_ranks: int = typer.Option(1, "--np", help="MPI ranks (mpirun -np N)."),
     quiet: bool = typer.Option(False, help="No progress bar."),
 ):
-    """Shut the outlet of the steady channel FLOWING at its last checkpoint, let the bed
-    come to rest and sample it in OUT: a stationary bed with the flow's packing history."""
+    """Stop the steady channel FLOWING into a bed at rest in OUT.
+
+    Shuts the outlet at FLOWING's last checkpoint, lets the bed come to rest and samples it:
+    a stationary bed with the flow's packing history."""
     from granheat.dem.run import fork_stopped, resume_run
 
     sampling = {}
@@ -90,8 +92,10 @@ def stop_command(
 def status_command(
     run_dirs: list[Path] = typer.Argument(..., help="Run folders (running or stopped)."),
 ):
-    """Where each run stands: phase, velocity against target, frames, load balance,
-    throughput and the least wall time left."""
+    """Where each run stands.
+
+    Phase, velocity against target, frames, load balance, throughput and the least wall
+    time left."""
     from granheat.dem.status import status_text
 
     for folder in run_dirs:

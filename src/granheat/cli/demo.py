@@ -7,10 +7,12 @@ import typer
 
 def demo(out: Path = typer.Option(Path("granheat-demo"), help="Folder for the report, "
                                                                  "figures and CSV.")):
-    """A short version of the paper's study (about 2 minutes): the forward model of HSP 40/70
-    at 300 degC for U = 0, 5, 10, 15 mm/s (Fig. 1d form), then synthetic sweeps and their
-    fits, a small DEM channel and stationary bed, micromechanics, k_eff of DEM samples, and
-    the paper's claims with verdicts, in out/report.html."""
+    """A short version of the paper's study, about 2 minutes, on built-in inputs.
+
+    The forward model of HSP 40/70 at 300 degC for U = 0, 5, 10, 15 mm/s (Fig. 1d form),
+    then synthetic sweeps and their fits, a small DEM channel and stationary bed,
+    micromechanics, k_eff of DEM samples, and the paper's claims with verdicts, in
+    OUT/report.html."""
     from rich.console import Console
     from rich.table import Table as RichTable
 

@@ -71,8 +71,9 @@ def wall_gap(
     velocity: str = typer.Option("0 m/s", help="Bed velocity for --mpr-view."),
     table: Path = typer.Option(None, help="Write the results (CSV) here."),
 ):
-    """Near-wall resistance R_NW of each wall of PACKING and its air gap D_air = R_NW k_air
-    (the temperature jump at the wall; beyond the paper, docs/conduction.md); with
+    """Near-wall resistance R_NW of each wall of PACKING and its air gap D_air = R_NW k_air.
+
+    R_NW is the temperature jump at the wall (beyond the paper, docs/conduction.md). With
     --mpr-view, the D_air and k_eff that MPR's gap model would report for the bed. With
     --model voxel the jump comes from the resolved voxel solution instead of the network."""
     import numpy as np
