@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from granheat.conduction import bed_properties
-from granheat.conduction.network import pair_network
+from granheat.conduction.network import neighbour_counts, pair_network
 from granheat.conduction.wall_resistance import wall_resistance
 from granheat.errors import ConfigError, DataError
 from granheat.micromechanics.samples import packing_to_frame, wall_to_wall_slab
@@ -123,32 +123,49 @@ def test_voxel_jump_vanishes_at_walls_on_the_symmetry_planes_of_a_lattice():
         voxel_wall_resistance(inner, 10.0, 1.0, "z", interior=(2 * a, 4 * a), resolution=8)
 
 
+def test_wall_edges_tile_the_wall_and_do_not_depend_on_the_neighbour_count():
+    # the wall facets are the particles' footprints, which tile each wall, and the wall
+    # edge's body is one side of a particle, c/(k_s r), for 5 to 11 network neighbours
+    props = bed_properties(573.15)
+    pk = random_packing(300, R, solid_fraction=0.58, wall_axis=2, seed=3)
+    net = pair_network(pk, props)
+    face = pk.size[0] * pk.size[1]
+    for k in range(2):
+        on = net.walls == k
+        assert np.sum(np.pi * net.facet_radius_wall[on] ** 2) == pytest.approx(face, 1e-12)
+    count = neighbour_counts(pk.n, net.pairs, net.wall_particles)[net.wall_particles]
+    assert count.min() <= 6 and count.max() >= 9
+    expected = 0.22 / (props.solid_conductivity * pk.radii[net.wall_particles])
+    assert np.allclose(net.body_wall, expected, rtol=1e-12)
+
+
 @pytest.mark.slow
-def test_network_wall_jump_against_the_resolved_voxel_jump_at_the_papers_contrast():
-    # A walled random packing (radii inflated 3 %: necks of ~0.25 r that a grid resolves),
-    # k_s/k_g = 100 (HSP in air: 117 at 300 degC, 71 at 650 degC), continuum gas. Voxel
-    # jumps (mean of both walls, um of gas of k_g = 1): 2.21, 2.58 and 2.84 at 12, 16 and
-    # 24 voxels/D, growing as the staircase necks are resolved (first order). The order-1
-    # Richardson value from 12 and 16/D, 3.69, is an upper estimate of the converged jump
-    # (the 24/D value lies below its line, 2.95), as in test_conduction_network. The
-    # network gives 4.44: it overestimates the jump, by 20 % on that estimate and 56 % on
-    # the 24/D value. The test holds the claim of docs/conduction.md: above the upper
-    # estimate, and by less than half of it. (At k_s/k_g = 10 the network's jump is twice
-    # the voxel's: the wall edge carries too much body resistance, docs/conduction.md.)
+@pytest.mark.parametrize("seed", [3, 5])
+@pytest.mark.parametrize("ratio", [10.0, 100.0])
+def test_network_wall_jump_as_good_as_its_interior_against_the_resolved_voxel(seed, ratio):
+    # Walled random packings (radii inflated 3 %: necks of ~0.25 r that a grid resolves),
+    # continuum gas, k_s/k_g = 10 and 100 (HSP in air: 117 at 300 degC, 71 at 650 degC).
+    # In units of the resistance of one diameter of bed, D_p/k, the network's wall jump
+    # must be no further from the voxel's than its interior k is (the network's accuracy
+    # in the bulk, 7-8 % at 10 and 15-17 % at 100 here). At 16 voxels/D the voxel jump is
+    # within 0.3 um (2-3 % of D_p/k) of its 24/D value. Measured (docs/conduction.md):
+    # 2 % and 5 % at 10, 7 % and 5 % at 100. Before the wall edges got footprint facets
+    # and a one-sided body, the network's jumps were 15-19 % of D_p/k too high at 10 (this
+    # test failed there) and 15 % at 100 on the first seed.
     from dataclasses import replace
 
     from granheat.conduction.properties import BedProperties
     from granheat.conduction.wall_resistance import voxel_wall_resistance
 
-    pk = random_packing(300, R, solid_fraction=0.58, wall_axis=2, seed=3)
+    pk = random_packing(300, R, solid_fraction=0.58, wall_axis=2, seed=seed)
     pk = replace(pk, radii=pk.radii * 1.03)
     window = (4 * R, pk.hi[2] - 4 * R)
-    v12, v16 = (np.mean(voxel_wall_resistance(pk, 100.0, 1.0, "z", interior=window,
-                                              resolution=n, solver="amg-cg").resistance)
-                for n in (12, 16))
-    reference = (16 * v16 - 12 * v12) / (16 - 12)
-    props = BedProperties(573.15, 101325.0, 100.0, 1.0, 0.0, 0.0, 0.0, 2 * R)
+    voxel = voxel_wall_resistance(pk, ratio, 1.0, "z", interior=window, resolution=16,
+                                  solver="amg-cg")
+    props = BedProperties(573.15, 101325.0, ratio, 1.0, 0.0, 0.0, 0.0, 2 * R)
     net = wall_resistance(pk, 573.15, "z", interior=window, properties=props,
                           contact="geometric")
-    assert v12 < v16 < reference  # the jump grows as the necks are resolved
-    assert reference < np.mean(net.resistance) < 1.5 * reference
+    diameter = 2 * R / voxel.conductivity  # D_p/k [m2 K/W]
+    jump_error = abs(np.mean(net.resistance) - np.mean(voxel.resistance)) / diameter
+    interior_error = abs(net.conductivity / voxel.conductivity - 1.0)
+    assert jump_error < interior_error

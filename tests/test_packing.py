@@ -136,3 +136,33 @@ def test_random_packing_is_dense_reproducible_and_overlap_free():
     assert a.solid_fraction() == pytest.approx(0.60, abs=1e-3)  # residual overlaps only
     # a dense random packing: most spheres have ~6 neighbours within 1 % of a diameter
     assert 5.0 < a.coordination(0.01 * 2 * R) < 7.5
+
+
+@pytest.mark.parametrize("periodic", [(True, True), (False, False), (True, False)])
+def test_wall_footprints_tile_the_face(periodic):
+    # Voronoi cells of the projections, cut at the face's edges (bounded) or wrapped
+    # (periodic): the areas sum to the face area to round-off, whichever the boundaries.
+    rng = np.random.default_rng(1)
+    centres = np.column_stack([rng.uniform(0, 1e-3, 20), rng.uniform(0, 2e-3, 20),
+                               np.full(20, 1e-4)])
+    pk = Packing(centres, np.full(20, 1e-4), [0, 0, 0], [1e-3, 2e-3, 1e-3],
+                 [*periodic, False], [(2, 0.0, 1)])
+    areas = pk.wall_footprints(pk.walls[0], np.arange(20))
+    assert np.all(areas > 0.0)
+    assert areas.sum() == pytest.approx(2e-6, rel=1e-12)
+
+
+def test_wall_footprints_exact_cells():
+    # a square array in a periodic face: every cell is the array's square, a^2; one
+    # particle owns the whole face; two on a bounded line split it at the bisector
+    a = 2.5e-4
+    grid = (np.indices((4, 4)).reshape(2, -1).T + 0.5) * a
+    pk = Packing(np.column_stack([grid, np.full(16, 1e-4)]), np.full(16, 1e-4), [0, 0, 0],
+                 [4 * a, 4 * a, 1e-3], [True, True, False], [(2, 0.0, 1)])
+    assert np.allclose(pk.wall_footprints(pk.walls[0], np.arange(16)), a * a, rtol=1e-12)
+    two = Packing([[1e-4, 5e-4, 1e-4], [7e-4, 5e-4, 1e-4]], [1e-4, 1e-4], [0, 0, 0],
+                  [1e-3, 1e-3, 1e-3], [False, False, False], [(2, 0.0, 1)])
+    # bisector at x = 4e-4: areas 0.4 and 0.6 of the 1 mm2 face
+    assert np.allclose(two.wall_footprints(two.walls[0], [0, 1]), [4e-7, 6e-7], rtol=1e-12)
+    assert two.wall_footprints(two.walls[0], [1]) == pytest.approx([1e-6], rel=1e-12)
+    assert two.wall_footprints(two.walls[0], []).size == 0

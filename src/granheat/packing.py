@@ -175,6 +175,45 @@ class Packing:
         """Gap between each sphere surface and ``wall`` (N,) [m]; negative: overlap."""
         return (self.centres[:, wall.axis] - wall.position) * wall.normal - self.radii
 
+    def wall_footprints(self, wall: Wall, particles) -> np.ndarray:
+        """Area of the wall [m2] nearest to each of ``particles`` (row indices) among them:
+        the cells of the 2D Voronoi tessellation of their centres projected onto ``wall``,
+        within the box face (periodic axes by translated images, bounded ones by mirror
+        images, so the cells end on the face's edges). The areas tile the face exactly.
+        Uses ``scipy.spatial.Voronoi``; projections must be distinct."""
+        from scipy.spatial import QhullError, Voronoi
+
+        particles = np.asarray(particles, dtype=np.int64)
+        if particles.size == 0:
+            return np.zeros(0)
+        axes = [a for a in range(3) if a != wall.axis]
+        size = self.size[axes]
+        points = self.centres[particles][:, axes] - self.lo[axes]
+        images = []
+        for k in range(2):
+            x = points[:, k]
+            if self.periodic[axes[k]]:
+                x = np.mod(x, size[k])
+                images.append((x - size[k], x, x + size[k]))
+            else:
+                # (kept off the edge: a point on it would coincide with its mirror image)
+                x = np.clip(x, 1e-9 * size[k], (1.0 - 1e-9) * size[k])
+                images.append((-x, x, 2.0 * size[k] - x))
+        grid = np.vstack([np.column_stack((a, b)) for a in images[0] for b in images[1]])
+        try:
+            cells = Voronoi(grid)
+        except QhullError as exc:
+            raise DataError("packing: the wall footprints need distinct projections of the "
+                            f"particles near wall {tuple(wall)}") from exc
+        middle = 4 * particles.size  # the untranslated, unmirrored copy
+        areas = np.empty(particles.size)
+        for n in range(particles.size):
+            vertices = cells.vertices[cells.regions[cells.point_region[middle + n]]]
+            angle = np.arctan2(*(vertices - vertices.mean(axis=0)).T[::-1])
+            x, y = vertices[np.argsort(angle)].T
+            areas[n] = 0.5 * abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))
+        return areas
+
     def solid_fraction(self, neighbours=None) -> float:
         """Volume fraction of the box occupied by spheres [-].
 

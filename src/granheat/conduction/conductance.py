@@ -141,6 +141,15 @@ def body_resistance(r1, r2, k_solid, coefficient=0.22, neighbours1=6, neighbours
     here, not a published form). The ``coefficient`` c = 0.22 [-] was calibrated once
     against the resolved voxel solution for a simple cubic array with k_s/k_g = 10 and is
     checked elsewhere (k_s/k_g = 100, random packings: tests/test_conduction_network.py).
+
+    The share holds for heat that enters and leaves a particle through many parallel
+    edges: the particle's resistance from its in-edges to its out-edges is then the same
+    for any n. The edge to a wall is not one of many parallel paths: all the heat that
+    enters a first-layer particle from the wall crosses it. The network therefore gives a
+    wall edge the body of one side of a particle on the lattice where c was set, n = 6
+    (c/(k_s r)), whatever the particle's other neighbours; with n it would grow with the
+    number of neighbours above the particle (docs/conduction.md, "The jump checked against
+    the resolved voxel solution").
     ``r1``, ``r2`` [m], ``k_solid`` [W/m/K], ``neighbours1``, ``neighbours2`` [-]."""
     r1, r2, ks, n1, n2 = _arrays(r1, r2, k_solid, neighbours1, neighbours2)
     with np.errstate(divide="ignore"):

@@ -234,34 +234,55 @@ def solve_periodic(graph: Graph, length: float, gradient: float = 1.0, *, solver
     return Solution(theta, moment, error, isolated, name, iterations, residual)
 
 
-def facet_radii(packing: Packing, pairs: np.ndarray, wall_particles: np.ndarray,
-                solid_fraction: float):
+def neighbour_counts(n: int, pairs: np.ndarray, wall_particles: np.ndarray) -> np.ndarray:
+    """Network neighbours of each of ``n`` particles (n,) [-]: its pairs and its walls."""
+    return (np.bincount(pairs.ravel(), minlength=n)
+            + np.bincount(wall_particles, minlength=n))
+
+
+# The body share of a wall edge (:func:`~granheat.conduction.conductance.body_resistance`):
+# that of the lattice on which the body coefficient was set, whatever the particle's count
+WALL_EDGE_NEIGHBOURS = 6
+
+
+def facet_radii(packing: Packing, pairs: np.ndarray, wall_index: np.ndarray,
+                wall_particles: np.ndarray, solid_fraction: float):
     """Facet disc radius r_f [m] of each particle pair and each particle-wall pair.
 
-    "Cell-surface sharing": particle i owns a cell of volume V_i = (4/3) pi r_i^3/phi
-    (``solid_fraction`` phi [-]) and surface S_i = 6 V_i^(2/3) (a cube); it shares S_i evenly
-    among its n_i network neighbours (walls included), and a pair's facet area is the mean
-    of its two shares, A = pi r_f^2. Exact for the simple cubic lattice (facet = (2r)^2),
-    12 % above the true facet of FCC; in random packings the area of the far Voronoi faces
-    is lent to the near neighbours, which carry that heat in reality too.
+    Pairs, by "cell-surface sharing": particle i owns a cell of volume V_i = (4/3) pi
+    r_i^3/phi (``solid_fraction`` phi [-]) and surface S_i = 6 V_i^(2/3) (a cube); it shares
+    S_i evenly among its n_i network neighbours (walls included), and a pair's facet area is
+    the mean of its two shares, A = pi r_f^2. Exact for the simple cubic lattice (facet =
+    (2r)^2), 12 % above the true facet of FCC; in random packings the area of the far
+    Voronoi faces is lent to the near neighbours, which carry that heat in reality too.
+
+    Walls: the facet of a particle on wall ``packing.walls[wall_index]`` is its footprint,
+    the part of the wall nearer to it than to the wall's other particles
+    (:meth:`~granheat.packing.Packing.wall_footprints`). The footprints tile the wall, and
+    they do not shrink when a particle has more neighbours above it, as a share of S_i
+    would (with the share, random packings covered 63 % of their walls). On the simple
+    cubic lattice between walls the two agree, (2r)^2.
     """
     r = packing.radii
-    count = (np.bincount(pairs[:, 0], minlength=packing.n)
-             + np.bincount(pairs[:, 1], minlength=packing.n)
-             + np.bincount(wall_particles, minlength=packing.n))
+    count = neighbour_counts(packing.n, pairs, wall_particles)
     cell = 4.0 / 3.0 * np.pi * r**3 / solid_fraction
     share = 6.0 * cell ** (2.0 / 3.0) / np.maximum(count, 1)
     pair_area = 0.5 * (share[pairs[:, 0]] + share[pairs[:, 1]])
-    return np.sqrt(pair_area / np.pi), np.sqrt(share[wall_particles] / np.pi)
+    wall_area = np.empty(wall_particles.size)
+    for k, wall in enumerate(packing.walls):
+        on = wall_index == k
+        wall_area[on] = packing.wall_footprints(wall, wall_particles[on])
+    return np.sqrt(pair_area / np.pi), np.sqrt(wall_area / np.pi)
 
 
 @dataclass(frozen=True)
 class PairNetwork:
     """The pairs of a packing with their conductances: ``pairs`` (M,2) particle rows,
     ``walls`` (K,) wall index and ``wall_particles`` (K,) particle rows, conductances split
-    into ``contact``, ``gas`` and ``radiation`` [W/K] for pairs (``*_wall`` for walls), and
-    the facet radii [m] used, and ``body`` [K/W], the particle-body resistance in series
-    with their sum (:func:`~granheat.conduction.conductance.body_resistance`)."""
+    into ``contact``, ``gas`` and ``radiation`` [W/K] for pairs (``*_wall`` for walls), the
+    facet radii [m] used (``facet_radius``, ``facet_radius_wall``), and ``body`` [K/W], the
+    particle-body resistance in series with their sum
+    (:func:`~granheat.conduction.conductance.body_resistance`)."""
 
     pairs: np.ndarray
     distance: np.ndarray
@@ -274,6 +295,7 @@ class PairNetwork:
     contact_wall: np.ndarray
     gas_wall: np.ndarray
     radiation_wall: np.ndarray
+    facet_radius_wall: np.ndarray
     body: np.ndarray
     body_wall: np.ndarray
     solid_fraction: float
@@ -329,10 +351,8 @@ def pair_network(packing: Packing, props: BedProperties, *, cutoff: float = 0.5,
     phi = packing.solid_fraction((pairs, dist, gaps))
     if not (0.0 < phi < 1.0):
         raise DataError(f"packing: solid fraction {phi:.3f} is not in (0, 1)")
-    rf, rf_wall = facet_radii(packing, pairs, wall_particles, phi)
-    count = (np.bincount(pairs[:, 0], minlength=packing.n)
-             + np.bincount(pairs[:, 1], minlength=packing.n)
-             + np.bincount(wall_particles, minlength=packing.n))
+    rf, rf_wall = facet_radii(packing, pairs, wall_index, wall_particles, phi)
+    count = neighbour_counts(packing.n, pairs, wall_particles)
     ks, kg, jump = props.solid_conductivity, props.gas_conductivity, props.jump_length
     r1, r2 = r[pairs[:, 0]], r[pairs[:, 1]]
     rw = r[wall_particles]
@@ -349,13 +369,14 @@ def pair_network(packing: Packing, props: BedProperties, *, cutoff: float = 0.5,
         radiation_conductance(r1, r2, rf, props.radiative_coefficient), rf,
         wall_index, wall_particles, contact_conductance(a_wall, ks, np.inf),
         gas_gap_conductance(rw, np.inf, wall_distance, rf_wall, ks, kg, jump, spreading),
-        radiation_conductance(rw, np.inf, rf_wall, props.wall_radiative_coefficient),
+        radiation_conductance(rw, np.inf, rf_wall, props.wall_radiative_coefficient), rf_wall,
         body_resistance(r1, r2, ks, body, count[pairs[:, 0]], count[pairs[:, 1]]),
-        body_resistance(rw, np.inf, ks, body, count[wall_particles]), phi,
+        body_resistance(rw, np.inf, ks, body, WALL_EDGE_NEIGHBOURS), phi,
         int(np.sum(gaps < 0.0)))
 
 
-__all__ = ["Graph", "PairNetwork", "Solution", "axis_index", "facet_radii", "pair_network",
+__all__ = ["Graph", "PairNetwork", "Solution", "axis_index", "facet_radii", "neighbour_counts",
+           "pair_network",
            "solve_fixed", "solve_periodic"]
 
 
