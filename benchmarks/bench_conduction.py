@@ -91,6 +91,12 @@ def main(argv=None):
           f"{walled.conductivity:.4f} W/m/K in {t_wall * 1e3:.1f} ms; Eq. 2 of the same bed "
           f"{plain.value:.4f} W/m/K in {t_plain * 1e3:.1f} ms")
     print(f"ratio wall resistance/Eq. 2 = {t_wall / t_plain:.2f}")
+    on_walls = [(w, np.flatnonzero(bed.wall_gaps(w) <= 0.5 * DIAMETER / 2)) for w in bed.walls]
+    _, t_feet = timed(lambda: [bed.wall_footprints(w, p) for w, p in on_walls], 5)
+    _, t_net = timed(lambda: pair_network(bed, props), 5)
+    print(f"wall footprints (2D Voronoi) of its {sum(p.size for _, p in on_walls)} wall "
+          f"particles: {t_feet * 1e3:.1f} ms; pair network of the bed {t_net * 1e3:.1f} ms; "
+          f"ratio {t_feet / t_net:.2f}")
     small = random_packing(300, DIAMETER / 2, solid_fraction=0.58, seed=3, wall_axis=1)
     gap = small.hi[1] - small.lo[1]
     ks, kg = props.solid_conductivity, props.gas_conductivity

@@ -138,13 +138,16 @@ def test_random_packing_is_dense_reproducible_and_overlap_free():
     assert 5.0 < a.coordination(0.01 * 2 * R) < 7.5
 
 
+@pytest.mark.parametrize("spread", [1.0, 0.05])
 @pytest.mark.parametrize("periodic", [(True, True), (False, False), (True, False)])
-def test_wall_footprints_tile_the_face(periodic):
+def test_wall_footprints_tile_the_face(periodic, spread):
     # Voronoi cells of the projections, cut at the face's edges (bounded) or wrapped
     # (periodic): the areas sum to the face area to round-off, whichever the boundaries.
+    # spread 0.05 packs the points into a corner, so that the images near the face do not
+    # close the cells and all images are needed.
     rng = np.random.default_rng(1)
-    centres = np.column_stack([rng.uniform(0, 1e-3, 20), rng.uniform(0, 2e-3, 20),
-                               np.full(20, 1e-4)])
+    centres = np.column_stack([rng.uniform(0, spread * 1e-3, 20),
+                               rng.uniform(0, spread * 2e-3, 20), np.full(20, 1e-4)])
     pk = Packing(centres, np.full(20, 1e-4), [0, 0, 0], [1e-3, 2e-3, 1e-3],
                  [*periodic, False], [(2, 0.0, 1)])
     areas = pk.wall_footprints(pk.walls[0], np.arange(20))

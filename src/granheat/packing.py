@@ -181,8 +181,6 @@ class Packing:
         within the box face (periodic axes by translated images, bounded ones by mirror
         images, so the cells end on the face's edges). The areas tile the face exactly.
         Uses ``scipy.spatial.Voronoi``; projections must be distinct."""
-        from scipy.spatial import QhullError, Voronoi
-
         particles = np.asarray(particles, dtype=np.int64)
         if particles.size == 0:
             return np.zeros(0)
@@ -194,25 +192,20 @@ class Packing:
             x = points[:, k]
             if self.periodic[axes[k]]:
                 x = np.mod(x, size[k])
-                images.append((x - size[k], x, x + size[k]))
+                images.append((x, x - size[k], x + size[k]))
             else:
                 # (kept off the edge: a point on it would coincide with its mirror image)
                 x = np.clip(x, 1e-9 * size[k], (1.0 - 1e-9) * size[k])
-                images.append((-x, x, 2.0 * size[k] - x))
-        grid = np.vstack([np.column_stack((a, b)) for a in images[0] for b in images[1]])
-        try:
-            cells = Voronoi(grid)
-        except QhullError as exc:
-            raise DataError("packing: the wall footprints need distinct projections of the "
-                            f"particles near wall {tuple(wall)}") from exc
-        middle = 4 * particles.size  # the untranslated, unmirrored copy
-        areas = np.empty(particles.size)
-        for n in range(particles.size):
-            vertices = cells.vertices[cells.regions[cells.point_region[middle + n]]]
-            angle = np.arctan2(*(vertices - vertices.mean(axis=0)).T[::-1])
-            x, y = vertices[np.argsort(angle)].T
-            areas[n] = 0.5 * abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))
-        return areas
+                images.append((x, -x, 2.0 * size[k] - x))
+        # the images within a few spacings of the face shape its cells; all of them when
+        # that leaves a cell open or too large (a sparse wall): the cells of the original
+        # points can only grow when images are missing, so their areas then exceed the face
+        spacing = math.sqrt(float(np.prod(size)) / particles.size)
+        for band in (3.0 * spacing, math.inf):
+            areas = _footprints(images, size, band, wall)
+            if areas is not None and abs(areas.sum() / np.prod(size) - 1.0) < 1e-9:
+                return areas
+        raise DataError(f"packing: the footprints on wall {tuple(wall)} do not tile it")
 
     def solid_fraction(self, neighbours=None) -> float:
         """Volume fraction of the box occupied by spheres [-].
@@ -265,6 +258,39 @@ class Packing:
         return Packing(sub.centres, sub.radii, lo, hi, periodic, walls, sub.ids,
                        sub.contact_pairs)
 
+
+
+def _footprints(images, size, band: float, wall: Wall):
+    """Voronoi cell areas [m2] of the original points (``images[k][0]``) among their images
+    that lie within ``band`` [m] of the face [0, size]; None if a cell is open."""
+    from scipy.spatial import QhullError, Voronoi
+
+    (x0, *xs), (y0, *ys) = images
+    grid, n = [np.column_stack((x0, y0))], x0.size
+    for x in (x0, *xs):
+        for y in (y0, *ys):
+            if x is x0 and y is y0:
+                continue
+            near = ((x > -band) & (x < size[0] + band) & (y > -band) & (y < size[1] + band))
+            grid.append(np.column_stack((x[near], y[near])))
+    grid = np.vstack(grid)
+    try:
+        cells = Voronoi(grid)
+    except QhullError as exc:
+        raise DataError("packing: the wall footprints need distinct projections of the "
+                        f"particles near wall {tuple(wall)}") from exc
+    # each cell is the fan of triangles from its point to its ridges
+    ends = np.asarray(cells.ridge_vertices)
+    finite = np.all(ends >= 0, axis=1)
+    if np.any(cells.ridge_points[~finite] < n):
+        return None
+    a, b = cells.vertices[ends[finite, 0]], cells.vertices[ends[finite, 1]]
+    areas = np.zeros(n)
+    for owner in cells.ridge_points[finite].T:
+        mine = owner < n
+        u, v = a[mine] - grid[owner[mine]], b[mine] - grid[owner[mine]]
+        np.add.at(areas, owner[mine], 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]))
+    return areas
 
 def lens_volume(r1, r2, d):
     """Volume shared by two overlapping spheres of radii r1, r2 [m] at centre distance d [m]
