@@ -21,39 +21,51 @@ def continuum(ks, kg=1.0):
     return BedProperties(573.15, 101325.0, ks, kg, 0.0, 0.0, 0.0, 2 * R)
 
 
-def test_two_sphere_chain_is_one_pair_conductance():
+def test_two_sphere_chain_is_its_pair_and_two_cut_faces_in_series():
+    # the fixed faces are cuts through the bed, tangent to the two spheres: Q = dT/(1/g_c +
+    # 1/g + 1/g_c) and L = the box length, so k A/L must equal that series (machine
+    # precision), with both cut edges equal by symmetry
     props = bed_properties(573.15)
     pk = two_spheres(R, 2e-6)
     res = ThermalNetwork(props).compute(pk, "x").result
-    g = pair_network(pk, props).total[0]
-    # fixed faces: Q = G dT and L = centre distance, so k A/L must equal G (machine precision)
+    faces = Packing(pk.centres, pk.radii, pk.lo, pk.hi, pk.periodic,
+                    ((0, pk.lo[0], 1), (0, pk.hi[0], -1)))
+    net = pair_network(faces, props, cuts=(0, 1))
+    g, (g_hot, g_cold) = net.total[0], net.total_wall
     assert res.boundary == "faces"
-    assert res.value * res.area / res.length == pytest.approx(g, rel=1e-12)
+    assert res.length == pytest.approx(4 * R + 2e-6, rel=1e-12)
+    # (to 1e-6 only: round-off in the box length leaves one sphere 1e-20 m into its face,
+    # a cut circle of 2e-12 m, whose 4 a k_s is 1.5e-7 of the edge)
+    assert g_hot == pytest.approx(g_cold, rel=1e-6)
+    series = 1.0 / (1.0 / g_hot + 1.0 / g + 1.0 / g_cold)
+    assert res.value * res.area / res.length == pytest.approx(series, rel=1e-12)
     assert res.heat_balance_error < 1e-12
 
 
 def test_simple_cubic_periodic_and_faces_give_the_exact_lattice_value():
-    props = bed_properties(923.15)
-    lattice = simple_cubic(4, R, overlap=-0.01 * R)  # a small gap: no sphere leaves the box
-    g = pair_network(lattice, props).total[0]
-    exact = g / (2 * R + 0.01 * R)  # k = G/a for a simple cubic array (symmetry planes)
-    for axis in "xyz":
-        periodic = ThermalNetwork(props).compute(lattice, axis).result
-        assert periodic.boundary == "periodic"
-        assert periodic.value == pytest.approx(exact, rel=1e-10)
-    walled = Packing(lattice.centres, lattice.radii, lattice.lo, lattice.hi, [True, True, False])
-    faces = ThermalNetwork(props).compute(walled, "z").result
-    assert faces.boundary == "faces"
-    # fixed faces: 16 columns of 3 pair conductances in series between the outer layers
-    # (the outer spheres have 5 neighbours, so their facet shares and G differ from the bulk)
-    net = pair_network(walled, props)
-    c = walled.centres
-    column = np.all(np.isclose(c[net.pairs][:, :, :2], c[0, :2]), axis=(1, 2))
-    resistance = np.sum(1.0 / net.total[column])
-    assert column.sum() == 3
-    expected = 16.0 / resistance * faces.length / faces.area
-    assert faces.length == pytest.approx(3 * (2 * R + 0.01 * R))
-    assert faces.value == pytest.approx(expected, rel=1e-10)
+    # The array's mid-planes are planes of symmetry, so cutting it there and holding the
+    # cuts leaves the periodic solution unchanged: each cut edge is half of a pair (the
+    # gas columns from a centre to the plane, no temperature jump at the cut, twice the pair
+    # radiation coefficient, the geometric circle of the cut). The network reproduces that
+    # to the accuracy of its 24-point quadrature of the gas columns, whose grid differs
+    # between a pair and a half pair (2 G_half/G_pair - 1 = 1.3e-4 at 300 degC, 5e-4 at
+    # 650 degC; 3e-6 with 96 points): tolerance 1e-3.
+    for temperature, overlap, contact in ((923.15, -0.01 * R, "hertz"),
+                                          (573.15, 0.05 * R, "geometric")):
+        props = bed_properties(temperature)
+        lattice = simple_cubic(4, R, overlap=overlap)
+        a = 2 * R - overlap
+        exact = pair_network(lattice, props, contact=contact).total[0] / a  # k = G/a
+        for axis in "xyz":
+            periodic = ThermalNetwork(props, contact=contact).compute(lattice, axis).result
+            assert periodic.boundary == "periodic"
+            assert periodic.value == pytest.approx(exact, rel=1e-10)
+        cut = Packing(lattice.centres, lattice.radii, lattice.lo, lattice.hi,
+                      [True, True, False])
+        faces = ThermalNetwork(props, contact=contact).compute(cut, "z").result
+        assert faces.boundary == "faces"
+        assert faces.length == pytest.approx(4 * a, rel=1e-12)
+        assert faces.value == pytest.approx(exact, rel=1e-3)
 
 
 def test_walls_as_isothermal_faces_add_the_wall_gaps_in_series():
@@ -188,3 +200,24 @@ def test_network_against_voxel_on_random_packing_high_contrast():
     extrapolated = (16 * v16 - 12 * v12) / (16 - 12)
     net = ThermalNetwork(continuum(100.0), contact="geometric").compute(pk, "x").result.value
     assert net == pytest.approx(extrapolated, rel=0.10)
+
+
+@pytest.mark.slow
+def test_cut_faces_add_no_error_to_the_network_against_the_voxel():
+    # A cube cut from a random packing (radii inflated 3 %, k_s/k_g = 10), its x faces held,
+    # as the voxel solver (and the paper's COMSOL model, Fig. 3b) holds them: isothermal
+    # planes through the bed. Holding the faces must not take the network further from the
+    # voxel than it is on the same packing made periodic, its interior accuracy (measured:
+    # +3.4 % cut, +5.5 % periodic). Holding the particles that touch the faces instead, as
+    # the network did until the ninth session, gave +14 % and failed this.
+    from granheat.conduction.voxel import VoxelConduction
+
+    pk = random_packing(300, R, seed=3, solid_fraction=0.58)
+    pk = replace(pk, radii=pk.radii * 1.03)
+    cube = pk.crop(pk.lo, pk.hi)
+    error = {}
+    for name, sample in (("cut", cube), ("periodic", pk)):
+        net = ThermalNetwork(continuum(10.0), contact="geometric").compute(sample, "x").result
+        vox = VoxelConduction(10.0, 1.0, resolution=12, solver="amg-cg").compute(sample, "x")
+        error[name] = abs(net.value / vox.result.value - 1.0)
+    assert error["cut"] < error["periodic"]

@@ -139,3 +139,22 @@ def test_bed_properties_of_hsp_use_library_values():
     assert 0.5e-6 < props.jump_length < 2e-6  # ~ 2 x 2 x 0.15 um mean free path / Pr
     off = bed_properties(573.15, rarefaction=False, radiation=False)
     assert off.jump_length == 0.0 and off.radiative_coefficient == 0.0
+
+
+def test_a_cut_plane_is_half_of_a_pair_and_takes_no_jump():
+    # two equal spheres with the plane midway: the columns of the half pair carry the same
+    # solid and half the gas (and half the Smoluchowski jump) of the pair's, so the cut's
+    # gas conductance is twice the pair's; to the 24-point quadrature, whose log grid
+    # differs between the two (5e-4 at 650 degC, docs in test_conduction_network)
+    props = bed_properties(923.15)
+    ks, kg, jump = props.solid_conductivity, props.gas_conductivity, props.jump_length
+    d, facet = 2.01 * R, 1.2 * R
+    pair = gas_gap_conductance(R, R, d, facet, ks, kg, jump)
+    cut = gas_gap_conductance(R, np.inf, d / 2, facet, ks, kg, jump, plane_surface=False)
+    wall = gas_gap_conductance(R, np.inf, d / 2, facet, ks, kg, jump)
+    assert float(cut) == pytest.approx(2.0 * float(pair), rel=1e-3)
+    assert float(wall) < float(cut)  # a wall adds its own temperature jump
+    # in continuum gas a wall and a cut are the same plane
+    assert float(gas_gap_conductance(R, np.inf, d / 2, facet, ks, kg, 0.0)) == pytest.approx(
+        float(gas_gap_conductance(R, np.inf, d / 2, facet, ks, kg, 0.0,
+                                  plane_surface=False)), rel=1e-14)

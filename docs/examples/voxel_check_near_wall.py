@@ -9,11 +9,10 @@ solid of k_s = ratio k_g, with no radiation, in both solvers, so that they see t
 physics. The network uses geometric contacts, as the voxel grid sees the undeformed spheres.
 
 1. Near-wall slabs (the paper's 10 x 8 x 1.3 D_p, Fig. 3a) of the last frame of each run, at
-   every position and wall the study cuts: the network's Eq. 2 value, with the particles
-   touching the far face held, against the voxel's, with the far face held as a plane at
-   1.3 D_p. The two define the slab differently, so their values differ; the question is
-   whether both fall from the first run to the second. Prints each slab and the means with
-   standard errors.
+   every position and wall the study cuts: the network's Eq. 2 value against the voxel's,
+   both with the far face held as a plane at 1.3 D_p (the network's cut face). The question
+   is whether both fall from the first run to the second, and by as much. Prints each slab
+   and the means with standard errors.
 2. The wall jump R_NW (wall_resistance against voxel_wall_resistance) of a 5 x 5 D_p (or
    what the box holds) wall-to-wall slab of the first run's last frame, radii inflated 3 %
    so that the necks are resolvable, at each of ``--jump-ratios``; in um of gas of
@@ -103,7 +102,7 @@ def main(argv=None):
         values = slab_values(folder, args.ratio, args.resolution)
         means[folder.name] = [mean_and_error(values[:, k]) for k in (0, 1)]
     first, second = (means[f.name] for f in args.runs)
-    for k, name in enumerate(("network (held particles)", "voxel (held plane)")):
+    for k, name in enumerate(("network", "voxel")):
         (a, ea), (b, eb) = first[k], second[k]
         change = (b - a) / a
         print(f"{name}: {a:.4f} +- {ea:.4f} -> {b:.4f} +- {eb:.4f} W/m/K, "

@@ -69,7 +69,7 @@ def overlap_circle_radius(r1, r2, distance):
 
 
 def gas_gap_conductance(r1, r2, distance, facet_radius, k_solid, k_gas, jump_length=0.0,
-                        spreading=1.0):
+                        spreading=1.0, plane_surface=True):
     """Conduction through the gas around the contact of two spheres, in series with the
     solid beneath it [W/K] (particle-fluid-particle path).
 
@@ -90,14 +90,16 @@ def gas_gap_conductance(r1, r2, distance, facet_radius, k_solid, k_gas, jump_len
     order r, not along the whole column (the constriction that gives Batchelor & O'Brien's
     pi ln(alpha^2) near-contact conductance for alpha = k_s/k_g >> 1 instead of the pi ln alpha
     of straight columns); ``spreading`` = inf restores straight columns. An isothermal wall
-    adds no solid resistance. Valid for gaps below about one radius, rarefaction in the
+    adds no solid resistance. A plane with ``plane_surface`` False is a cut through the bed
+    (the isothermal face of a sample), not a surface: the columns meet no surface there and
+    take no temperature jump from it. Valid for gaps below about one radius, rarefaction in the
     temperature-jump regime (l well below the gaps that carry the heat) and any k_s/k_g.
     ``distance`` [m] is centre to centre, or centre to wall plane; conductivities [W/m/K].
     """
-    r1, r2, d, rf, ks, kg, l = _arrays(r1, r2, distance, facet_radius, k_solid, k_gas,
-                                       jump_length)
+    r1, r2, d, rf, ks, kg, l, wall = _arrays(r1, r2, distance, facet_radius, k_solid, k_gas,
+                                             jump_length, plane_surface)
     shape = r1.shape
-    r1, r2, d, rf, ks, kg, l = (v.ravel() for v in (r1, r2, d, rf, ks, kg, l))
+    r1, r2, d, rf, ks, kg, l, wall = (v.ravel() for v in (r1, r2, d, rf, ks, kg, l, wall))
     plane = np.isinf(r2)
     rc = overlap_circle_radius(r1, r2, d)
     rmin = np.where(plane, r1, np.minimum(r1, r2))
@@ -113,13 +115,13 @@ def gas_gap_conductance(r1, r2, distance, facet_radius, k_solid, k_gas, jump_len
     grow = np.exp(t)
     r = rc + width * (grow - 1.0)
     rr = r * r
-    # a plane (r2 = inf) has z2 = 0 and always meets the column: no special case below
+    # a plane (r2 = inf) has z2 = 0; a wall meets every column, a cut none
     z1 = np.sqrt(np.clip(r1 * r1 - rr, 0.0, None))
     z2 = np.sqrt(np.clip(np.where(plane, 0.0, r2 * r2) - rr, 0.0, None))
     reach = spreading * r
     solid = np.minimum(z1, reach) + np.minimum(z2, reach)
     gas = np.clip(d - z1 - z2, 0.0, None)
-    surfaces = (r < r1).astype(float) + (r < r2)
+    surfaces = (r < r1).astype(float) + np.where(plane, wall, r < r2)
     resistance = solid / ks + (gas + (0.5 * l) * surfaces) / kg
     integrand = (2.0 * np.pi * width) * r * grow / resistance
     total = 0.5 * top * (_GAUSS_W @ integrand)

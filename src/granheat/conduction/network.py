@@ -6,12 +6,12 @@ the conductance of :mod:`granheat.conduction.conductance`. The graph Laplacian
 (``scipy.sparse``) is solved in one of two ways:
 
 * **fixed faces** (a direction that is not periodic, as for the cubes and slabs cut from a
-  DEM bed, the paper's COMSOL set-up of Fig. 3b): the particles that touch or cross the two
-  faces normal to the direction (surface within half the pair cut-off gap of the face) are
-  held at T_hot and T_cold (a wall at a face is itself the isothermal face); k_eff follows
-  Eq. 2, k_eff = L Q/(Delta T A), with L the distance between the two held planes (mean
-  centre of the held particles, or the wall plane) and A the face area. The heat balance
-  error is |Q_in - Q_out|/Q.
+  DEM bed, the paper's COMSOL set-up of Fig. 3b): the two faces normal to the direction are
+  isothermal planes at T_hot and T_cold, as COMSOL and the voxel solver hold them. A face
+  with a wall is the wall; a face without one is a cut through the bed, an extra node that
+  the spheres near or across it reach through a cut edge (:func:`pair_network`, ``cuts``).
+  k_eff follows Eq. 2, k_eff = L Q/(Delta T A), with L the distance between the faces and
+  A the face area. The heat balance error is |Q_in - Q_out|/Q.
 * **periodic** (a periodic direction): T = -G z + theta with theta periodic, driven by the
   mean gradient G across the periodic images; k_eff = (1/(V G)) sum_edges F_e dz_e. The heat
   balance error is the largest difference between the heat crossing four planes normal to
@@ -38,7 +38,7 @@ from granheat.conduction.conductance import (
 )
 from granheat.conduction.properties import BedProperties
 from granheat.errors import ConfigError, DataError
-from granheat.packing import Packing
+from granheat.packing import Packing, Wall
 
 DIRECT_LIMIT = 20_000
 _AXES = {"x": 0, "y": 1, "z": 2, 0: 0, 1: 1, 2: 2}
@@ -321,26 +321,39 @@ class PairNetwork:
 
 
 def pair_network(packing: Packing, props: BedProperties, *, cutoff: float = 0.5,
-                 spreading: float = 1.0, body: float = 0.22, contact: str = "hertz"
-                 ) -> PairNetwork:
+                 wall_cutoff: float = 1.0, spreading: float = 1.0, body: float = 0.22,
+                 contact: str = "hertz", cuts=()) -> PairNetwork:
     """Pairs within a surface gap of ``cutoff`` [-] times the mean radius, and particles
-    within that gap of a wall, with their contact, gas-gap and radiation conductances [W/K]
+    within ``wall_cutoff`` [-] mean radii of a wall (the first layer: its centres lie within
+    a diameter of the wall, and nothing can lie between them and it; a second-layer sphere
+    sits more than 1.6 r away), with their contact, gas-gap and radiation conductances [W/K]
     and body resistances [K/W] (``body``: the coefficient of
     :func:`~granheat.conduction.conductance.body_resistance`). ``contact`` is "hertz" (the
     contact radius of elastic spheres with the DEM overlap, corrected for the DEM modulus)
     or "geometric" (the circle where the undeformed spheres intersect, for comparison with
-    the voxel solver, which sees the geometric overlap)."""
+    the voxel solver, which sees the geometric overlap).
+
+    ``cuts``: indices into ``packing.walls`` of planes that are not walls but cuts through
+    the bed, the isothermal faces of a sample (Fig. 3b, as COMSOL holds them). A sphere cut
+    by one touches it on the circle where the plane cuts it (geometric, whatever
+    ``contact``: the cut is not a contact), its gas columns take no temperature jump at the
+    plane, and it radiates across the plane as to the particle beyond it, with twice the
+    pair coefficient (the plane sits midway, at the mean temperature). Spheres whose centres
+    lie beyond a plane get no edge to it. On a simple cubic array cut at its mid-planes
+    each cut edge is exactly half of a pair (tests)."""
     if contact not in ("hertz", "geometric"):
         raise ConfigError(f"contact {contact!r}: expected hertz or geometric")
-    if cutoff <= 0.0:
-        raise ConfigError(f"cutoff {cutoff!r} must be positive (a fraction of the mean radius)")
+    for name, value in (("cutoff", cutoff), ("wall_cutoff", wall_cutoff)):
+        if not value > 0.0:
+            raise ConfigError(f"{name} {value!r} must be positive (a fraction of the mean "
+                              "radius)")
     r = packing.radii
     max_gap = cutoff * float(np.mean(r))
     pairs, dist, gaps = packing.neighbour_pairs(max_gap)
     wall_index, wall_particles, wall_distance = [], [], []
     for k, wall in enumerate(packing.walls):
         gap = packing.wall_gaps(wall)
-        near = np.flatnonzero(gap <= max_gap)
+        near = np.flatnonzero((gap <= wall_cutoff * float(np.mean(r))) & (gap + r > 0.0))
         wall_index.append(np.full(near.size, k))
         wall_particles.append(near)
         wall_distance.append(gap[near] + r[near])
@@ -356,20 +369,24 @@ def pair_network(packing: Packing, props: BedProperties, *, cutoff: float = 0.5,
     ks, kg, jump = props.solid_conductivity, props.gas_conductivity, props.jump_length
     r1, r2 = r[pairs[:, 0]], r[pairs[:, 1]]
     rw = r[wall_particles]
+    cut = np.isin(wall_index, np.asarray(cuts, dtype=np.int64))
+    a_wall = overlap_circle_radius(rw, np.inf, wall_distance)
     if contact == "hertz":
         a = contact_radius(r1, r2, -gaps, props.modulus_ratio, props.contact_exponent)
-        a_wall = contact_radius(rw, np.inf, rw - wall_distance, props.modulus_ratio,
-                                props.contact_exponent)
+        a_wall = np.where(cut, a_wall, contact_radius(rw, np.inf, rw - wall_distance,
+                                                      props.modulus_ratio,
+                                                      props.contact_exponent))
     else:
         a = overlap_circle_radius(r1, r2, dist)
-        a_wall = overlap_circle_radius(rw, np.inf, wall_distance)
+    h_wall = np.where(cut, 2.0 * props.radiative_coefficient, props.wall_radiative_coefficient)
     return PairNetwork(
         pairs, dist, contact_conductance(a, ks),
         gas_gap_conductance(r1, r2, dist, rf, ks, kg, jump, spreading),
         radiation_conductance(r1, r2, rf, props.radiative_coefficient), rf,
         wall_index, wall_particles, contact_conductance(a_wall, ks, np.inf),
-        gas_gap_conductance(rw, np.inf, wall_distance, rf_wall, ks, kg, jump, spreading),
-        radiation_conductance(rw, np.inf, rf_wall, props.wall_radiative_coefficient), rf_wall,
+        gas_gap_conductance(rw, np.inf, wall_distance, rf_wall, ks, kg, jump, spreading,
+                            plane_surface=~cut),
+        radiation_conductance(rw, np.inf, rf_wall, h_wall), rf_wall,
         body_resistance(r1, r2, ks, body, count[pairs[:, 0]], count[pairs[:, 1]]),
         body_resistance(rw, np.inf, ks, body, WALL_EDGE_NEIGHBOURS), phi,
         int(np.sum(gaps < 0.0)))
@@ -398,24 +415,28 @@ class ThermalNetwork:
     """Effective conductivity of a packing from its particle-scale thermal network.
 
     Configure with the :class:`~granheat.conduction.properties.BedProperties`, the pair
-    ``cutoff`` (surface gap, in mean radii [-]), the ``spreading`` coefficient of
+    ``cutoff`` and the ``wall_cutoff`` (surface gaps, in mean radii [-]; see
+    :func:`pair_network`), the ``spreading`` coefficient of
     :func:`~granheat.conduction.conductance.gas_gap_conductance`, the ``body`` coefficient
     of :func:`~granheat.conduction.conductance.body_resistance`, the ``contact`` radius
     model ("hertz" or "geometric", see :func:`pair_network`), ``solver`` ("auto",
     "direct", "amg-cg") and ``tolerance``; then ``compute(packing, direction)`` returns
     self, with :attr:`result` (a :class:`~granheat.conduction.result.KeffResult`).
     With ``wall_boundary`` (default) a wall at a fixed face is the isothermal face itself,
-    so the value includes the particle-wall gap; otherwise the particles touching that face
-    are held, as for a face without a wall. Walls parallel to the heat flow are adiabatic.
+    so the value includes the particle-wall gap; otherwise that face is a cut through the
+    bed, as a face without a wall is (module docstring). Walls parallel to the heat flow
+    are adiabatic.
     """
 
     def __init__(self, properties: BedProperties, *, cutoff: float = 0.5,
-                 spreading: float = 1.0, body: float = 0.22, contact: str = "hertz",
-                 solver: str = "auto", tolerance: float = 1e-9, wall_boundary: bool = True):
+                 wall_cutoff: float = 1.0, spreading: float = 1.0, body: float = 0.22,
+                 contact: str = "hertz", solver: str = "auto", tolerance: float = 1e-9,
+                 wall_boundary: bool = True):
         self.properties = properties
         self.body = body
         self.contact = contact
         self.cutoff = cutoff
+        self.wall_cutoff = wall_cutoff
         self.spreading = spreading
         self.solver = solver
         self.tolerance = tolerance
@@ -444,10 +465,17 @@ class ThermalNetwork:
 
         axis = axis_index(direction)
         walls = [w for w in packing.walls if w.axis == axis] if self.wall_boundary else []
+        real = len(walls)
+        if not packing.periodic[axis]:  # a face without a wall is a cut through the bed
+            normals = {w.normal for w in walls}
+            walls += [Wall(axis, float(packing.lo[axis]), 1)] if 1 not in normals else []
+            walls += [Wall(axis, float(packing.hi[axis]), -1)] if -1 not in normals else []
         view = Packing(packing.centres, packing.radii, packing.lo, packing.hi,
                        packing.periodic, tuple(walls))
-        net = pair_network(view, self.properties, cutoff=self.cutoff, spreading=self.spreading,
-                           body=self.body, contact=self.contact)
+        net = pair_network(view, self.properties, cutoff=self.cutoff,
+                           wall_cutoff=self.wall_cutoff, spreading=self.spreading,
+                           body=self.body, contact=self.contact,
+                           cuts=tuple(range(real, len(walls))))
         n = packing.n
         i = np.concatenate([net.pairs[:, 0], net.wall_particles])
         j = np.concatenate([net.pairs[:, 1], n + net.walls])
@@ -469,25 +497,14 @@ class ThermalNetwork:
             value = sol.heat / packing.volume
             boundary, length = "periodic", float(size[axis])
         else:
+            # the hot face's node, with any sphere whose centre lies beyond it (held there)
             x = packing.centres[:, axis]
-            r = packing.radii
-            reach = 0.5 * self.cutoff * float(np.mean(r))  # "touching": half the pair cut-off
-            hot_wall = [k for k, w in enumerate(walls) if w.normal == 1]
-            cold_wall = [k for k, w in enumerate(walls) if w.normal == -1]
-            if hot_wall:
-                hot = np.array([n + hot_wall[0]])
-                hot_plane = walls[hot_wall[0]].position
-            else:
-                hot = np.flatnonzero(x - r - packing.lo[axis] <= reach)
-                hot_plane = float(np.mean(x[hot])) if hot.size else math.nan
-            if cold_wall:
-                cold = np.array([n + cold_wall[0]])
-                cold_plane = walls[cold_wall[0]].position
-            else:
-                cold = np.flatnonzero(packing.hi[axis] - x - r <= reach)
-                cold_plane = float(np.mean(x[cold])) if cold.size else math.nan
+            (hot_k, hot_wall), = [(k, w) for k, w in enumerate(walls) if w.normal == 1]
+            (cold_k, cold_wall), = [(k, w) for k, w in enumerate(walls) if w.normal == -1]
+            hot = np.append(np.flatnonzero(x <= hot_wall.position), n + hot_k)
+            cold = np.append(np.flatnonzero(x >= cold_wall.position), n + cold_k)
             sol = solve_fixed(graph, hot, cold, solver=self.solver, tolerance=self.tolerance)
-            length = cold_plane - hot_plane
+            length = cold_wall.position - hot_wall.position
             if not (length > 0.0):
                 raise DataError("network: the held planes do not enclose any sample length")
             value = sol.heat * length / area
@@ -497,6 +514,7 @@ class ThermalNetwork:
                    "contacts": net.contacts, "isolated_particles": sol.isolated,
                    "solver": sol.solver, "iterations": sol.iterations,
                    "residual": sol.residual, "cutoff": self.cutoff,
+                   "wall_cutoff": self.wall_cutoff,
                    "spreading": self.spreading, "body": self.body, "contact": self.contact,
                    **{f"{k}_share": v for k, v in shares.items()}}
         held = [k for k, w in enumerate(packing.walls) if w in walls]
