@@ -149,9 +149,9 @@ def test_network_wall_jump_as_good_as_its_interior_against_the_resolved_voxel(se
     # must be no further from the voxel's than its interior k is (the network's accuracy
     # in the bulk, 7-8 % at 10 and 15-17 % at 100 here). At 16 voxels/D the voxel jump is
     # within 0.3 um (2-3 % of D_p/k) of its 24/D value. Measured (docs/conduction.md):
-    # 2 % and 5 % at 10, 7 % and 5 % at 100. Before the wall edges got footprint facets
-    # and a one-sided body, the network's jumps were 15-19 % of D_p/k too high at 10 (this
-    # test failed there) and 15 % at 100 on the first seed.
+    # 1.6 % and 3.4 % at 10, 7.1 % and 5.0 % at 100. Before the wall edges got footprint
+    # facets and a one-sided body, the network's jumps were 15-19 % of D_p/k too high at 10
+    # (this test failed there) and 15 % at 100 on the first seed.
     from dataclasses import replace
 
     from granheat.conduction.properties import BedProperties
