@@ -221,3 +221,23 @@ def test_cut_faces_add_no_error_to_the_network_against_the_voxel():
         vox = VoxelConduction(10.0, 1.0, resolution=12, solver="amg-cg").compute(sample, "x")
         error[name] = abs(net.value / vox.result.value - 1.0)
     assert error["cut"] < error["periodic"]
+
+
+def test_a_sphere_centred_beyond_a_face_is_held_at_it():
+    # a user's sample whose first sphere has its centre 0.2 r outside the hot face: it is
+    # held at that face and has no edge to it. The second sphere, 0.8 r from the hot face,
+    # reaches it through its pair with the held sphere and its own cut edge in parallel,
+    # and the cold face through its other cut edge
+    props = bed_properties(573.15)
+    pk = two_spheres(R, 2e-6)
+    lo = np.array([1.2 * R, 0.0, 0.0])
+    shifted = Packing(pk.centres, pk.radii, lo, pk.hi, pk.periodic)
+    res = ThermalNetwork(props).compute(shifted, "x").result
+    faces = Packing(pk.centres, pk.radii, lo, pk.hi, pk.periodic,
+                    ((0, lo[0], 1), (0, pk.hi[0], -1)))
+    net = pair_network(faces, props, cuts=(0, 1))
+    assert list(net.wall_particles) == [1, 1] and list(net.walls) == [0, 1]
+    g_hot, g_cold = net.total_wall
+    series = 1.0 / (1.0 / (net.total[0] + g_hot) + 1.0 / g_cold)
+    assert np.isfinite(res.value)
+    assert res.value * res.area / res.length == pytest.approx(series, rel=1e-12)
