@@ -340,7 +340,7 @@ def pair_network(packing: Packing, props: BedProperties, *, cutoff: float = 0.5,
     plane, and it radiates across the plane as to the particle beyond it, with twice the
     pair coefficient (the plane sits midway, at the mean temperature). Spheres whose centres
     lie beyond a plane get no edge to it. On a simple cubic array cut at its mid-planes
-    each cut edge is exactly half of a pair (tests)."""
+    each cut edge is half of a pair, to the quadrature of the gas columns (tests)."""
     if contact not in ("hertz", "geometric"):
         raise ConfigError(f"contact {contact!r}: expected hertz or geometric")
     for name, value in (("cutoff", cutoff), ("wall_cutoff", wall_cutoff)):
