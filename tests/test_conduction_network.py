@@ -241,3 +241,11 @@ def test_a_sphere_centred_beyond_a_face_is_held_at_it():
     series = 1.0 / (1.0 / (net.total[0] + g_hot) + 1.0 / g_cold)
     assert np.isfinite(res.value)
     assert res.value * res.area / res.length == pytest.approx(series, rel=1e-12)
+
+
+def test_two_walls_at_one_face_are_refused_in_one_line():
+    pk = two_spheres(R, 2e-6)
+    doubled = Packing(pk.centres, pk.radii, pk.lo, pk.hi, pk.periodic,
+                      ((0, 0.0, 1), (0, 0.5 * R, 1)))
+    with pytest.raises(DataError, match="at most one wall at each face"):
+        ThermalNetwork(bed_properties(573.15)).compute(doubled, "x")

@@ -466,6 +466,9 @@ class ThermalNetwork:
         axis = axis_index(direction)
         walls = [w for w in packing.walls if w.axis == axis] if self.wall_boundary else []
         real = len(walls)
+        if len({w.normal for w in walls}) < real:
+            raise DataError(f"network: {real} walls across {'xyz'[axis]}, but a sample has at "
+                            "most one wall at each face")
         if not packing.periodic[axis]:  # a face without a wall is a cut through the bed
             normals = {w.normal for w in walls}
             walls += [Wall(axis, float(packing.lo[axis]), 1)] if 1 not in normals else []
