@@ -261,7 +261,7 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     parser = _Report()
     parser.feed((folder / "report.html").read_text())
     shown = {row["key"]: (row["cells"][2], row["cells"][3]) for row in parser.claims}
-    assert len(shown) == 16
+    assert len(shown) == 17
     recomputed = {c.key: c for c in claims_mod.all_claims(folder)}
     for key, (verdict, source) in shown.items():
         assert verdict in ("holds", "does not hold", "not tested")
@@ -461,6 +461,27 @@ def test_dem_keff_rule_wants_a_fall_beyond_the_scatter(flowing, verdict):
     assert claims_mod.dem_keff_falls(rows).verdict == verdict
     # the same rule on the 3 D_p slabs reads only those rows (none here)
     assert claims_mod.dem_keff_falls(rows, "mpr_depth").verdict == "not tested"
+
+
+@pytest.mark.parametrize("flowing, verdict", [((0.905, 0.900, 0.910), "holds"),
+                                              ((0.85, 0.84, 0.86), "does not hold"),
+                                              ((0.905,), "not tested"),
+                                              ((), "not tested")])
+def test_network_voxel_rule_pairs_the_slabs(flowing, verdict):
+    """The ratio network/voxel of the stationary slabs 0.91, 0.915, 0.905 (mean 0.910, s.e.
+    0.0029); with three flowing slabs of the same spread the combined s.e. is 0.0041. A
+    flowing mean of 0.905 is within two of it (holds); 0.850 is 15 s.e. lower, the network
+    falling faster than the voxel (does not hold). One flowing slab has no error, and
+    without a flowing run there is nothing to compare (not tested). Slower runs are
+    ignored."""
+    def row(u, ratio, position):
+        return {"particles": "hsp-40-70", "U_target_m_s": str(u), "ratio": str(ratio),
+                "position": str(position), "wall": "0"}
+
+    rows = [row(0.0, r, i) for i, r in enumerate((0.91, 0.915, 0.905))]
+    rows += [row(0.005, 0.5, 0)] if flowing else []
+    rows += [row(0.01, r, i) for i, r in enumerate(flowing)]
+    assert claims_mod.network_tracks_voxel(rows).verdict == verdict
 
 
 @pytest.mark.parametrize("gap, verdict", [(15, "holds"), (6, "holds"), (None, "holds"),

@@ -411,6 +411,27 @@ def dem_keff_falls(keff: list[dict], sample: str = "near_wall") -> Claim:
                  "conduction/keff.csv")
 
 
+def network_tracks_voxel(checks: list[dict]) -> Claim:
+    """The thermal network's near-wall k_eff changes with U as the resolved voxel
+    solution's does (beyond the paper; voxel_check.csv: the same slabs, continuum gas,
+    k_s/k_g = 10). Per particle type, the ratio network/voxel of the fastest run's slabs
+    must lie within two combined standard errors of the stationary run's, over the
+    independent samples. The ratio is paired slab by slab, so the packings' own scatter
+    cancels and a change of the ratio is the network's error in the trend that Fig. 3c
+    reports."""
+    results = [(mat, u, r0, r1, e, bool(abs(r1 - r0) <= 2.0 * e)) for mat, u, r0, r1, e in
+               _rest_and_fastest(checks, "ratio", lambda r: r["particles"])]
+    ok = None if not results or any(not math.isfinite(r[4]) for r in results) \
+        else all(r[-1] for r in results)
+    found = "; ".join(f"{m}: network/voxel {r0:.3f} at rest, {r1:.3f} at {u * 1e3:g} mm/s "
+                      f"(change {r1 - r0:+.3f}, two combined standard errors {2 * e:.3f})"
+                      for m, u, r0, r1, e, _ in results)
+    return Claim("network_tracks_voxel", "The network's near-wall k_eff changes with U as "
+                 "the resolved voxel solution's (the same slabs, k_s/k_g = 10; beyond the "
+                 "paper)", found or "no stationary and flowing DEM samples", _verdict(ok),
+                 "conduction/voxel_check.csv")
+
+
 def all_claims(folder: Path) -> list[Claim]:
     """Every claim, from the CSV tables in a study's output ``folder``."""
     folder = Path(folder)
@@ -434,4 +455,5 @@ def all_claims(folder: Path) -> list[Claim]:
             near_wall_below_bulk(table("conduction/keff.csv"),
                                  table("conduction/wall_resistance.csv")),
             dem_keff_falls(table("conduction/keff.csv")),
-            dem_keff_falls(table("conduction/keff.csv"), "mpr_depth")]
+            dem_keff_falls(table("conduction/keff.csv"), "mpr_depth"),
+            network_tracks_voxel(table("conduction/voxel_check.csv"))]

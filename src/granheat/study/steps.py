@@ -9,8 +9,9 @@ Outputs, relative to the study folder:
 - ``micromechanics/``: ``profiles.csv``, ``summary.csv`` and the figures of Figs. 3d, 3e, 4a-c,
   5, S5, S11
 - ``conduction/``: ``keff.csv`` (bulk cube and near-wall slabs of every run, per
-  temperature), ``wall_resistance.csv`` (R_NW, D_air, interior k of the wall-to-wall slabs)
-  and ``mpr_view.csv`` (the packings seen through the MPR model)
+  temperature), ``wall_resistance.csv`` (R_NW, D_air, interior k of the wall-to-wall slabs),
+  ``mpr_view.csv`` (the packings seen through the MPR model) and ``voxel_check.csv`` (the
+  near-wall slabs of each run's last frame, network against the resolved voxel solution)
 - ``fig3c.csv``, ``figures/fig3c.png``; ``fig4d.csv``, ``figures/fig4d.png``;
   ``wall_gap.csv``, ``figures/wall_gap.png``
 - ``claims.csv`` and ``report.html``
@@ -383,12 +384,14 @@ def step_conduction(run) -> None:
     its air gap D_air = R_NW k_air and the interior k (``wall_resistance.csv``, beyond the
     paper), from a line fitted to the particles more than ``WALL_INTERIOR_DP`` from the
     walls, with the mean conductivity of the first 1.3 D_p that it implies (the paper's
-    slab thickness, without a held face at 1.3 D_p)."""
+    slab thickness, without a held face at 1.3 D_p). The near-wall slabs of each run's last
+    frame are also solved by the network and by the voxel solver in the same continuum
+    physics (``voxel_check.csv``, :func:`_voxel_check_row`)."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
     from granheat.conduction import effective_conductivity
 
-    rows, walls, views = [], [], []
+    rows, walls, views, checks = [], [], [], []
     with Progress("conduction samples", BarColumn(), MofNCompleteColumn(),
                   TimeRemainingColumn(), disable=not run.progress, transient=True) as bar:
         task = bar.add_task("conduction", total=len(run.dem_cases))
@@ -400,6 +403,9 @@ def step_conduction(run) -> None:
             for sample, frame, position, wall, packing, size in samples:
                 head = {"run": name, "particles": particles, "U_target_m_s": u,
                         "sample": sample, "frame": frame, "position": position}
+                if sample == "near_wall" and frame == last:
+                    checks.append(_voxel_check_row(packing, wall_axis,
+                                                   {**head, "wall": wall}))
                 for t in run.study.conduction.temperatures:
                     if sample == "wall_to_wall":
                         view = (u, run.study.mpr.frequencies) if frame == last else None
@@ -418,6 +424,33 @@ def step_conduction(run) -> None:
     if walls:
         write_text(run.folder / "conduction" / "wall_resistance.csv", _csv(walls))
         write_text(run.folder / "conduction" / "mpr_view.csv", _csv(views))
+    if checks:
+        write_text(run.folder / "conduction" / "voxel_check.csv", _csv(checks))
+
+
+#: The voxel check's contrast k_s/k_g [-] and grid [voxels per D_p]: the lowest contrast at
+#: which the network is meant to hold (docs/conduction.md), where 12 voxels/D is within 1 %
+#: of 16/D on these slabs (docs/reproduce.md, ninth session)
+VOXEL_CHECK_RATIO = 10.0
+VOXEL_CHECK_RESOLUTION = 12
+
+
+def _voxel_check_row(packing, wall_axis: int, head: dict) -> dict:
+    """A row of voxel_check.csv: the Eq. 2 k_eff [W/m/K] of a near-wall slab by the network
+    (geometric contacts) and by the voxel solver, in continuum gas of k_g = 1 W/m/K and
+    solid of k_s = ``VOXEL_CHECK_RATIO`` k_g, without radiation, both with the wall as the
+    hot face and the far face held as a plane; and their ratio."""
+    from granheat.conduction.network import ThermalNetwork
+    from granheat.conduction.properties import BedProperties
+    from granheat.conduction.voxel import VoxelConduction
+
+    d_p = float(np.mean(2 * packing.radii))
+    props = BedProperties(573.15, 101325.0, VOXEL_CHECK_RATIO, 1.0, 0.0, 0.0, 0.0, d_p)
+    net = ThermalNetwork(props, contact="geometric").compute(packing, wall_axis).result
+    vox = VoxelConduction(VOXEL_CHECK_RATIO, 1.0, resolution=VOXEL_CHECK_RESOLUTION
+                          ).compute(packing, wall_axis).result
+    return {**head, "k_s_over_k_g": VOXEL_CHECK_RATIO, "resolution": VOXEL_CHECK_RESOLUTION,
+            "k_network": net.value, "k_voxel": vox.value, "ratio": net.value / vox.value}
 
 
 def _wall_rows(packing, temperature: float, wall_axis: int, particles: str, head: dict,
@@ -807,6 +840,8 @@ def step_report(run) -> None:
                 ("k_eff of DEM samples", "conduction/keff.csv"),
                 ("Wall resistance of DEM samples", "conduction/wall_resistance.csv"),
                 ("DEM samples seen through the MPR model", "conduction/mpr_view.csv"),
+                ("Near-wall slabs, network against the voxel solution",
+                 "conduction/voxel_check.csv"),
                 ("Fig. 4d data", "fig4d.csv"),
                 ("DEM run times, summed over every session that ran them", DEM_TIMES)],
         timings=timings,
