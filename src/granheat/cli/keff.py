@@ -20,7 +20,12 @@ def keff(
     table: Path = typer.Option(None, help="Write the k_eff(T) table (CSV) here."),
     figure: Path = typer.Option(None, help="Write the k_eff(T) figure (.png/.svg) here."),
 ):
-    """Effective thermal conductivity (Eq. 2) of each PACKING at each temperature."""
+    """Effective thermal conductivity (Eq. 2) of each PACKING at each temperature.
+
+    A periodic direction is solved as an infinite bed. Along a direction that is not
+    periodic the two box faces are held as isothermal planes, as in the paper's COMSOL
+    model (Fig. 3b): a wall at a face is the wall, a face without one cuts the bed, and L
+    is the box length along the direction (docs/conduction.md)."""
     from granheat.conduction.temperature_dependence import (
         keff_vs_temperature,
         plot_keff_temperature,
