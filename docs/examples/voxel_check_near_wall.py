@@ -29,37 +29,28 @@ from pathlib import Path
 
 import numpy as np
 
-from granheat.conduction.network import ThermalNetwork
-from granheat.conduction.properties import BedProperties
-from granheat.conduction.voxel import VoxelConduction
+from granheat.conduction.properties import continuum_properties
 from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resistance
 from granheat.micromechanics.pipeline import AnalysisOptions, open_trajectory
 from granheat.micromechanics.samples import WALL_INTERIOR_DP, wall_to_wall_slab
 from granheat.study.claims import mean_and_error
-from granheat.study.steps import samples_of
+from granheat.study.steps import samples_of, voxel_check_row
 
 INFLATION = 1.03  # the radii of the wall-jump check: necks of ~0.25 r
 
 
-def continuum(ratio: float, diameter: float) -> BedProperties:
-    """k_s = ``ratio`` W/m/K, k_g = 1 W/m/K, no temperature jump, no radiation."""
-    return BedProperties(573.15, 101325.0, ratio, 1.0, 0.0, 0.0, 0.0, diameter)
-
-
 def slab_values(folder: Path, ratio: float, resolution: int) -> np.ndarray:
-    """(network, voxel) k_eff [W/m/K] of each near-wall slab of the run's last frame."""
+    """(network, voxel) k_eff [W/m/K] of each near-wall slab of the run's last frame: the
+    rows the study writes to conduction/voxel_check.csv (``voxel_check_row``)."""
     values = []
     for sample, _, position, wall, packing, _ in samples_of(folder, n_frames=1):
         if sample != "near_wall":
             continue
-        axis = packing.walls[0].axis
-        props = continuum(ratio, float(np.mean(2 * packing.radii)))
         start = time.perf_counter()
-        network = ThermalNetwork(props, contact="geometric").compute(packing, axis).result
-        voxel = VoxelConduction(ratio, 1.0, resolution=resolution).compute(packing, axis).result
-        values.append((network.value, voxel.value))
+        row = voxel_check_row(packing, packing.walls[0].axis, {}, ratio, resolution)
+        values.append((row["k_network"], row["k_voxel"]))
         print(f"  {folder.name} position {position} wall {wall}: {packing.n} particles, "
-              f"network {network.value:.4f}, voxel {voxel.value:.4f} W/m/K "
+              f"network {row['k_network']:.4f}, voxel {row['k_voxel']:.4f} W/m/K "
               f"({time.perf_counter() - start:.0f} s)")
     return np.array(values)
 
@@ -80,7 +71,8 @@ def wall_jumps(folder: Path, ratios, resolution: int) -> None:
     axis = g.axis
     for ratio in ratios:
         net = wall_resistance(slab, 573.15, axis, interior=window,
-                              properties=continuum(ratio, diameter), contact="geometric")
+                              properties=continuum_properties(ratio, 1.0, diameter),
+                              contact="geometric")
         vox = voxel_wall_resistance(slab, ratio, 1.0, axis, interior=window,
                                     resolution=resolution)
         print(f"  k_s/k_g = {ratio:g}: R_NW network {np.mean(net.resistance) * 1e6:.2f}, "

@@ -131,3 +131,11 @@ def bed_properties(temperature: float, particles: str = "hsp-40-70", *,
                          wall_emissivity if radiation else 0.0,
                          mat.value("particle_diameter", temperature), gamma, modulus_ratio,
                          contact_exponent)
+
+
+def continuum_properties(k_solid: float, k_gas: float, diameter: float) -> BedProperties:
+    """The physics the voxel solver sees: solid of ``k_solid`` and gas of ``k_gas`` [W/m/K]
+    in the continuum limit (no temperature jump), without radiation, for particles of mean
+    ``diameter`` [m] (at a nominal 300 degC and 1 atm, which nothing then depends on). The
+    network run with these and geometric contacts is compared with the voxel solution."""
+    return BedProperties(573.15, 101325.0, k_solid, k_gas, 0.0, 0.0, 0.0, diameter)

@@ -386,7 +386,7 @@ def step_conduction(run) -> None:
     walls, with the mean conductivity of the first 1.3 D_p that it implies (the paper's
     slab thickness, without a held face at 1.3 D_p). The near-wall slabs of each run's last
     frame are also solved by the network and by the voxel solver in the same continuum
-    physics (``voxel_check.csv``, :func:`_voxel_check_row`)."""
+    physics (``voxel_check.csv``, :func:`voxel_check_row`)."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
     from granheat.conduction import effective_conductivity
@@ -404,8 +404,7 @@ def step_conduction(run) -> None:
                 head = {"run": name, "particles": particles, "U_target_m_s": u,
                         "sample": sample, "frame": frame, "position": position}
                 if sample == "near_wall" and frame == last:
-                    checks.append(_voxel_check_row(packing, wall_axis,
-                                                   {**head, "wall": wall}))
+                    checks.append(voxel_check_row(packing, wall_axis, {**head, "wall": wall}))
                 for t in run.study.conduction.temperatures:
                     if sample == "wall_to_wall":
                         view = (u, run.study.mpr.frequencies) if frame == last else None
@@ -435,21 +434,22 @@ VOXEL_CHECK_RATIO = 10.0
 VOXEL_CHECK_RESOLUTION = 12
 
 
-def _voxel_check_row(packing, wall_axis: int, head: dict) -> dict:
-    """A row of voxel_check.csv: the Eq. 2 k_eff [W/m/K] of a near-wall slab by the network
-    (geometric contacts) and by the voxel solver, in continuum gas of k_g = 1 W/m/K and
-    solid of k_s = ``VOXEL_CHECK_RATIO`` k_g, without radiation, both with the wall as the
-    hot face and the far face held as a plane; and their ratio."""
+def voxel_check_row(packing, wall_axis: int, head: dict, ratio: float = VOXEL_CHECK_RATIO,
+                    resolution: int = VOXEL_CHECK_RESOLUTION) -> dict:
+    """A row of voxel_check.csv (``head`` and the results): the Eq. 2 k_eff [W/m/K] of a
+    near-wall slab by the network (geometric contacts) and by the voxel solver
+    (``resolution`` voxels per D_p), in continuum gas of k_g = 1 W/m/K and solid of
+    k_s = ``ratio`` k_g without radiation (:func:`~granheat.conduction.properties.
+    continuum_properties`), both with the wall as the hot face and the far face held as a
+    plane; and their ratio."""
     from granheat.conduction.network import ThermalNetwork
-    from granheat.conduction.properties import BedProperties
+    from granheat.conduction.properties import continuum_properties
     from granheat.conduction.voxel import VoxelConduction
 
-    d_p = float(np.mean(2 * packing.radii))
-    props = BedProperties(573.15, 101325.0, VOXEL_CHECK_RATIO, 1.0, 0.0, 0.0, 0.0, d_p)
+    props = continuum_properties(ratio, 1.0, float(np.mean(2 * packing.radii)))
     net = ThermalNetwork(props, contact="geometric").compute(packing, wall_axis).result
-    vox = VoxelConduction(VOXEL_CHECK_RATIO, 1.0, resolution=VOXEL_CHECK_RESOLUTION
-                          ).compute(packing, wall_axis).result
-    return {**head, "k_s_over_k_g": VOXEL_CHECK_RATIO, "resolution": VOXEL_CHECK_RESOLUTION,
+    vox = VoxelConduction(ratio, 1.0, resolution=resolution).compute(packing, wall_axis).result
+    return {**head, "k_s_over_k_g": ratio, "resolution": resolution,
             "k_network": net.value, "k_voxel": vox.value, "ratio": net.value / vox.value}
 
 
