@@ -249,3 +249,11 @@ def test_two_walls_at_one_face_are_refused_in_one_line():
                       ((0, 0.0, 1), (0, 0.5 * R, 1)))
     with pytest.raises(DataError, match="at most one wall at each face"):
         ThermalNetwork(bed_properties(573.15)).compute(doubled, "x")
+
+
+@pytest.mark.parametrize("option", ["cutoff", "wall_cutoff"])
+def test_cut_offs_must_be_positive(option):
+    from granheat.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=f"{option} -0.5 must be positive"):
+        pair_network(two_spheres(R, 2e-6), bed_properties(573.15), **{option: -0.5})

@@ -169,3 +169,10 @@ def test_wall_footprints_exact_cells():
     assert np.allclose(two.wall_footprints(two.walls[0], [0, 1]), [4e-7, 6e-7], rtol=1e-12)
     assert two.wall_footprints(two.walls[0], [1]) == pytest.approx([1e-6], rel=1e-12)
     assert two.wall_footprints(two.walls[0], []).size == 0
+
+
+def test_wall_footprints_of_coincident_projections_are_a_one_line_error():
+    pk = Packing([[5e-4, 5e-4, 1e-4], [5e-4, 5e-4, 3e-4]], [1e-4, 1e-4], [0, 0, 0],
+                 [1e-3, 1e-3, 1e-3], [True, True, False], [(2, 0.0, 1)])
+    with pytest.raises(DataError, match="distinct projections"):
+        pk.wall_footprints(pk.walls[0], [0, 1])

@@ -197,6 +197,11 @@ class Packing:
                 # (kept off the edge: a point on it would coincide with its mirror image)
                 x = np.clip(x, 1e-9 * size[k], (1.0 - 1e-9) * size[k])
                 images.append((x, -x, 2.0 * size[k] - x))
+        # qhull would merge coincident points silently, leaving one of them no cell
+        key = np.round(np.column_stack([images[0][0], images[1][0]]) / (1e-9 * size))
+        if len(np.unique(key, axis=0)) < particles.size:
+            raise DataError("packing: the wall footprints need distinct projections of the "
+                            f"particles near wall {tuple(wall)}")
         # the images within a few spacings of the face shape its cells; all of them when
         # that leaves a cell open or too large (a sparse wall): the cells of the original
         # points can only grow when images are missing, so their areas then exceed the face
@@ -276,9 +281,9 @@ def _footprints(images, size, band: float, wall: Wall):
     grid = np.vstack(grid)
     try:
         cells = Voronoi(grid)
-    except QhullError as exc:
-        raise DataError("packing: the wall footprints need distinct projections of the "
-                        f"particles near wall {tuple(wall)}") from exc
+    except QhullError as exc:  # (degenerate input that the check of distinct points missed)
+        raise DataError(f"packing: no Voronoi cells for the footprints on wall {tuple(wall)} "
+                        f"({str(exc).splitlines()[0]})") from exc
     # each cell is the fan of triangles from its point to its ridges
     ends = np.asarray(cells.ridge_vertices)
     finite = np.all(ends >= 0, axis=1)
