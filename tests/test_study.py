@@ -43,6 +43,41 @@ def test_paper_matrix_example_is_the_paper_study_with_the_demo_channel():
     assert study.dem.preset == "demo"
 
 
+def test_short_channel_example_is_the_paper_study_on_a_changed_channel():
+    """docs/examples/study/paper-short-channel.toml: the paper's matrix, and its DEM cases
+    are the paper channel with only the [dem.channel] changes (height, stiffness, blocks,
+    sampling); the particles, velocities and the stopped U = 0 case stay the study's."""
+    from granheat.study.runner import fingerprint
+    from granheat.study.steps import dem_recipe
+
+    study = read_study(EXAMPLE.with_name("paper-short-channel.toml"))
+    paper = preset_study("paper")
+    assert study.particles == paper.particles and study.mpr == paper.mpr
+    assert study.dem.velocities == pytest.approx(paper.dem.velocities)
+    assert fingerprint(study) != fingerprint(paper)
+    for p in study.particles:
+        for u in (0.005, 0.035):
+            short, full = dem_recipe(study, p, u), dem_recipe(paper, p, u)
+            assert short.particles == full.particles and short.flow == full.flow
+            assert short.geometry == replace(full.geometry, height_dp=40.0)
+            assert short.stiffness == replace(full.stiffness, modulus_factor=1e-5)
+            assert short.sampling == replace(full.sampling, block_time=0.05, window=5,
+                                             max_transient_time=2.0, frames=20)
+        still = dem_recipe(study, p, 0.0)
+        assert still.flow.stop and still.flow.velocity == 0.005
+        assert still.geometry.height_dp == 40.0 and still.sampling.frames == 3
+
+
+def test_a_study_without_channel_changes_hashes_as_before():
+    """The paper study's fingerprint (recorded with its steps since the second session)
+    must not change when [dem.channel] is added to the code but not to the study, or its
+    finished steps would run again."""
+    from granheat.study.runner import fingerprint
+
+    assert preset_study("paper").dem.channel == ()
+    assert fingerprint(preset_study("paper")).startswith("f8fba60c")
+
+
 def test_quick_version_of_the_paper_study_has_a_common_velocity():
     q = quick_version(preset_study("paper"))
     assert q.particles == ("hsp-40-70",) and q.dem.preset == "demo"
@@ -54,6 +89,15 @@ def test_quick_version_of_the_paper_study_has_a_common_velocity():
     (('velocities = ["0 mm/s", "10 mm/s"]\nreplicates', 'velocities = ["10 mm/s"]\nreplicates'),
      "including 0"),
     (('particles = ["hsp-40-70"]', 'particles = ["sand"]'), "unknown 'sand'"),
+    (("[dem]", "[dem.channel]\nparticles = { material = 'x' }\n[dem]"),
+     "dem.channel.particles: unknown key"),
+    (("[dem]", "[dem.channel]\nflow = { velocity = '1 m/s' }\n[dem]"),
+     "dem.channel.flow.velocity: the study sets it"),
+    (("[dem]", "[dem.channel]\ngeometry = { height_dp = -4 }\n[dem]"),
+     "dem.channel.geometry.height_dp"),
+    (("[dem]", "[dem.channel]\nsampling = { frame = 3 }\n[dem]"),
+     "dem.channel.sampling.frame: unknown key"),
+    (("[dem]", "[dem.channel]\nstiffness = 3\n[dem]"), "dem.channel.stiffness: expected a table"),
 ])
 def test_bad_study_files_are_rejected(tmp_path, edit, message):
     text = EXAMPLE.read_text().replace(*edit)

@@ -23,6 +23,10 @@ frequencies = [0.03, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20]
 [dem]                                   # channel-flow and stationary-bed DEM (Table I)
 preset = "paper"                        # DEM recipe preset family: "demo" or "paper"
 velocities = ["0 mm/s", "5 mm/s", "10 mm/s", "15 mm/s", "35 mm/s"]
+# [dem.channel]                         # changes to the preset's channel, in the layout of a
+# geometry = { height_dp = 40 }         # DEM recipe (docs/dem.md): seed, geometry,
+# stiffness = { modulus_factor = 1e-5 } # stiffness, sampling, flow.outlet_dp/feed_dp; the
+# sampling = { frames = 20 }            # particles and velocities are the study's own
 
 [conduction]                            # k_eff of DEM samples (Fig. 3c)
 temperatures = ["300 degC", "450 degC", "650 degC"]
@@ -76,8 +80,69 @@ class MprPlan:
 
 @dataclass(frozen=True)
 class DemPlan:
+    """``channel``: the study's changes to the preset's channel ([dem.channel]) as sorted
+    (section, ((key, value), ...)) pairs, ``seed`` as ("seed", value)."""
+
     preset: str
     velocities: tuple[float, ...]
+    channel: tuple = ()
+
+
+#: What [dem.channel] may change of the preset channel (None: any key of the recipe's
+#: table). The particles, the velocities and the stopping of the stationary case are the
+#: study's own.
+CHANNEL_KEYS = {"seed": None, "geometry": None, "stiffness": None, "sampling": None,
+                "flow": ("outlet_dp", "feed_dp")}
+
+
+def channel_data(plan: DemPlan) -> dict:
+    """The DEM channel of a study in the TOML layout of a recipe
+    (:mod:`granheat.dem.recipe`): the channel preset of its family
+    (:mod:`granheat.dem.presets`), the paper's for any particles, with [dem.channel] on
+    top. The caller sets the particles and the flow."""
+    import copy
+
+    from granheat.dem.presets import PRESETS
+
+    data = copy.deepcopy(PRESETS["demo" if plan.preset == "demo" else "paper-hsp-40-70"])
+    for section, values in plan.channel:
+        if section == "seed":
+            data["seed"] = values
+        else:
+            data[section] = {**data.get(section, {}), **dict(values)}
+    return data
+
+
+def _channel(d: Table, preset: str) -> tuple:
+    """[dem.channel] read and checked: only :data:`CHANNEL_KEYS`, and the channel they make
+    must be a valid recipe (errors name the study file and the key)."""
+    from granheat.dem.recipe import recipe_from_table
+
+    t = d.table("channel", None)
+    if t is None:
+        return ()
+    changes = []
+    for section in sorted(t.data):
+        if section not in CHANNEL_KEYS:
+            raise ConfigError(f"{t.where(section)}: unknown key (expected one of "
+                              f"{', '.join(CHANNEL_KEYS)}; the particles and velocities are "
+                              "the study's own)")
+        value = t.data[section]
+        if section == "seed":
+            changes.append(("seed", value))
+            continue
+        if not isinstance(value, dict):
+            raise ConfigError(f"{t.where(section)}: expected a table")
+        allowed = CHANNEL_KEYS[section]
+        for key in value:
+            if allowed is not None and key not in allowed:
+                raise ConfigError(f"{t.where(section)}.{key}: the study sets it (allowed "
+                                  f"here: {', '.join(allowed)})")
+        changes.append((section, tuple(sorted(value.items()))))
+    changes = tuple(changes)
+    data = channel_data(DemPlan(preset, (), changes))
+    recipe_from_table(Table(data, d.source, d.name + ".channel"), name="study channel")
+    return changes
 
 
 @dataclass(frozen=True)
@@ -224,8 +289,9 @@ def study_from_table(top: Table, base: Path = Path(".")) -> Study:
                               f"sweep for each condition (missing: {', '.join(missing)}), or "
                               f"the values to make them with in [mpr.expected.{own_name}]")
     d = top.table("dem")
-    dem = DemPlan(preset=d.choice("preset", DEM_PRESETS, "paper"),
-                  velocities=tuple(d.quantities("velocities", "m/s")))
+    family = d.choice("preset", DEM_PRESETS, "paper")
+    dem = DemPlan(preset=family, velocities=tuple(d.quantities("velocities", "m/s")),
+                  channel=_channel(d, family))
     d.finish()
     if any(v < 0 for v in dem.velocities) or 0.0 not in dem.velocities:
         raise ConfigError(f"{top.source}: dem.velocities: expected values >= 0 including 0")

@@ -30,6 +30,8 @@ def fingerprint(study: Study) -> str:
     data.pop("material_files")
     if not study.mpr.expected:  # (a study without them hashes as before they existed)
         data["mpr"].pop("expected")
+    if not study.dem.channel:  # (likewise)
+        data["dem"].pop("channel")
     if study.material_files:
         data["material_files"] = [(name, hashlib.sha256(Path(path).read_bytes()).hexdigest())
                                   for name, path in study.material_files]

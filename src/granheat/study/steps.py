@@ -57,20 +57,18 @@ STOPPED_SAMPLING = {"frames": 3, "interval": 0.005, "checkpoint_frames": 3}
 
 
 def dem_recipe(study, particles: str, velocity: float):
-    """The DEM recipe of one study run: the ``demo`` or ``paper`` channel preset of
-    :mod:`granheat.dem.presets` (the study's ``dem.preset``) for these particles at
-    ``velocity`` [m/s]. For U = 0 it is the same channel stopped (``flow.stop``) once its
-    flow is steady at the study's slowest DEM velocity: a stationary bed with the packing
-    history of the flow, so that the flowing and the stationary cases differ only in the
-    flow (a bed poured from the fill lattice is looser, docs/reproduce.md)."""
-    import copy
-
-    from granheat.dem.presets import PRESETS
+    """The DEM recipe of one study run: the study's channel
+    (:func:`granheat.study.config.channel_data`: the ``demo`` or ``paper`` preset with its
+    [dem.channel] changes) for these particles at ``velocity`` [m/s]. For U = 0 it is the
+    same channel stopped (``flow.stop``) once its flow is steady at the study's slowest DEM
+    velocity: a stationary bed with the packing history of the flow, so that the flowing
+    and the stationary cases differ only in the flow (a bed poured from the fill lattice is
+    looser, docs/reproduce.md)."""
     from granheat.dem.recipe import recipe_from_dict
+    from granheat.study.config import channel_data
 
     family = study.dem.preset
-    # the paper's channel is the same for every particle type but for the material
-    data = copy.deepcopy(PRESETS["demo" if family == "demo" else "paper-hsp-40-70"])
+    data = channel_data(study.dem)
     data["particles"]["material"] = particles
     if velocity == 0.0:
         if _stop_velocity(study) is not None:
