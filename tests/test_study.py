@@ -526,13 +526,60 @@ def test_a_dead_worker_process_is_reported_and_stops_the_cases_not_yet_started(t
     pool = Pool()
     run = StudyRun(preset_study("quick"), tmp_path / "study", progress=False)
     with Progress(disable=True) as bar:
-        failed = _side_by_side(pool, ([job("crash"), job("fine")],
-                                      [job("fork-of-fine", "fine")]),
+        failed = _side_by_side(pool, [job("crash"), job("fine"), job("fork-of-fine", "fine")],
                                _CaseWatch(run, bar, 3))
     assert pool.ran == ["crash", "fine"]
     assert {f.name for f in failed} == {"crash", "fork-of-fine"}
     assert "worker process died" in failed[tmp_path / "crash"]
     assert failed[tmp_path / "fork-of-fine"] == "not run: a worker process died"
+
+
+def test_a_fork_starts_as_soon_as_its_source_is_done(tmp_path, monkeypatch):
+    """The stationary case forked from a flowing one is submitted when that one finishes,
+    while another flowing case is still running (before, it waited for all of them and a
+    worker sat idle). A fake pool stands in for the processes: the slow case finishes once
+    the fork has been submitted, or after 1 s (so that a scheduler that waits for it fails
+    the test rather than hanging)."""
+    import threading
+    from concurrent.futures import Future
+
+    from rich.progress import Progress
+
+    from granheat.study import steps
+    from granheat.study.steps import _CaseWatch, _side_by_side
+
+    monkeypatch.setattr(steps, "WATCH_SECONDS", 0.05)
+
+    class Pool:
+        def __init__(self):
+            self.ran, self.slow, self.slow_running_at_fork = [], Future(), None
+
+        def submit(self, fn, job):
+            self.ran.append(job[1].name)
+            if job[1].name == "slow":
+                threading.Timer(1.0, self.finish_slow).start()
+                return self.slow
+            if job[1].name == "fork-of-fast":
+                self.slow_running_at_fork = not self.slow.done()
+                self.finish_slow()
+            future = Future()
+            future.set_result(job[1].name)
+            return future
+
+        def finish_slow(self):
+            if not self.slow.done():
+                self.slow.set_result("slow")
+
+    def job(name, source=None):
+        return (None, tmp_path / name, 1, False, None if source is None else tmp_path / source)
+
+    pool = Pool()
+    run = StudyRun(preset_study("quick"), tmp_path / "study", progress=False)
+    with Progress(disable=True) as bar:
+        failed = _side_by_side(pool, [job("fork-of-fast", "fast"), job("slow"), job("fast")],
+                               _CaseWatch(run, bar, 3))
+    assert failed == {}
+    assert pool.ran == ["slow", "fast", "fork-of-fast"] and pool.slow_running_at_fork
 
 
 def test_estimate_of_a_resumed_study_counts_only_what_is_left(tmp_path):

@@ -236,7 +236,7 @@ def step_dem(run) -> None:
     forked from its flowing source once that is done (:func:`stop_source`): one after the
     other, it runs right after its source; with one MPI rank per run and several
     ``workers`` side by side in worker processes (spawned, so each loads its own LAMMPS,
-    with a progress bar over the cases), in a second wave after the flowing cases."""
+    with a progress bar over the cases), as soon as its source is done."""
     dem = run.folder / "dem"
     jobs, forks = [], []
     for p, u, name in run.dem_cases:
@@ -262,49 +262,58 @@ def step_dem(run) -> None:
             TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
             TimeElapsedColumn(), TextColumn("{task.fields[left]}"),
             disable=not run.progress) as bar:
-        failed = _side_by_side(pool, (jobs, forks), _CaseWatch(run, bar, len(jobs) + len(forks)))
+        failed = _side_by_side(pool, jobs + forks, _CaseWatch(run, bar, len(jobs) + len(forks)))
     if failed:
         raise EngineError(f"{len(failed)} of {len(jobs) + len(forks)} DEM cases did not "
                           "finish (the others did; fix and run the study again to resume): "
                           + "; ".join(f"{f.name}: {m}" for f, m in failed.items()))
 
 
-def _side_by_side(pool, waves, watch) -> dict:
-    """Run the waves of DEM jobs (the flowing cases, then the stationary ones forked from
-    them) in ``pool``, ``watch`` (:class:`_CaseWatch`) showing them; returns {folder: why}
-    of the cases that did not finish. A case's own error (:class:`GranheatError`) stops
-    that case and the fork of it, not the others. A worker process that dies (a crash of
-    the engine, memory) breaks the pool: the cases it held are reported, the ones not yet
-    started are not run."""
+def _side_by_side(pool, jobs, watch) -> dict:
+    """Run the DEM jobs in ``pool``, ``watch`` (:class:`_CaseWatch`) showing them; returns
+    {folder: why} of the cases that did not finish. A job with a source (a stationary case
+    forked from a flowing one) is submitted as soon as its source has finished, so that no
+    worker waits for the last flowing case. A case's own error (:class:`GranheatError`)
+    stops that case and the fork of it, not the others. A worker process that dies (a crash
+    of the engine, memory) breaks the pool: the cases it held are reported, the ones not
+    yet started are not run."""
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
     failed: dict = {}
     broken = False
-    for wave in waves:
-        pending = {}
-        for job in wave:
+    waiting = [job for job in jobs if job[4] is not None]
+    pending = {pool.submit(_dem_case, job[:3] + (False,) + job[4:]): job[1]
+               for job in jobs if job[4] is None}
+    while pending:
+        done, _ = wait(pending, timeout=WATCH_SECONDS, return_when=FIRST_COMPLETED)
+        finished = []
+        for future in done:
+            folder = pending.pop(future)
+            try:
+                future.result()
+            except (GranheatError, BrokenProcessPool) as exc:
+                broken |= isinstance(exc, BrokenProcessPool)
+                failed[folder] = (str(exc) if isinstance(exc, GranheatError) else
+                                  f"its worker process died ({exc}); the run resumes "
+                                  "from its last checkpoint")
+                watch.finished(folder, f"FAILED: {failed[folder]}")
+            else:
+                finished.append(folder)
+                watch.finished(folder)
+        for job in [job for job in waiting if job[4] in finished or job[4] in failed
+                    or (broken and not pending)]:
+            waiting.remove(job)
             if job[4] in failed or broken:
                 failed[job[1]] = (f"not run: its source {job[4].name} failed"
                                   if job[4] in failed else "not run: a worker process died")
                 watch.finished(job[1], failed[job[1]])
             else:
                 pending[pool.submit(_dem_case, job[:3] + (False,) + job[4:])] = job[1]
-        while pending:
-            done, _ = wait(pending, timeout=WATCH_SECONDS, return_when=FIRST_COMPLETED)
-            for future in done:
-                folder = pending.pop(future)
-                try:
-                    future.result()
-                except (GranheatError, BrokenProcessPool) as exc:
-                    broken |= isinstance(exc, BrokenProcessPool)
-                    failed[folder] = (str(exc) if isinstance(exc, GranheatError) else
-                                      f"its worker process died ({exc}); the run resumes "
-                                      "from its last checkpoint")
-                    watch.finished(folder, f"FAILED: {failed[folder]}")
-                else:
-                    watch.finished(folder)
-            watch.update(pending.values())
+        watch.update(pending.values())
+    for job in waiting:  # (a source that was not among the jobs)
+        failed[job[1]] = f"not run: its source {job[4].name} was not run"
+        watch.finished(job[1], failed[job[1]])
     return failed
 
 
