@@ -272,11 +272,11 @@ def step_dem(run) -> None:
 def _side_by_side(pool, jobs, watch) -> dict:
     """Run the DEM jobs in ``pool``, ``watch`` (:class:`_CaseWatch`) showing them; returns
     {folder: why} of the cases that did not finish. A job with a source (a stationary case
-    forked from a flowing one) is submitted as soon as its source has finished, so that no
-    worker waits for the last flowing case. A case's own error (:class:`GranheatError`)
-    stops that case and the fork of it, not the others. A worker process that dies (a crash
-    of the engine, memory) breaks the pool: the cases it held are reported, the ones not
-    yet started are not run."""
+    forked from a flowing one, which must be among the jobs) is submitted as soon as its
+    source has finished, so that no worker waits for the last flowing case. A case's own
+    error (:class:`GranheatError`) stops that case and the fork of it, not the others. A
+    worker process that dies (a crash of the engine, memory) breaks the pool: the cases it
+    held are reported, the ones not yet started are not run."""
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
@@ -311,9 +311,6 @@ def _side_by_side(pool, jobs, watch) -> dict:
             else:
                 pending[pool.submit(_dem_case, job[:3] + (False,) + job[4:])] = job[1]
         watch.update(pending.values())
-    for job in waiting:  # (a source that was not among the jobs)
-        failed[job[1]] = f"not run: its source {job[4].name} was not run"
-        watch.finished(job[1], failed[job[1]])
     return failed
 
 
