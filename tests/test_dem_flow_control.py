@@ -51,6 +51,24 @@ def test_steady_needs_the_window_mean_on_target_and_no_drift():
     assert not steady(ramp, target, 0.05)
 
 
+def test_steady_packing_is_tested_only_when_asked():
+    """The velocity of the short study's HSP 5 mm/s channel was steady while its section's
+    solid fraction still rose by 0.002 a block (docs/reproduce.md): with packing_tolerance
+    the window is not steady, without it is; a level solid fraction with scatter passes."""
+    target = 5e-3
+    u = (1.02, 0.98, 1.01, 0.99, 1.03, 0.97, 1.0, 1.0, 0.99, 1.01)
+    phi = (0.5051, 0.5082, 0.5105, 0.5126, 0.5145, 0.5161, 0.5175, 0.5193, 0.5207, 0.5221)
+    blocks = [{"velocity": target * f, "solid_fraction": p} for f, p in zip(u, phi, strict=True)]
+    assert steady(blocks, target, 0.05)
+    # halves 0.0090 apart, their noise 0.0020: more than 2 x 0.0020 + 0.002
+    assert not steady(blocks, target, 0.05, packing_tolerance=0.002)
+    level = [dict(b, solid_fraction=0.52 + 0.002 * (-1) ** i) for i, b in enumerate(blocks)]
+    assert steady(level, target, 0.05, packing_tolerance=0.002)
+    # the velocity test still comes first
+    fast = [dict(b, velocity=b["velocity"] * 1.06) for b in level]
+    assert not steady(fast, target, 0.05, packing_tolerance=0.002)
+
+
 def test_conveyor_step_is_the_damped_ratio_within_its_limits():
     u = 5e-3
     # measured 4 % slow: the conveyor speeds up by sqrt(1/0.96)

@@ -76,6 +76,12 @@ def test_recipe_round_trips_through_its_data():
                                    {"diameter": "450 um", "fraction": 3}]}})
     again = recipe_from_dict(recipe_to_data(recipe))
     assert again == recipe
+    # the packing test is off unless asked for, and then it round-trips too (TOML has no
+    # None: an unset tolerance is left out of the data)
+    assert recipe.sampling.packing_tolerance is None
+    assert "packing_tolerance" not in recipe_to_data(recipe)["sampling"]
+    asked = recipe_from_dict({"kind": "channel", "sampling": {"packing_tolerance": 0.002}})
+    assert recipe_from_dict(recipe_to_data(asked)).sampling.packing_tolerance == 0.002
     # number-mean diameter of the classes (exact arithmetic)
     assert recipe.particles.diameter == pytest.approx(0.25 * 350e-6 + 0.75 * 450e-6)
 

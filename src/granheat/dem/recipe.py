@@ -114,8 +114,10 @@ class Sampling:
     """Run control: settling until the mean kinetic energy per particle falls below
     ``settle_energy`` m g D [-]; steady flow when the mean velocity of ``window`` successive
     (at least 4, two per half of the drift test) blocks of ``block_time`` [s] stays within
-    ``tolerance`` [-] of the target; then
-    ``frames`` frames every ``interval`` [s]; a checkpoint every ``checkpoint_frames``."""
+    ``tolerance`` [-] of the target, and, with ``packing_tolerance`` [-] (None: not
+    tested), the section's solid fraction does not drift by more than that over the window
+    (:func:`granheat.dem.run.steady`); then ``frames`` frames every ``interval`` [s]; a
+    checkpoint every ``checkpoint_frames``."""
 
     settle_energy: float
     max_settle_time: float
@@ -127,6 +129,7 @@ class Sampling:
     interval: float
     checkpoint_frames: int
     contacts: bool
+    packing_tolerance: float | None = None
 
 
 @dataclass(frozen=True)
@@ -264,7 +267,9 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
         frames=r.integer("frames", 20, minimum=1, maximum=10 ** 6),
         interval=r.quantity("interval", "s", 0.01, positive=True),
         checkpoint_frames=r.integer("checkpoint_frames", 5, minimum=1),
-        contacts=r.boolean("contacts", True))
+        contacts=r.boolean("contacts", True),
+        packing_tolerance=r.quantity("packing_tolerance", "dimensionless", None,
+                                     positive=True, maximum=1))
     r.finish()
     table.finish()
     return Recipe(kind=kind, seed=seed, particles=particles, wall=wall, geometry=geometry,
@@ -298,7 +303,8 @@ def recipe_to_data(recipe: Recipe) -> dict:
             "wall": {"material": w.material, "youngs_modulus": w.youngs_modulus,
                      "poisson_ratio": w.poisson_ratio, "restitution": w.restitution,
                      "friction": w.friction, "rolling_friction": w.rolling_friction},
-            "geometry": asdict(g), "stiffness": asdict(s), "sampling": asdict(r)}
+            "geometry": asdict(g), "stiffness": asdict(s),
+            "sampling": {k: v for k, v in asdict(r).items() if v is not None}}  # (TOML: no None)
     if recipe.flow is not None:
         data["flow"] = asdict(recipe.flow)
     return data

@@ -78,21 +78,36 @@ def contacts_of(positions, radii, box, periodic):
     return pairs[keep], overlap[keep], d[keep] / dist[keep, None]
 
 
-def steady(blocks, target: float, tolerance: float) -> bool:
-    """Stationarity test of the flow: the mean velocity over the window of ``blocks`` (at
-    least 4) is within ``tolerance`` [-] of ``target`` [m/s], and the means of the window's
-    first and second halves differ by less than twice their noise plus ``tolerance`` times
-    the target (no drift). The noise is the standard error of that difference from the
-    scatter within each half (pooled), so that a drift does not widen its own allowance."""
-    u = np.array([b["velocity"] for b in blocks])
+def _drift(values) -> tuple[float, float]:
+    """(|mean of the second half - mean of the first|, the standard error of that
+    difference from the scatter within each half, pooled) of a window of block values."""
+    u = np.asarray(values, float)
     half = len(u) // 2
     first, second = u[:half], u[half:]
     pooled = ((len(first) - 1) * np.var(first, ddof=1) +
               (len(second) - 1) * np.var(second, ddof=1)) / (len(u) - 2)
-    noise = math.sqrt(pooled * (1 / len(first) + 1 / len(second)))
-    drift = abs(second.mean() - first.mean())
-    return bool(abs(u.mean() / target - 1) < tolerance and
-                drift < 2 * noise + tolerance * target)
+    return abs(second.mean() - first.mean()), math.sqrt(pooled * (1 / len(first) +
+                                                                  1 / len(second)))
+
+
+def steady(blocks, target: float, tolerance: float,
+           packing_tolerance: float | None = None) -> bool:
+    """Stationarity test of the flow: the mean velocity over the window of ``blocks`` (at
+    least 4) is within ``tolerance`` [-] of ``target`` [m/s], and the means of the window's
+    first and second halves differ by less than twice their noise plus ``tolerance`` times
+    the target (no drift). The noise is the standard error of that difference from the
+    scatter within each half (pooled), so that a drift does not widen its own allowance.
+    With ``packing_tolerance`` [-], the measurement section's solid fraction must not
+    drift either: its halves may differ by twice their noise plus that much (a bed still
+    compacting under the flow has a steady velocity long before a steady packing)."""
+    u = np.array([b["velocity"] for b in blocks])
+    drift, noise = _drift(u)
+    if not (abs(u.mean() / target - 1) < tolerance and drift < 2 * noise + tolerance * target):
+        return False
+    if packing_tolerance is None:
+        return True
+    drift, noise = _drift([b["solid_fraction"] for b in blocks])
+    return bool(drift < 2 * noise + packing_tolerance)
 
 
 class DemRun:
@@ -459,7 +474,8 @@ class DemRun:
             bar.update(task, elapsed, f"U = {u * 1e3:.2f} mm/s")
             recent = self.state["blocks"][-s.window:]
             if (len(self.state["blocks"]) >= 2 * s.window and
-                    steady(recent, r.flow.velocity, s.tolerance)):
+                    steady(recent, r.flow.velocity, s.tolerance,
+                           s.packing_tolerance)):
                 self.state["phase"] = "stop" if r.flow.stop else "sample"
                 self.state["steady_step"] = self.session.step
                 self._checkpoint()
