@@ -95,17 +95,18 @@ CHANNEL_KEYS = {"seed": None, "geometry": None, "stiffness": None, "sampling": N
                 "flow": ("outlet_dp", "feed_dp")}
 
 
-def channel_data(plan: DemPlan) -> dict:
+def channel_data(preset: str, changes: tuple = ()) -> dict:
     """The DEM channel of a study in the TOML layout of a recipe
-    (:mod:`granheat.dem.recipe`): the channel preset of its family
-    (:mod:`granheat.dem.presets`), the paper's for any particles, with [dem.channel] on
-    top. The caller sets the particles and the flow."""
+    (:mod:`granheat.dem.recipe`): the channel preset of its family ``preset``
+    (:mod:`granheat.dem.presets`), the paper's for any particles, with the [dem.channel]
+    ``changes`` (:attr:`DemPlan.channel`) on top. The caller sets the particles and the
+    flow."""
     import copy
 
     from granheat.dem.presets import PRESETS
 
-    data = copy.deepcopy(PRESETS["demo" if plan.preset == "demo" else "paper-hsp-40-70"])
-    for section, values in plan.channel:
+    data = copy.deepcopy(PRESETS["demo" if preset == "demo" else "paper-hsp-40-70"])
+    for section, values in changes:
         if section == "seed":
             data["seed"] = values
         else:
@@ -140,7 +141,7 @@ def _channel(d: Table, preset: str) -> tuple:
                                   f"here: {', '.join(allowed)})")
         changes.append((section, tuple(sorted(value.items()))))
     changes = tuple(changes)
-    data = channel_data(DemPlan(preset, (), changes))
+    data = channel_data(preset, changes)
     recipe_from_table(Table(data, d.source, d.name + ".channel"), name="study channel")
     return changes
 

@@ -68,7 +68,7 @@ def dem_recipe(study, particles: str, velocity: float):
     from granheat.study.config import channel_data
 
     family = study.dem.preset
-    data = channel_data(study.dem)
+    data = channel_data(family, study.dem.channel)
     data["particles"]["material"] = particles
     if velocity == 0.0:
         if _stop_velocity(study) is not None:
