@@ -31,9 +31,11 @@ def prepare(folder: Path) -> Path:
     recipe = recipe_from_dict(BED)
     pl = deck.plan(recipe)
     restart = folder / "bed.restart"
+    fill = folder / "fill.data"
+    fill.write_text(deck.fill_data_text(recipe, pl))
     with Session() as s:
         s.run(deck.box_commands(recipe, pl) + deck.interaction_commands(recipe, pl) +
-              deck.fill_commands(recipe, pl))
+              deck.fill_commands(recipe, pl, fill))
         s.command("run 12000")
         s.command(f"write_restart {restart}")
         s.command(f"write_data {restart.with_suffix('.data')}")

@@ -15,7 +15,7 @@ CHANNEL = {"kind": "channel", "flow": {"velocity": "10 mm/s"}}
 def _all_commands(recipe):
     pl = deck.plan(recipe)
     return (deck.box_commands(recipe, pl) + deck.interaction_commands(recipe, pl) +
-            deck.fill_commands(recipe, pl) +
+            deck.fill_commands(recipe, pl, "/tmp/fill.data") +
             deck.outlet_commands(recipe, pl, 7, 0.01) +
             deck.feed_commands(recipe, pl, 100, 7, pl.bed_height))
 

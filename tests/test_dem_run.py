@@ -135,9 +135,10 @@ def test_two_ranks_give_the_statistics_of_one(reference, tmp_path):
     one, two = _frames(reference)[-1], _frames(folder)[-1]
     assert one.n == two.n
     # a different rank count reorders force sums, so the settled bed is another sample of
-    # the same packing. Seeds 3, 4, 5 on one rank gave mean heights 1.483, 1.524, 1.535 mm
-    # and 3.35, 3.29, 3.11 contacts per particle: 5 % and 15 % cover that spread
-    assert two.positions[:, 2].mean() == pytest.approx(one.positions[:, 2].mean(), rel=0.05)
+    # the same packing. From the random fill, seeds 1-8 on one and two ranks gave mean
+    # heights 1.278-1.420 mm (1.278-1.404 mm among the 93-particle beds: 9.9 %) and
+    # 3.29-3.65 contacts per particle: 10 % and 15 % cover that spread
+    assert two.positions[:, 2].mean() == pytest.approx(one.positions[:, 2].mean(), rel=0.10)
     contacts_one = 2 * len(one.contact_overlap) / one.n
     contacts_two = 2 * len(two.contact_overlap) / two.n
     assert contacts_two == pytest.approx(contacts_one, rel=0.15)
@@ -314,12 +315,12 @@ def test_engine_failure_stops_with_a_clear_error_and_an_intact_checkpoint(tmp_pa
     calls = {"n": 0}
     original = run_module.DemRun._frame
 
-    def blow_up(self, g):
+    def blow_up(self, g, contacts):
         calls["n"] += 1
         if calls["n"] == 3:  # the 3rd frame: a NaN position, as a blown-up contact gives
             g = dict(g, x=np.full_like(g["x"], np.nan))
             self._gather_check(g)
-        return original(self, g)
+        return original(self, g, contacts)
 
     monkeypatch.setattr(run_module.DemRun, "_frame", blow_up)
     with pytest.raises(EngineError, match="non-finite positions"):

@@ -19,6 +19,10 @@ coeff_restitution``), Mindlin tangential stiffness, and a spring-dashpot-slider 
   sqrt(R* delta)``, ``S_t = 8 G* sqrt(R* delta)``); LAMMPS ``tangential mindlin`` takes this
   ratio as its ``x_gamma_t`` (:func:`tangential_damping_ratio`).
 
+* Twisting: LIGGGHTS's Hertz/EPSD2 model of the paper has no twisting resistance, so
+  :data:`TWISTING` defaults to ``"none"``; ``"marshall"`` adds LAMMPS's twisting model
+  (stiffness and friction from the tangential model) for users who want it.
+
 All functions are vectorised and SI.
 """
 
@@ -30,6 +34,10 @@ import numpy as np
 from granheat.errors import ConfigError
 
 GRAVITY = 9.81  # [m/s2]
+
+#: Twisting models of a contact: ``"none"`` (the paper's LIGGGHTS Hertz + EPSD2 model has no
+#: twisting resistance, the default) or LAMMPS's ``"marshall"``.
+TWISTING = ("none", "marshall")
 
 
 def effective_radius(r1, r2=np.inf):
@@ -170,6 +178,7 @@ class ContactLaw:
     tangential_stiffness: float
     tangential_damping: float
     rolling_stiffness: float
+    twisting: str = "none"
 
     def lammps_args(self) -> str:
         """The model arguments of ``pair_coeff`` / ``fix wall/gran granular`` (numbers only)."""
@@ -179,21 +188,26 @@ class ContactLaw:
             value = getattr(self, name)
             if not (isinstance(value, float) and math.isfinite(value)):
                 raise ConfigError(f"contact law: {name} must be a finite number, got {value!r}")
+        if self.twisting not in TWISTING:
+            raise ConfigError(f"contact law: twisting must be one of {', '.join(TWISTING)}, "
+                              f"got {self.twisting!r}")
+        twist = " twisting marshall" if self.twisting == "marshall" else ""
         return (f"hertz/material {self.youngs_modulus:.10g} {self.restitution:.10g} "
                 f"{self.poisson_ratio:.10g} damping coeff_restitution "
                 f"tangential mindlin {self.tangential_stiffness:.10g} "
                 f"{self.tangential_damping:.10g} {self.friction:.10g} "
-                f"rolling sds {self.rolling_stiffness:.10g} 0 {self.rolling_friction:.10g} "
-                f"twisting marshall")
+                f"rolling sds {self.rolling_stiffness:.10g} 0 {self.rolling_friction:.10g}"
+                f"{twist}")
 
 
 def contact_law(e1, nu1, restitution, friction, rolling_friction, overlap, r_eff,
-                e2=None, nu2=None) -> ContactLaw:
+                e2=None, nu2=None, twisting: str = "none") -> ContactLaw:
     """The LAMMPS contact law between body 1 (a particle) and body 2 (a particle or a wall).
 
     ``e1``, ``e2`` Young's moduli [Pa]; ``nu1``, ``nu2`` Poisson ratios [-]; ``restitution``
     e [-]; ``friction`` mu [-]; ``rolling_friction`` mu_r [-]; ``overlap`` the typical overlap
-    at which the EPSD2 rolling stiffness is matched [m]; ``r_eff`` R* [m].
+    at which the EPSD2 rolling stiffness is matched [m]; ``r_eff`` R* [m]; ``twisting`` one
+    of :data:`TWISTING`.
     """
     e_eff = float(effective_modulus(e1, nu1, e2, nu2))
     g_eff = float(effective_shear_modulus(e1, nu1, e2, nu2))
@@ -202,4 +216,4 @@ def contact_law(e1, nu1, restitution, friction, rolling_friction, overlap, r_eff
         restitution=float(restitution), friction=float(friction),
         rolling_friction=float(rolling_friction), tangential_stiffness=float(8.0 * g_eff),
         tangential_damping=float(tangential_damping_ratio(e_eff, g_eff)),
-        rolling_stiffness=float(rolling_stiffness(overlap, r_eff, g_eff)))
+        rolling_stiffness=float(rolling_stiffness(overlap, r_eff, g_eff)), twisting=twisting)

@@ -66,9 +66,7 @@ class Plan:
     hertz_time: float  # [s]
     timestep: float  # [s]
     lattice: float  # spacing of the fill lattice [m]
-    lattice_x: tuple[int, int]  # first and last lattice index along x
-    lattice_y: tuple[int, int]
-    lattice_z: tuple[int, int]
+    fill_layers: int  # layers of the fill lattice
     n_particles: int  # particles created
     outlet_top: float  # top of the removal layer [m]
     particle_mass: float  # mass of a particle of the mean volume [kg]
@@ -102,30 +100,22 @@ def plan(recipe: Recipe) -> Plan:
     pressure = contact.janssen_pressure(rho_bed, hydraulic, mu_w, JANSSEN_K) * -math.expm1(-x)
     overlap = float(contact.typical_overlap(pressure, d, r_eff, estar))
     pair_law = contact.contact_law(e_p, p.poisson_ratio, p.restitution, p.friction,
-                                   p.rolling_friction, overlap, r_eff)
+                                   p.rolling_friction, overlap, r_eff, twisting=p.twisting)
     estar_w = float(contact.effective_modulus(e_p, p.poisson_ratio, e_w,
                                               recipe.wall.poisson_ratio))
     overlap_w = float(contact.typical_overlap(pressure, d, d / 2, estar_w))
     wall_law = contact.contact_law(e_p, p.poisson_ratio, recipe.wall.restitution,
                                    recipe.wall.friction, recipe.wall.rolling_friction,
-                                   overlap_w, d / 2, e_w, recipe.wall.poisson_ratio)
+                                   overlap_w, d / 2, e_w, recipe.wall.poisson_ratio,
+                                   twisting=recipe.wall.twisting)
     rmin = min(c.diameter for c in p.size_classes) / 2
     t_r = float(contact.rayleigh_time(rmin, p.density, e_p, p.poisson_ratio))
     m_min = p.density * math.pi / 6 * (2 * rmin) ** 3
     t_c = float(contact.hertz_contact_time(m_min / 2, rmin / 2, estar, s.impact_speed))
     dt = min(s.rayleigh_fraction * t_r, t_c / s.hertz_steps)
     a = LATTICE_SPACING * dmax
-    ix = (1, int(math.floor((width - 0.55 * dmax) / a)))
-    if g.spanwise == "periodic":
-        iy = (0, int(math.floor(depth / a)) - 1)
-    else:
-        iy = (1, int(math.floor((depth - 0.55 * dmax) / a)))
-    per_layer = (ix[1] - ix[0] + 1) * (iy[1] - iy[0] + 1)
-    if per_layer < 1:
-        raise ConfigError("geometry: the channel is too narrow for one particle per layer")
     n_target = PACKING_GUESS * width * depth * height / p.mean_volume
-    layers = max(1, int(math.ceil(n_target / per_layer)))
-    iz = (1, layers)
+    layers = len(_fill_layers(recipe, width, depth, a, n_target))
     fill_top = (layers + 1) * a
     outlet_top = recipe.flow.outlet_dp * d if recipe.flow else 0.0
     feed_top = height / PACKING_GUESS * 0.7 + (recipe.flow.feed_dp + 3) * d if recipe.flow \
@@ -134,8 +124,9 @@ def plan(recipe: Recipe) -> Plan:
     return Plan(diameter=d, max_diameter=dmax, width=width, depth=depth, bed_height=height,
                 box_top=box_top, youngs_modulus=e_p, wall_modulus=e_w, pair_law=pair_law,
                 wall_law=wall_law, typical_overlap=overlap, rayleigh_time=t_r, hertz_time=t_c,
-                timestep=dt, lattice=a, lattice_x=ix, lattice_y=iy, lattice_z=iz,
-                n_particles=per_layer * layers, outlet_top=outlet_top,
+                timestep=dt, lattice=a, fill_layers=layers,
+                n_particles=len(fill_positions(recipe, width, depth, a, n_target)),
+                outlet_top=outlet_top,
                 particle_mass=p.density * p.mean_volume)
 
 
@@ -186,29 +177,97 @@ def interaction_commands(recipe: Recipe, pl: Plan) -> list[str]:
     return cmds
 
 
-def fill_commands(recipe: Recipe, pl: Plan) -> list[str]:
-    """Particles on a simple cubic lattice above the floor, sized, with small random speeds."""
-    a = pl.lattice
-    lo = [pl.lattice_x[0] - 0.5, pl.lattice_y[0] - 0.5, pl.lattice_z[0] - 0.5]
-    hi = [pl.lattice_x[1] + 0.5, pl.lattice_y[1] + 0.5, pl.lattice_z[1] + 0.5]
+FILL_JITTER = 0.45  # random fill: jitter of each particle, in (spacing - largest D)/2 [-]
+
+
+def _axis_sites(length: float, periodic: bool, spacing: float, margin: float,
+                shift: float) -> np.ndarray:
+    """Sites [m] of one row of the fill lattice along an axis of ``length`` [m]: on a
+    periodic axis ``floor(length / spacing)`` sites from ``shift`` [m] (0 <= shift <
+    spacing), so that the gap across the boundary is at least one spacing; between walls
+    the sites from ``margin + shift`` to at most ``length - margin`` [m]."""
+    if periodic:
+        return shift + spacing * np.arange(int(math.floor(length / spacing)))
+    return margin + shift + spacing * np.arange(
+        max(0, int(math.floor((length - 2.0 * margin - shift) / spacing)) + 1))
+
+
+def _fill_layers(recipe: Recipe, width: float, depth: float, spacing: float,
+                 n_target: float) -> list[np.ndarray]:
+    """The fill's layers, bottom first, each the (n, 2) sites [m] across the channel; as many
+    layers as it takes to hold ``n_target`` particles. ``fill = "lattice"``: every layer the
+    same simple cubic rows; ``"random"``: each layer shifted across the channel by a
+    uniform random fraction of the spacing along x and y (seeded by the recipe), so that
+    over the layers every position across the channel is equally likely and the poured bed
+    keeps no trace of the lattice's period (tests/test_dem_fill.py)."""
+    dmax = recipe.particles.max_diameter
+    jitter = FILL_JITTER * (spacing - dmax) / 2 if recipe.fill == "random" else 0.0
+    margin = 0.5 * dmax + jitter + 0.05 * dmax
+    periodic_y = recipe.geometry.spanwise == "periodic"
+    rng = np.random.default_rng([recipe.seed, 1])
+    layers, total = [], 0
+    while total < n_target:
+        sx, sy = rng.uniform(0.0, spacing, 2) if recipe.fill == "random" else (0.0, 0.0)
+        xs = _axis_sites(width, False, spacing, margin, sx)
+        ys = _axis_sites(depth, periodic_y, spacing, margin, sy)
+        if len(xs) == 0 or len(ys) == 0:
+            raise ConfigError("geometry: the channel is too narrow for one particle per layer")
+        layer = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
+        layers.append(layer)
+        total += len(layer)
+    return layers
+
+
+def fill_positions(recipe: Recipe, width: float, depth: float, spacing: float,
+                   n_target: float) -> np.ndarray:
+    """Centres (N, 3) [m] of the particles before they are poured: the layers of
+    :func:`_fill_layers` ``spacing`` [m] apart from z = ``spacing``, and, with ``fill =
+    "random"``, every centre moved by a random amount of at most ``FILL_JITTER`` (spacing -
+    largest D) / 2 along each axis, which leaves every pair at least the largest diameter
+    apart and every sphere clear of the walls and the floor."""
+    layers = _fill_layers(recipe, width, depth, spacing, n_target)
+    z = np.concatenate([np.full(len(layer), (k + 1) * spacing)
+                        for k, layer in enumerate(layers)])
+    xyz = np.column_stack([np.concatenate(layers), z])
+    if recipe.fill == "random":
+        jitter = FILL_JITTER * (spacing - recipe.particles.max_diameter) / 2
+        rng = np.random.default_rng([recipe.seed, 2])
+        xyz = xyz + rng.uniform(-jitter, jitter, xyz.shape)
+        if recipe.geometry.spanwise == "periodic":
+            xyz[:, 1] = np.mod(xyz[:, 1], depth)
+    return xyz
+
+
+def fill_data_text(recipe: Recipe, pl: Plan) -> str:
+    """The fill (:func:`fill_positions`) as a LAMMPS data file (atom style sphere: id, type,
+    diameter [m], density [kg/m3], x, y, z [m]) with the box of :func:`box_commands`; each
+    particle's size class drawn by its number fraction (seeded). Numbers only."""
     p = recipe.particles
+    n_target = PACKING_GUESS * pl.width * pl.depth * pl.bed_height / p.mean_volume
+    xyz = fill_positions(recipe, pl.width, pl.depth, pl.lattice, n_target)
+    rng = np.random.default_rng([recipe.seed, 3])
+    fractions = np.array([c.fraction for c in p.size_classes])
+    types = rng.choice(len(fractions), size=len(xyz), p=fractions / fractions.sum())
+    diameters = np.array([c.diameter for c in p.size_classes])[types]
+    lines = ["granheat fill", "", f"{num(len(xyz))} atoms",
+             f"{num(len(p.size_classes))} atom types", "",
+             f"0 {num(pl.width)} xlo xhi", f"0 {num(pl.depth)} ylo yhi",
+             f"{num(pl.box_bottom)} {num(pl.box_top)} zlo zhi", "", "Atoms # sphere", ""]
+    lines += [f"{k + 1} {t + 1} {num(float(dk))} {num(p.density)} {num(float(x))} "
+              f"{num(float(y))} {num(float(z))}"
+              for k, (t, dk, (x, y, z)) in enumerate(zip(types, diameters, xyz, strict=True))]
+    return "\n".join(lines) + "\n"
+
+
+def fill_commands(recipe: Recipe, pl: Plan, data_file) -> list[str]:
+    """Read the fill written by :func:`fill_data_text` to ``data_file`` (a path granheat
+    names) into the box, and give the particles small random speeds across the channel."""
     seed = recipe.seed
-    cmds = [f"lattice sc {num(a)}",
-            f"region fill block {num(lo[0] * a)} {num(hi[0] * a)} {num(lo[1] * a)} "
-            f"{num(hi[1] * a)} {num(lo[2] * a)} {num(hi[2] * a)} units box",
-            "create_atoms 1 region fill"]
-    remaining = 1.0
-    for k, size in enumerate(p.size_classes[1:], start=2):
-        cmds.append(f"set type 1 type/fraction {k} {num(min(size.fraction / remaining, 1.0))} "
-                    f"{num(seed + k)}")
-        remaining -= size.fraction
-    for k, size in enumerate(p.size_classes, start=1):
-        cmds.append(f"set type {k} diameter {num(size.diameter)} density {num(p.density)}")
     speed = 0.05 * math.sqrt(contact.GRAVITY * pl.diameter)
-    cmds += [f"variable vx atom {num(speed)}*normal(0,1,{num(seed)})",
-             f"variable vy atom {num(speed)}*normal(0,1,{num(seed + 101)})",
-             "velocity all set v_vx v_vy 0", "variable vx delete", "variable vy delete"]
-    return cmds
+    return [f"read_data {safe_path(data_file)} add append",
+            f"variable vx atom {num(speed)}*normal(0,1,{num(seed)})",
+            f"variable vy atom {num(speed)}*normal(0,1,{num(seed + 101)})",
+            "velocity all set v_vx v_vy 0", "variable vx delete", "variable vy delete"]
 
 
 def molecule_text(size_class_index: int, diameter: float, density: float) -> str:

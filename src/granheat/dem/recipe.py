@@ -12,12 +12,18 @@ Layout (SI, z up): the wall-normal axis is x (walls at x = 0 and x = W), the spa
 import math
 from dataclasses import asdict, dataclass
 
+from granheat.dem.contact import TWISTING
 from granheat.errors import ConfigError
 from granheat.materials import MATERIAL_NAME, material
 from granheat.tomlconfig import Table, load_toml
 
 KINDS = ("bed", "channel")
 SPANWISE = ("periodic", "walls")
+#: How the particles are placed before they are poured (:func:`granheat.dem.deck.fill_commands`):
+#: ``"random"`` (each layer of the fill lattice shifted at random across the channel, every
+#: particle jittered: the settled bed keeps no trace of the lattice, the default) or
+#: ``"lattice"`` (one simple cubic lattice; the settled bed remembers its spacing).
+FILLS = ("random", "lattice")
 
 
 @dataclass(frozen=True)
@@ -41,6 +47,7 @@ class Particles:
     friction: float
     rolling_friction: float
     size_classes: tuple[SizeClass, ...]
+    twisting: str = "none"
 
     @property
     def max_diameter(self) -> float:
@@ -55,7 +62,9 @@ class Particles:
 @dataclass(frozen=True)
 class Wall:
     """Particle-wall contact: the wall's ``youngs_modulus`` [Pa] and ``poisson_ratio`` [-],
-    and the contact's ``restitution``, ``friction`` and ``rolling_friction`` [-]."""
+    and the contact's ``restitution``, ``friction`` and ``rolling_friction`` [-] and
+    ``twisting`` model (:data:`~granheat.dem.contact.TWISTING`). The paper gives no wall
+    values; the defaults are the particles' (docs/dem.md, "Wall contact")."""
 
     material: str
     youngs_modulus: float
@@ -63,6 +72,7 @@ class Wall:
     restitution: float
     friction: float
     rolling_friction: float
+    twisting: str = "none"
 
 
 @dataclass(frozen=True)
@@ -117,7 +127,10 @@ class Sampling:
     ``tolerance`` [-] of the target, and, with ``packing_tolerance`` [-] (None: not
     tested), the section's solid fraction does not drift by more than that over the window
     (:func:`granheat.dem.run.steady`); then ``frames`` frames every ``interval`` [s]; a
-    checkpoint every ``checkpoint_frames``."""
+    checkpoint every ``checkpoint_frames``. After them, a fine-frame tail of
+    ``tail_frames`` frames every ``tail_interval`` [s] (without contacts), dense enough for
+    the transverse mean-square displacement at the transit time D_p/U that Eq. 6 asks for
+    (:mod:`granheat.micromechanics.diffusion`)."""
 
     settle_energy: float
     max_settle_time: float
@@ -130,6 +143,8 @@ class Sampling:
     checkpoint_frames: int
     contacts: bool
     packing_tolerance: float | None = None
+    tail_frames: int = 0
+    tail_interval: float = 0.002
 
 
 @dataclass(frozen=True)
@@ -145,6 +160,7 @@ class Recipe:
     flow: Flow | None
     sampling: Sampling
     name: str = "recipe"
+    fill: str = "random"
 
     def to_dict(self) -> dict:
         """The recipe as plain data (SI), for metadata and ``recipe.toml`` round trips."""
@@ -194,7 +210,8 @@ def _particles(table: Table) -> Particles:
         rolling_friction=table.quantity("rolling_friction", "dimensionless",
                                         mat.value("rolling_friction"), nonnegative=True,
                                         maximum=10),
-        size_classes=tuple(classes))
+        size_classes=tuple(classes),
+        twisting=table.choice("twisting", TWISTING, "none"))
     table.finish()
     return particles
 
@@ -213,7 +230,8 @@ def _wall(table: Table, particles: Particles) -> Wall:
                                 nonnegative=True, maximum=10),
         rolling_friction=table.quantity("rolling_friction", "dimensionless",
                                         particles.rolling_friction, nonnegative=True,
-                                        maximum=10))
+                                        maximum=10),
+        twisting=table.choice("twisting", TWISTING, particles.twisting))
     table.finish()
     return wall
 
@@ -222,6 +240,7 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
     """Read and validate a recipe from a :class:`Table` (all keys checked)."""
     kind = table.choice("kind", KINDS)
     seed = table.integer("seed", 20250722, minimum=1, maximum=2 ** 31 - 1)
+    fill = table.choice("fill", FILLS, "random")
     particles = _particles(table.table("particles", {}))
     wall = _wall(table.table("wall", {}), particles)
     g = table.table("geometry", {})
@@ -269,11 +288,13 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
         checkpoint_frames=r.integer("checkpoint_frames", 5, minimum=1),
         contacts=r.boolean("contacts", True),
         packing_tolerance=r.quantity("packing_tolerance", "dimensionless", None,
-                                     positive=True, maximum=1))
+                                     positive=True, maximum=1),
+        tail_frames=r.integer("tail_frames", 0, minimum=0, maximum=10 ** 5),
+        tail_interval=r.quantity("tail_interval", "s", 0.002, positive=True))
     r.finish()
     table.finish()
     return Recipe(kind=kind, seed=seed, particles=particles, wall=wall, geometry=geometry,
-                  stiffness=stiffness, flow=flow, sampling=sampling, name=name)
+                  stiffness=stiffness, flow=flow, sampling=sampling, name=name, fill=fill)
 
 
 def load_recipe(path) -> Recipe:
@@ -293,16 +314,17 @@ def recipe_to_data(recipe: Recipe) -> dict:
     """The recipe in the TOML layout (SI numbers), so that ``recipe_from_dict`` reads it back."""
     p, w, g, s, r = (recipe.particles, recipe.wall, recipe.geometry, recipe.stiffness,
                      recipe.sampling)
-    data = {"kind": recipe.kind, "seed": recipe.seed,
+    data = {"kind": recipe.kind, "seed": recipe.seed, "fill": recipe.fill,
             "particles": {"material": p.material, "density": p.density,
                           "youngs_modulus": p.youngs_modulus, "poisson_ratio": p.poisson_ratio,
                           "restitution": p.restitution, "friction": p.friction,
-                          "rolling_friction": p.rolling_friction,
+                          "rolling_friction": p.rolling_friction, "twisting": p.twisting,
                           "size_class": [{"diameter": c.diameter, "fraction": c.fraction}
                                          for c in p.size_classes]},
             "wall": {"material": w.material, "youngs_modulus": w.youngs_modulus,
                      "poisson_ratio": w.poisson_ratio, "restitution": w.restitution,
-                     "friction": w.friction, "rolling_friction": w.rolling_friction},
+                     "friction": w.friction, "rolling_friction": w.rolling_friction,
+                     "twisting": w.twisting},
             "geometry": asdict(g), "stiffness": asdict(s),
             "sampling": {k: v for k, v in asdict(r).items() if v is not None}}  # (TOML: no None)
     if recipe.flow is not None:

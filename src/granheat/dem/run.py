@@ -10,6 +10,7 @@ A run lives in a folder::
     RUN/state.json         phase, step, frames written, current checkpoint, flow history
     RUN/checkpoint-<step>.restart   the LAMMPS restart file named in state.json
     RUN/frames.h5          the trajectory (:mod:`granheat.trajectory`)
+    RUN/fill.data          the particles before they were poured (LAMMPS data file)
 
 Crash safety: frames are buffered between checkpoints; a checkpoint writes a new restart file,
 then the trajectory (copied, appended, renamed), then ``state.json`` (renamed), and only then
@@ -45,6 +46,7 @@ from granheat.trajectory import Frame, count_frames, write_frames
 STATE = "state.json"
 RECIPE = "recipe.toml"
 FRAMES = "frames.h5"
+FILL = "fill.data"  # the particles before they are poured (LAMMPS data file)
 MAX_OVERLAP = 0.05  # largest overlap tolerated, in D_p [-]: beyond it the contacts blew up
 
 
@@ -233,15 +235,19 @@ class DemRun:
                 "solid_fraction_at_rest": self.state["solid_fraction"],
                 "bed_surface": self.state["surface"],
                 "measurement_section": self._section_record(),
+                "sampling_tail": ({"first_frame": r.sampling.frames,
+                                   "frames": r.sampling.tail_frames,
+                                   "interval": r.sampling.tail_interval}
+                                  if r.sampling.tail_frames else None),
                 "contact_force": "elastic Hertz normal force 4/3 E* sqrt(R*) delta^1.5 "
                                  "from the overlap (no damping, no tangential part)"}
 
-    def _frame(self, g) -> Frame:
+    def _frame(self, g, contacts: bool) -> Frame:
         box = np.array([[0.0, 0.0, self.plan.box_bottom],
                         [self.plan.width, self.plan.depth, self.plan.box_top]])
         periodic = np.array([False, self.recipe.geometry.spanwise == "periodic", False])
         extra = {}
-        if self.recipe.sampling.contacts:
+        if contacts:
             pairs, overlap, normal = contacts_of(g["x"], g["radius"], box, periodic)
             r1, r2 = g["radius"][pairs[:, 0]], g["radius"][pairs[:, 1]]
             from granheat.dem.contact import effective_modulus, hertz_force
@@ -356,8 +362,12 @@ class DemRun:
             if self.state.get("stopped_step") is not None:
                 s.run(deck.stopped_commands())
         else:
+            fill = self.folder / FILL
+            if self.rank == 0:
+                write_text(fill, deck.fill_data_text(r, pl))
+            self._wait_for([fill])
             s.run(deck.box_commands(r, pl) + deck.interaction_commands(r, pl) +
-                  deck.fill_commands(r, pl))
+                  deck.fill_commands(r, pl, fill))
         if s.size > 1:
             s.run(deck.balance_commands())
         s.command("run 0 post no")
@@ -502,27 +512,40 @@ class DemRun:
         self._checkpoint()
 
     def _sample(self, bar) -> None:
+        """Write the recipe's frames every ``interval``, then its fine-frame tail every
+        ``tail_interval`` (no contacts, the conveyor held at its speed: a tail block is too
+        short to measure the bed velocity), checkpointing as often in simulated time."""
         s = self.recipe.sampling
-        steps = self._steps(s.interval)
-        task = bar.add("sampling frames", s.frames * steps)
-        bar.update(task, self.state["frames"] * steps, "")
+        total = s.frames + s.tail_frames
+        main, tail = self._steps(s.interval), self._steps(s.tail_interval)
+        every = {False: s.checkpoint_frames,
+                 True: s.checkpoint_frames * max(1, round(s.interval / s.tail_interval))}
+
+        def steps_to(k: int) -> int:
+            return min(k, s.frames) * main + max(0, k - s.frames) * tail
+
+        task = bar.add("sampling frames", steps_to(total))
+        bar.update(task, steps_to(self.state["frames"]), "")
         previous = self._gather()
-        while self.state["frames"] + len(self.buffer) < s.frames:
+        while self.state["frames"] + len(self.buffer) < total:
+            in_tail = self.state["frames"] + len(self.buffer) >= s.frames
+            steps = tail if in_tail else main
             self._advance(steps)
             g = self._gather()
-            self.buffer.append(self._frame(g))
+            self.buffer.append(self._frame(g, contacts=s.contacts and not in_tail))
             u = self._transit(previous, g, steps)
             _, phi = self._section_stats(g)
             previous = g
             self.state["frame_velocity"].append([self.session.step, u, phi])
             done = self.state["frames"] + len(self.buffer)
-            bar.update(task, done * steps, f"U = {u * 1e3:.2f} mm/s, frame {done}/{s.frames}")
+            bar.update(task, steps_to(done), f"U = {u * 1e3:.2f} mm/s, frame {done}/{total}")
             self._session_frames += 1
             recent = self.state["frame_velocity"][-s.window:]
-            if self._flowing and len(self.state["frame_velocity"]) % s.window == 0:
+            if (self._flowing and not in_tail
+                    and len(self.state["frame_velocity"]) % s.window == 0):
                 self._control(float(np.mean([f[1] for f in recent])),
                               float(np.mean([f[2] for f in recent])))
-            if len(self.buffer) >= s.checkpoint_frames or done >= s.frames:
+            if len(self.buffer) >= every[in_tail] or done in (s.frames, total):
                 self._checkpoint()
             if self.stop_after_frames and self._session_frames >= self.stop_after_frames:
                 raise KeyboardInterrupt("stop_after_frames reached")
@@ -635,7 +658,8 @@ def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
         raise EngineError(f"the {np_ranks}-rank run failed: {tail}")
 
 
-FORK_SAMPLING = ("frames", "interval", "checkpoint_frames", "contacts")
+FORK_SAMPLING = ("frames", "interval", "checkpoint_frames", "contacts", "tail_frames",
+                 "tail_interval")
 
 
 def fork_stopped(source, out, sampling: dict | None = None) -> Path:

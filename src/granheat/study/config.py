@@ -24,9 +24,9 @@ frequencies = [0.03, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20]
 preset = "paper"                        # DEM recipe preset family: "demo" or "paper"
 velocities = ["0 mm/s", "5 mm/s", "10 mm/s", "15 mm/s", "35 mm/s"]
 # [dem.channel]                         # changes to the preset's channel, in the layout of a
-# geometry = { height_dp = 40 }         # DEM recipe (docs/dem.md): seed, geometry,
-# stiffness = { modulus_factor = 1e-5 } # stiffness, sampling, flow.outlet_dp/feed_dp; the
-# sampling = { frames = 20 }            # particles and velocities are the study's own
+# geometry = { height_dp = 40 }         # DEM recipe (docs/dem.md): seed, fill, geometry,
+# stiffness = { modulus_factor = 1e-5 } # stiffness, sampling, wall, flow.outlet_dp/feed_dp;
+# sampling = { frames = 20 }            # the particles and velocities are the study's own
 
 [conduction]                            # k_eff of DEM samples (Fig. 3c)
 temperatures = ["300 degC", "450 degC", "650 degC"]
@@ -81,7 +81,7 @@ class MprPlan:
 @dataclass(frozen=True)
 class DemPlan:
     """``channel``: the study's changes to the preset's channel ([dem.channel]) as sorted
-    (section, ((key, value), ...)) pairs, ``seed`` as ("seed", value)."""
+    (section, ((key, value), ...)) pairs, ``seed`` and ``fill`` as ("seed", value)."""
 
     preset: str
     velocities: tuple[float, ...]
@@ -91,8 +91,10 @@ class DemPlan:
 #: What [dem.channel] may change of the preset channel (None: any key of the recipe's
 #: table). The particles, the velocities and the stopping of the stationary case are the
 #: study's own.
-CHANNEL_KEYS = {"seed": None, "geometry": None, "stiffness": None, "sampling": None,
-                "flow": ("outlet_dp", "feed_dp")}
+CHANNEL_KEYS = {"seed": None, "fill": None, "geometry": None, "stiffness": None,
+                "sampling": None, "wall": None, "flow": ("outlet_dp", "feed_dp")}
+#: The keys of :data:`CHANNEL_KEYS` that are one value, not a table.
+CHANNEL_VALUES = ("seed", "fill")
 
 
 def channel_data(preset: str, changes: tuple = ()) -> dict:
@@ -107,8 +109,8 @@ def channel_data(preset: str, changes: tuple = ()) -> dict:
 
     data = copy.deepcopy(PRESETS["demo" if preset == "demo" else "paper-hsp-40-70"])
     for section, values in changes:
-        if section == "seed":
-            data["seed"] = values
+        if section in CHANNEL_VALUES:
+            data[section] = values
         else:
             data[section] = {**data.get(section, {}), **dict(values)}
     return data
@@ -129,8 +131,8 @@ def _channel(d: Table, preset: str) -> tuple:
                               f"{', '.join(CHANNEL_KEYS)}; the particles and velocities are "
                               "the study's own)")
         value = t.data[section]
-        if section == "seed":
-            changes.append(("seed", value))
+        if section in CHANNEL_VALUES:
+            changes.append((section, value))
             continue
         if not isinstance(value, dict):
             raise ConfigError(f"{t.where(section)}: expected a table")

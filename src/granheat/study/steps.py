@@ -53,7 +53,8 @@ def stop_source(study, particles: str) -> str | None:
 
 
 #: How a study samples its stationary beds: three frames 5 ms apart (a bed at rest).
-STOPPED_SAMPLING = {"frames": 3, "interval": 0.005, "checkpoint_frames": 3}
+STOPPED_SAMPLING = {"frames": 3, "interval": 0.005, "checkpoint_frames": 3,
+                    "tail_frames": 0}
 
 
 def dem_recipe(study, particles: str, velocity: float):
