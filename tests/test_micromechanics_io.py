@@ -204,29 +204,101 @@ def test_cli_cuts_the_fig3a_samples(tmp_path, capsys):
     assert "bulk cube" in capsys.readouterr().out
 
 
-def test_stationary_bed_has_zero_diffusion_length(tmp_path):
+def _still(tmp_path, n_frames, meta=None):
     p = fcc((3, 6, 3), R, wall_axis=1)
-    frames = lattice_flow(p, 10, std=(1e-4, 1e-4, 1e-4), dt=1e-4, seed=2)   # mean U = 0
+    frames = lattice_flow(p, n_frames, std=(1e-4, 1e-4, 1e-4), dt=1e-4, seed=2)  # mean U = 0
     walls = [{"axis": 1, "position": w.position, "normal": w.normal} for w in p.walls]
     write_frames(tmp_path / "still.h5", frames, {"walls": walls, "wall_axis": 1,
-                                                 "flow_axis": 2})
-    a = analyze_run(tmp_path / "still.h5", AnalysisOptions(contacts=None, msd_max_lag=0,
-                                                           d_air_stationary=20.5e-6))
-    assert a.diffusion_length == 0.0 and a.air_gap == pytest.approx(20.5e-6)
-    assert any("stationary" in note for note in a.notes)
+                                                 "flow_axis": 2, **(meta or {})})
+    return tmp_path / "still.h5"
+
+
+def test_stationary_bed_has_no_diffusion_length(tmp_path):
+    """A bed at rest has no passage time D_p/U: L_D and the predicted D_air are NaN, not a
+    number computed from a velocity of noise, and the notes say why: from the measured U
+    (not resolved from zero: fixed centres give U = 0 +- 0), and from the run's metadata
+    (target velocity 0) even where two frames would give U no error at all."""
+    a = analyze_run(_still(tmp_path, 10), AnalysisOptions(contacts=None, msd_max_lag=0,
+                                                          d_air_stationary=20.5e-6))
+    assert math.isnan(a.diffusion_length) and math.isnan(a.air_gap)
+    assert any("not resolved from zero" in note for note in a.notes)
     assert a.velocity == 0.0 <= 3 * a.velocity_err  # fixed centres: no transit at all
+    b = analyze_run(_still(tmp_path, 2, {"target_velocity": 0.0}),
+                    AnalysisOptions(contacts=None, d_air_stationary=20.5e-6))
+    assert math.isnan(b.diffusion_length) and math.isnan(b.air_gap)
+    assert math.isnan(b.diffusion_length_msd[0])
+    assert any("target velocity is 0" in note for note in b.notes)
+    assert "target velocity is 0" in b.summary()["notes"]
+
+
+def test_cli_prints_no_diffusion_length_for_a_bed_at_rest(tmp_path, capsys):
+    """`granheat analyze` of a stopped bed from two frames: exit 0, profiles written, no L_D
+    and no D_air in the output, which says why; the summary row has empty L_D and D_air
+    cells and the reason in its notes."""
+    h5 = _still(tmp_path, 2, {"target_velocity": 0.0})
+    out = tmp_path / "p.csv"
+    main(["analyze", str(h5), "--out", str(out), "--d-air0", "20.5 um"])
+    text = capsys.readouterr().out
+    assert "L_D: not computed" in text and "target velocity is 0" in text
+    assert "D_air =" not in text
+    row = next(csv.DictReader(line for line in (tmp_path / "p_summary.csv").read_text()
+                              .splitlines() if not line.startswith("#")))
+    assert row["L_D_m"] == "" and row["D_air_m"] == "" and "at rest" in row["notes"]
+
+
+def test_profiles_over_main_frames_and_msd_over_the_tail(tmp_path):
+    """A run whose metadata records a fine-frame tail from frame 8: the profiles average the
+    8 main frames only (their velocities N(0, 1e-3 m/s); the 6 tail frames carry 1e-2 m/s,
+    which would raise v'_y tenfold if they were included) and the MSD uses the tail alone,
+    every tail frame but the last a time origin."""
+    p = fcc((3, 6, 3), R, wall_axis=1)
+    main_frames = lattice_flow(p, 8, std=(1e-3, 1e-3, 1e-3), dt=1e-2, seed=3)
+    tail = lattice_flow(p, 6, std=(1e-2, 1e-2, 1e-2), dt=1e-3, seed=4)
+    tail = [type(f)(**{**f.__dict__, "time": 0.08 + f.time, "step": 800 + f.step})
+            for f in tail]
+    walls = [{"axis": 1, "position": w.position, "normal": w.normal} for w in p.walls]
+    h5 = tmp_path / "tail.h5"
+    write_frames(h5, main_frames + tail, {"walls": walls, "wall_axis": 1, "flow_axis": 2,
+                                          "sampling_tail": {"first_frame": 8, "frames": 6,
+                                                            "interval": 1e-3}})
+    a = analyze_run(h5, AnalysisOptions(contacts=None, n_blocks=2))
+    assert a.profiles.n_frames == 8
+    assert a.first_layer["v_fluct_y"][0] < 2e-3
+    assert a.msd.lags.shape[0] == 5 and a.msd.tau[0] == pytest.approx(1e-3)
+
+
+def test_profiles_keep_clear_of_spanwise_walls(tmp_path):
+    """With walls on the lateral axis in the metadata, the profiles' window keeps 2 D_p
+    (the default) inside them, or the given clearance; 0 turns it off."""
+    from granheat.micromechanics import open_trajectory
+
+    p = fcc((8, 6, 3), R, wall_axis=1)
+    frames = lattice_flow(p, 2, dt=1e-3)
+    walls = [{"axis": 1, "position": w.position, "normal": w.normal} for w in p.walls]
+    width = float(p.hi[0] - p.lo[0])
+    walls += [{"axis": 0, "position": 0.0, "normal": 1},
+              {"axis": 0, "position": width, "normal": -1}]
+    write_frames(tmp_path / "w.h5", frames, {"walls": walls, "wall_axis": 1, "flow_axis": 2})
+    d = 2 * R
+    window = open_trajectory(tmp_path / "w.h5").options.window
+    assert window == {0: (pytest.approx(2 * d), pytest.approx(width - 2 * d))}
+    one = open_trajectory(tmp_path / "w.h5", AnalysisOptions(lateral_clearance=1.0))
+    assert one.options.window[0] == (pytest.approx(d), pytest.approx(width - d))
+    assert open_trajectory(tmp_path / "w.h5",
+                           AnalysisOptions(lateral_clearance=0.0)).options.window is None
 
 
 def test_diffusion_length_from_the_msd_of_a_random_walk(tmp_path):
-    """Beyond the paper: Eq. 6 with the first layer's MSD D_yy. Walkers with a known
-    D = 2e-8 m2/s carrying a flow velocity U = 5 mm/s (their recorded velocities; the
-    positions only diffuse): L_D_msd = sqrt(D_msd D_p / U) exactly for the MSD's D_yy,
-    and within 5 % of sqrt(D D_p / U) (half the 10 % of the D_yy test of a random walk,
+    """Beyond the paper: Eq. 6 with the first layer's MSD D_yy, read at tau = D_p/U.
+    Walkers with a known D = 2e-8 m2/s carried down the channel at U = 10 mm/s (tau = 40 ms
+    for D_p = 0.4 mm, inside the 120 ms that 121 frames 1 ms apart span):
+    L_D_msd = sqrt(D_msd D_p / U) exactly for the MSD's D_yy, and within 5 % of
+    sqrt(D D_p / U) (half the 10 % of the D_yy test of a random walk,
     test_micromechanics_statistics, since L ~ sqrt(D))."""
     from granheat.micromechanics.synthetic import random_walk
 
-    D, U, dt = 2e-8, 5e-3, 1e-3
-    frames = random_walk(3000, 61, diffusivity=D, dt=dt, radius=R, seed=4)
+    D, U, dt = 2e-8, 1e-2, 1e-3
+    frames = random_walk(3000, 121, diffusivity=D, dt=dt, radius=R, seed=4)
     # carried down the periodic z axis at U (wrapped into the 1 cm box), velocities to match
     frames = [type(f)(**{**f.__dict__, "velocities": np.tile([0.0, 0.0, -U], (f.n, 1)),
                          "positions": f.positions - [0.0, 0.0, U * f.time]})
@@ -236,10 +308,10 @@ def test_diffusion_length_from_the_msd_of_a_random_walk(tmp_path):
     write_frames(tmp_path / "walk.h5", frames, {"walls": [
         {"axis": 1, "position": 0.0, "normal": 1}, {"axis": 1, "position": 0.01, "normal": -1}],
         "wall_axis": 1, "flow_axis": 2})
-    a = analyze_run(tmp_path / "walk.h5", AnalysisOptions(contacts=None, msd_max_lag=6))
+    a = analyze_run(tmp_path / "walk.h5", AnalysisOptions(contacts=None, msd_max_lag=100))
     d_msd, d_err = a.first_layer_msd
     # the transit velocity: U plus the mean random step along z of 3000 walkers per frame
-    # pair, sqrt(2 D dt / 3000) / dt = 3.7e-6 m/s, averaged over 60 pairs: 0.1 % of U
+    # pair, sqrt(2 D dt / 3000) / dt = 3.7e-6 m/s, averaged over 120 pairs: < 0.1 % of U
     assert a.velocity == pytest.approx(U, rel=5e-3)
     L, L_err = a.diffusion_length_msd
     assert L == pytest.approx(math.sqrt(d_msd * 2 * R / a.velocity), rel=1e-12)

@@ -134,8 +134,8 @@ def test_folding_flips_the_upper_wall_normal_velocity():
 
 def test_first_layer_merges_bins_exactly():
     p, g, frames, _ = _channel(lambda y: np.full_like(y, 1e-3))
-    fine = WallProfiles(g, bin_width=R / 5, contacts=None).run(frames).results
-    coarse = WallProfiles(g, edges=[0.0, 2 * R, 4 * R], contacts=None).run(frames).results
+    fine = WallProfiles(g, bin_width=R / 10, contacts=None).run(frames).results
+    coarse = WallProfiles(g, edges=[0.5 * R, 1.5 * R, 4 * R], contacts=None).run(frames).results
     layer = fine.first_layer()
     for name in ("solid_fraction", "v_fluct_y", "v_mean_z", "P_center", "D_yy"):
         assert layer[name][0] == pytest.approx(coarse.value(name)[0], rel=1e-12)
@@ -144,6 +144,10 @@ def test_first_layer_merges_bins_exactly():
 # --- MSD -----------------------------------------------------------------------------------
 
 def test_msd_of_constant_velocity_is_ballistic():
+    """Every particle moving at v along the wall normal: MSD(tau) = (v tau)^2 exactly, and
+    D_yy read at a lag tau is MSD(tau)/(2 tau) = v^2 tau / 2 (Eq. 6's spreading during tau,
+    not a slope): at a measured lag exact to round-off, between two lags the linear
+    interpolation of the parabola, (v^2/2) (t1 t2 / tau + ...) computed here by hand."""
     p = simple_cubic((3, 5, 3), R, wall_axis=1)
     g = WallGeometry(1, tuple((w.position, w.normal) for w in p.walls), 2)
     v, dt = 1e-3, 1e-3
@@ -154,19 +158,46 @@ def test_msd_of_constant_velocity_is_ballistic():
         frames.append(type(f)(**{**f.__dict__, "positions": moved, "time": k * dt, "step": k}))
     m = TransverseMSD(g, [0.0, 3 * R, 6 * R], max_lag=7).run(frames).results
     np.testing.assert_allclose(m.msd(), (v * m.tau[:, None]) ** 2 * np.ones((1, 2)), rtol=1e-9)
+    d, err = m.diffusivity_at(3 * dt)
+    np.testing.assert_allclose(d, v**2 * 3 * dt / 2, rtol=1e-9)
+    np.testing.assert_allclose(err, 0.0, atol=1e-20)   # every block moves the same
+    t1, t2, tau = 3 * dt, 4 * dt, 3.5 * dt
+    chord = (v * t1) ** 2 + ((v * t2) ** 2 - (v * t1) ** 2) * (tau - t1) / (t2 - t1)
+    np.testing.assert_allclose(m.diffusivity_at(tau)[0], chord / (2 * tau), rtol=1e-9)
+
+
+def test_msd_says_why_a_lag_cannot_be_read():
+    """D_p/U outside the measured lags gives NaN and a reason: finer than the frame
+    spacing, or longer than the frames span."""
+    frames = random_walk(200, 11, diffusivity=2e-8, dt=1e-3, radius=R, seed=1)
+    g = WallGeometry(1, ((0.0, 1), (0.01, -1)), 2)
+    m = TransverseMSD(g, [0.0, 0.005], max_lag=10).run(frames).results
+    assert "coarser than D_p/U" in m.reach(0.5e-3)
+    assert "span 10 ms" in m.reach(20e-3)
+    assert m.reach(4e-3) is None
+    assert np.all(np.isnan(m.diffusivity_at(20e-3)[0]))
 
 
 def test_msd_recovers_random_walk_diffusivity():
+    """Brownian walkers, D = 2e-8 m2/s: MSD(tau)/(2 tau) = D at every lag, read at lags on
+    and between the frames. Bounds: 4 standard errors of the blocks of origins, and 10 %
+    (about 1500 walkers per bin over 60 origins, relative scatter of MSD(tau)/(2 tau) about
+    sqrt(2/1500)/sqrt(60) = 0.5 % from the walkers alone, more from the correlation of
+    overlapping origins: 10 % leaves room without letting a factor-of-2 error pass)."""
     D, dt = 2e-8, 1e-3
     frames = random_walk(3000, 61, diffusivity=D, dt=dt, radius=R, seed=4)
     g = WallGeometry(1, ((0.0, 1), (0.01, -1)), 2)
-    m = TransverseMSD(g, [0.0, 0.0025, 0.005], max_lag=6).run(frames).results
-    d, err = m.diffusivity()
-    assert np.all(np.abs(d - D) < 4 * err)           # 4 sigma of the per-origin spread
-    np.testing.assert_allclose(d, D, rtol=0.1)       # 10 %: ~1500 walkers per bin, 10 origins
+    m = TransverseMSD(g, [0.0, 0.0025, 0.005], max_lag=10).run(frames).results
+    assert m.lags.shape[0] == 60                      # every frame but the last is an origin
+    for tau in (3e-3, 4.5e-3, 10e-3):
+        d, err = m.diffusivity_at(tau)
+        assert np.all(np.abs(d - D) < 4 * err)
+        np.testing.assert_allclose(d, D, rtol=0.1)
     # pooling both bins exactly: between the two, and within 4 sigma of D
-    d_all, err_all = m.layer_diffusivity(0.0, 0.005)
+    d_all, err_all = m.layer_diffusivity_at(4.5e-3, 0.0, 0.005)
     assert abs(d_all - D) < 4 * err_all and err_all < err.max()
+    # blocks of origins must each span tau: 60 ms of origins give 2 blocks at tau = 30 ms
+    assert np.all(np.isfinite(m.diffusivity_at(10e-3)[1]))
 
 
 def test_msd_follows_only_the_particles_in_the_window():
@@ -186,10 +217,10 @@ def test_msd_follows_only_the_particles_in_the_window():
               for a, b in zip(slow, fast, strict=True)]
     g = WallGeometry(1, ((0.0, 1), (0.01, -1)), 2)
     inside = TransverseMSD(g, [0.0, 0.005], max_lag=6, window={2: (0.0, 0.01)})
-    d, err = inside.run(frames).results.layer_diffusivity(0.0, 0.005)
+    d, err = inside.run(frames).results.layer_diffusivity_at(5e-3, 0.0, 0.005)
     assert abs(d - 2e-8) < 4 * err and d == pytest.approx(2e-8, rel=0.1)
     everything = TransverseMSD(g, [0.0, 0.005], max_lag=6).run(frames).results
-    assert everything.layer_diffusivity(0.0, 0.005)[0] > 1.5 * 2e-8
+    assert everything.layer_diffusivity_at(5e-3, 0.0, 0.005)[0] > 1.5 * 2e-8
     with pytest.raises(ConfigError, match="window on axis 1"):
         TransverseMSD(g, [0.0, 0.005], window={1: (0.0, 0.01)})
 

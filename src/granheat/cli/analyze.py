@@ -33,12 +33,14 @@ HELP = {
     'temperature': "Granular temperature for D_yy: transverse (v'_y^2) or isotropic.",
     'contacts': "Contacts from 'geometry' or the 'run'.",
     'gap_tolerance': 'Geometric contact when the surface gap is at most this.',
-    'window': "Restrict centres 'AXIS:LO:HI' (repeatable).",
+    'window': "Restrict centres 'AXIS:LO:HI' (repeatable; replaces the run's "
+              "measurement section and the clearance of spanwise walls).",
+    'lateral_clearance': 'Distance from spanwise walls kept out of the profiles, in D_p.',
     'blocks': 'Blocks for the standard errors.',
     'start': 'First frame.',
     'stop': 'Stop before this frame.',
     'step': 'Take every STEP-th frame.',
-    'msd_lag': 'Longest MSD lag in frames (0: no MSD).',
+    'msd_lag': 'Longest MSD lag in frames (0: no MSD); D_yy is read at D_p/U.',
     'units': 'Dump units style: si, cgs, micro, nano.',
     'length_unit': 'Dump length unit overriding the style, e.g. mm.',
     'time_unit': 'Dump time unit overriding the style.',
@@ -96,11 +98,12 @@ def analyze(
     contacts: Annotated[str, typer.Option(help=HELP['contacts'])] = "geometry",
     gap_tolerance: Annotated[str, typer.Option(help=HELP['gap_tolerance'])] = "0 m",
     window: Annotated[list[str], typer.Option(help=HELP['window'])] = (),
+    lateral_clearance: Annotated[float, typer.Option(help=HELP['lateral_clearance'])] = 2.0,
     blocks: Annotated[int, typer.Option(help=HELP['blocks'])] = 5,
     start: Annotated[int, typer.Option(help=HELP['start'])] = 0,
     stop: Annotated[int | None, typer.Option(help=HELP['stop'])] = None,
     step: Annotated[int, typer.Option(help=HELP['step'])] = 1,
-    msd_lag: Annotated[int, typer.Option(help=HELP['msd_lag'])] = 10,
+    msd_lag: Annotated[int, typer.Option(help=HELP['msd_lag'])] = 200,
     units: Annotated[str, typer.Option(help=HELP['units'])] = "si",
     length_unit: Annotated[str | None, typer.Option(help=HELP['length_unit'])] = None,
     time_unit: Annotated[str | None, typer.Option(help=HELP['time_unit'])] = None,
@@ -128,7 +131,8 @@ def analyze(
         density=to_si(density, "kg/m^3", "--density"), restitution=restitution,
         temperature=temperature,
         contacts=ContactCriterion(contacts, to_si(gap_tolerance, "m", "--gap-tolerance")),
-        window=_windows(window) or None, n_blocks=blocks, start=start, stop=stop, step=step,
+        window=_windows(window) or None, lateral_clearance=lateral_clearance,
+        n_blocks=blocks, start=start, stop=stop, step=step,
         msd_max_lag=msd_lag, units=DumpUnits.parse(units, length_unit, time_unit),
         dt=_si(dt, "s", "--dt"), radius=_si(radius, "m", "--radius"),
         velocity=_si(velocity, "m/s", "--velocity"),
@@ -142,14 +146,18 @@ def analyze(
         fl = a.first_layer["D_yy"]
         z, z_err = a.profiles.mean_coordination()
         line = (f"{a.label}: U = {a.velocity * 1e3:.4g} mm/s, first-layer D_yy = "
-                f"{fl[0]:.3e} ± {fl[1]:.1e} m2/s, L_D = {a.diffusion_length * 1e6:.3g} ± "
-                f"{a.diffusion_length_err * 1e6:.2g} um, coordination = {z:.3g} ± {z_err:.2g}")
+                f"{fl[0]:.3e} ± {fl[1]:.1e} m2/s, coordination = {z:.3g} ± {z_err:.2g}")
+        if a.diffusion_length == a.diffusion_length:
+            line += (f", L_D = {a.diffusion_length * 1e6:.3g} ± "
+                     f"{a.diffusion_length_err * 1e6:.2g} um")
+        else:
+            line += ", L_D: not computed"
         if a.air_gap == a.air_gap:
             line += f", D_air = {a.air_gap * 1e6:.3g} ± {a.air_gap_err * 1e6:.2g} um"
         (d_msd, _), (l_msd, l_msd_err) = a.first_layer_msd, a.diffusion_length_msd
         if l_msd == l_msd:
-            line += (f"; from the MSD: D_yy = {d_msd:.3e} m2/s, L_D = {l_msd * 1e6:.3g} ± "
-                     f"{l_msd_err * 1e6:.2g} um")
+            line += (f"; from the MSD at D_p/U = {a.passage_time * 1e3:.3g} ms: D_yy = "
+                     f"{d_msd:.3e} m2/s, L_D = {l_msd * 1e6:.3g} ± {l_msd_err * 1e6:.2g} um")
         if a.notes:
             line += f" ({'; '.join(a.notes)})"
         typer.echo(line)

@@ -2,16 +2,29 @@
 
 For each bin of the starting wall distance y0, the mean-square wall-normal displacement
 MSD(tau) = <(s_k(t0 + tau) - s_k(t0))^2> of the particles that start in that bin (and in
-the ``window``, the measurement section of a channel), over time
-origins t0 every ``origin_stride`` frames and lags 1..``max_lag`` frames. Particles are
-matched by id; particles missing at the later frame (left the window or the run) are
+the ``window``, the measurement section of a channel), over time origins t0 at every
+``origin_stride``-th frame (default every frame) and lags 1..``max_lag`` frames. Particles
+are matched by id; particles missing at the later frame (left the window or the run) are
 skipped. The wall-normal axis carries walls, so it is never periodic and positions need no
-unwrapping. D_yy is half the least-squares slope of MSD against tau (with an intercept, so a
-short ballistic start biases it little) over the lags from ``fit_from`` to ``max_lag``:
-MSD = 2 D_yy tau + c in the diffusive regime (Einstein). Its standard error is the spread of
-the per-origin slopes over sqrt(origins); with origins at least ``max_lag`` frames apart the
-windows do not overlap.
+unwrapping.
+
+Eq. 6 of the paper asks for the transverse spreading during the time a particle takes to
+pass one diameter, tau = D_p / U. The diffusivity is therefore read *at that lag*,
+D_yy(tau) = MSD(tau) / (2 tau) (Einstein; :meth:`MSDResult.diffusivity_at`), so that
+L_D = sqrt(D_yy tau) = sqrt(MSD(tau) / 2) is the measured spreading itself. The MSD is
+interpolated linearly between the two lags that bracket tau. A slope fitted over lags much
+longer than tau would measure something else: the first layer's coordinate is confined
+between the wall and the second layer, so its MSD bends over (caged motion) and a long-lag
+slope underestimates the spreading during tau.
+
+The standard error comes from blocks of contiguous time origins: the origins are split
+into up to ``n_blocks`` groups each spanning at least tau, D_yy(tau) is computed in each
+group, and the error is their standard deviation over sqrt(groups). Groups shorter than
+tau would share most of their displacements; this keeps them nearly independent.
 """
+
+import math
+import warnings
 
 import numpy as np
 
@@ -21,31 +34,28 @@ from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_
 
 
 class TransverseMSD:
-    """MSD-based D_yy per bin of starting distance from the wall.
+    """Wall-normal MSD per bin of starting distance from the wall.
 
     ``geometry`` a :class:`WallGeometry`; ``edges`` (B+1,) [m] of the starting distance y0;
     ``max_lag`` the longest lag [frames]; ``origin_stride`` frames between time origins
-    (default ``max_lag``: independent windows); ``fit_from`` first lag used in the fit
-    [frames] (default 1); ``window`` {lab axis: (lo, hi) [m]}: only the particles whose
-    centres are inside it at a time origin are followed (the measurement section of a DEM
-    channel, as in :class:`~granheat.micromechanics.profiles.WallProfiles`).
+    (default 1: every frame is an origin); ``window`` {lab axis: (lo, hi) [m]}: only the
+    particles whose centres are inside it at a time origin are followed (the measurement
+    section of a DEM channel, as in
+    :class:`~granheat.micromechanics.profiles.WallProfiles`).
     """
 
     def __init__(self, geometry: WallGeometry, edges, *, max_lag: int = 10,
-                 origin_stride: int | None = None, fit_from: int = 1,
-                 window: dict | None = None):
+                 origin_stride: int = 1, window: dict | None = None):
         self.geometry = geometry
         self.window = checked_window(window, geometry)
         self.edges = np.asarray(edges, float)
         if self.edges.ndim != 1 or len(self.edges) < 2 or np.any(np.diff(self.edges) <= 0):
             raise ConfigError("edges must be strictly increasing, at least two values [m]")
-        if max_lag < 1 or not 1 <= fit_from <= max_lag:
-            raise ConfigError(f"need max_lag >= 1 and 1 <= fit_from <= max_lag, got "
-                              f"max_lag={max_lag}, fit_from={fit_from}")
-        self.max_lag, self.fit_from = int(max_lag), int(fit_from)
-        self.origin_stride = int(origin_stride or max_lag)
-        if self.origin_stride < 1:
+        if max_lag < 1:
+            raise ConfigError(f"need max_lag >= 1 frame, got {max_lag}")
+        if origin_stride < 1:
             raise ConfigError("origin_stride must be at least 1 frame")
+        self.max_lag, self.origin_stride = int(max_lag), int(origin_stride)
         self._result = None
 
     def begin(self) -> "TransverseMSD":
@@ -89,14 +99,14 @@ class TransverseMSD:
             self._lags.append(np.full(L, np.nan))
 
     def finish(self) -> "TransverseMSD":
-        """Build :attr:`results` from the complete time origins."""
-        complete = [i for i in range(len(self._sums)) if np.all(np.isfinite(self._lags[i]))]
-        if not complete:
-            raise DataError(f"TransverseMSD: need at least {self.max_lag + 1} frames for lags "
-                            f"up to {self.max_lag} frames, got {self._index}")
-        self._result = MSDResult(self.edges, np.array([self._lags[i] for i in complete]),
-                                 np.array([self._sums[i] for i in complete]),
-                                 np.array([self._counts[i] for i in complete]), self.fit_from)
+        """Build :attr:`results` from every time origin that reached at least one lag (an
+        origin near the end of the frames contributes its shorter lags only)."""
+        reached = [i for i in range(len(self._sums)) if np.isfinite(self._lags[i][0])]
+        if not reached:
+            raise DataError(f"TransverseMSD: need at least 2 frames, got {self._index}")
+        self._result = MSDResult(self.edges, np.array([self._lags[i] for i in reached]),
+                                 np.array([self._sums[i] for i in reached]),
+                                 np.array([self._counts[i] for i in reached]))
         return self
 
     def run(self, frames) -> "TransverseMSD":
@@ -115,11 +125,11 @@ class TransverseMSD:
 
 
 class MSDResult:
-    """Per-origin MSD sums: ``lags`` (O,L) [s], ``sums`` (O,L,B) [m2], ``counts`` (O,L,B)."""
+    """Per-origin MSD sums: ``lags`` (O,L) [s] (NaN where an origin did not reach the lag),
+    ``sums`` (O,L,B) [m2], ``counts`` (O,L,B), for O time origins in frame order."""
 
-    def __init__(self, edges, lags, sums, counts, fit_from):
+    def __init__(self, edges, lags, sums, counts):
         self.edges, self.lags, self.sums, self.counts = edges, lags, sums, counts
-        self.fit_from = fit_from
 
     @property
     def y(self) -> np.ndarray:
@@ -128,45 +138,66 @@ class MSDResult:
 
     @property
     def tau(self) -> np.ndarray:
-        """Lag times, averaged over origins (L,) [s]."""
-        return self.lags.mean(axis=0)
+        """Lag times, averaged over the origins that reached them (L,) [s]."""
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.nanmean(self.lags, axis=0)
 
     def msd(self) -> np.ndarray:
         """MSD(tau) per bin (L,B) [m2], all origins pooled (NaN where no particle)."""
         with np.errstate(invalid="ignore", divide="ignore"):
             return self.sums.sum(0) / self.counts.sum(0)
 
-    def _slope(self, tau, msd):
-        sel = slice(self.fit_from - 1, None)
-        t = tau[sel]
-        m = msd[sel]
-        if len(t) < 2:   # one lag: line through the origin
-            return m[0] / t[0] / 2.0
-        tc = t - t.mean()
-        return np.sum(tc[:, None] * (m - m.mean(axis=0)), axis=0) / np.sum(tc**2) / 2.0
+    def reach(self, tau: float) -> str | None:
+        """Why D_yy cannot be read at lag ``tau`` [s] from these frames, or None if it can:
+        tau must lie within the measured lags."""
+        lags = self.tau
+        if not (math.isfinite(tau) and tau > 0):
+            return f"no time scale D_p/U (tau = {tau:g} s)"
+        if tau < lags[0] * (1 - 1e-9):
+            return (f"frames {lags[0] * 1e3:.3g} ms apart, coarser than D_p/U = "
+                    f"{tau * 1e3:.3g} ms (write a fine-frame tail)")
+        if tau > np.nanmax(lags) * (1 + 1e-9):
+            return (f"the frames span {np.nanmax(lags) * 1e3:.3g} ms of lag, less than D_p/U "
+                    f"= {tau * 1e3:.3g} ms")
+        return None
 
-    def layer_diffusivity(self, y_lo: float, y_hi: float) -> tuple[float, float]:
-        """D_yy [m2/s] and its error for the particles starting at y_lo <= y0 < y_hi [m]
-        (bins whose centres fall in the range, pooled exactly)."""
-        bins = np.flatnonzero((self.y >= y_lo) & (self.y < y_hi))
-        if len(bins) == 0:
-            raise ConfigError(f"no MSD bin centre between {y_lo:g} m and {y_hi:g} m")
-        d, err = self._diffusivity(self.sums[:, :, bins].sum(2, keepdims=True),
-                                   self.counts[:, :, bins].sum(2, keepdims=True))
-        return float(d[0]), float(err[0])
-
-    def diffusivity(self) -> tuple[np.ndarray, np.ndarray]:
-        """D_yy per bin [m2/s] from the pooled MSD and its standard error [m2/s] from the
-        per-origin slopes (NaN with fewer than two origins)."""
-        return self._diffusivity(self.sums, self.counts)
-
-    def _diffusivity(self, sums, counts):
+    def _at(self, tau, sums, counts, lags):
+        """D_yy(tau) = MSD(tau)/(2 tau) per bin from pooled ``sums``/``counts`` (L,B) at
+        mean ``lags`` (L,), interpolated linearly in the lag."""
         with np.errstate(invalid="ignore", divide="ignore"):
-            d = self._slope(self.tau, sums.sum(0) / counts.sum(0))
-            per = np.array([self._slope(self.lags[o], sums[o] / counts[o])
-                            for o in range(len(self.lags))])
-        if len(per) < 2:
+            msd = sums / counts
+        out = np.full(msd.shape[1], np.nan)
+        for b in range(msd.shape[1]):
+            good = np.isfinite(msd[:, b]) & np.isfinite(lags)
+            t = lags[good]
+            if good.sum() and t[0] * (1 - 1e-9) <= tau <= t[-1] * (1 + 1e-9):
+                out[b] = np.interp(tau, t, msd[good, b]) / (2.0 * tau)
+        return out
+
+    def diffusivity_at(self, tau: float, n_blocks: int = 5, bins=None):
+        """D_yy(tau) = MSD(tau) / (2 tau) [m2/s] per bin (or pooled over ``bins``, an index
+        array, exactly) and its standard error [m2/s] from up to ``n_blocks`` blocks of
+        contiguous origins, each spanning at least ``tau`` (NaN with fewer than two);
+        NaN everywhere when :meth:`reach` gives a reason."""
+        sums, counts = self.sums, self.counts
+        if bins is not None:
+            sums = sums[:, :, bins].sum(2, keepdims=True)
+            counts = counts[:, :, bins].sum(2, keepdims=True)
+        if self.reach(tau) is not None:
+            nan = np.full(sums.shape[2], np.nan)
+            return nan, nan.copy()
+        d = self._at(tau, sums.sum(0), counts.sum(0), self.tau)
+        # origins are frames; their spacing is the first lag
+        span = self.lags.shape[0] * float(self.tau[0])
+        k = int(min(n_blocks, span // tau)) if tau > 0 else 0
+        if k < 2:
             return d, np.full_like(d, np.nan)
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)   # lags no origin of a block reached
+            per = np.array([self._at(tau, sums[g].sum(0), counts[g].sum(0),
+                                     np.nanmean(self.lags[g], axis=0))
+                            for g in np.array_split(np.arange(self.lags.shape[0]), k)])
         good = np.isfinite(per)
         n = good.sum(0)
         x = np.where(good, per, 0.0)
@@ -175,3 +206,13 @@ class MSDResult:
             var = np.sum(np.where(good, (x - mean) ** 2, 0.0), axis=0) / (n - 1)
             err = np.sqrt(var / n)
         return d, np.where(n >= 2, err, np.nan)
+
+    def layer_diffusivity_at(self, tau: float, y_lo: float, y_hi: float,
+                             n_blocks: int = 5) -> tuple[float, float]:
+        """D_yy(tau) [m2/s] and its error for the particles starting at y_lo <= y0 < y_hi [m]
+        (bins whose centres fall in the range, pooled exactly)."""
+        bins = np.flatnonzero((self.y >= y_lo) & (self.y < y_hi))
+        if len(bins) == 0:
+            raise ConfigError(f"no MSD bin centre between {y_lo:g} m and {y_hi:g} m")
+        d, err = self.diffusivity_at(tau, n_blocks, bins)
+        return float(d[0]), float(err[0])

@@ -5,6 +5,17 @@ the predicted air gap: the API the ``granheat analyze`` command and the study pi
 frame times are known) :class:`TransverseMSD` side by side, and returns a
 :class:`RunAnalysis`; :func:`profiles_table` and :func:`write_profiles_csv` give the tidy
 table (one row per run and bin, every value with ``_err``).
+
+A granheat run whose sampling ends in a fine-frame tail (``sampling.tail_frames``, frames a
+few milliseconds apart, recorded in the metadata as ``sampling_tail``) is read in two
+parts: the profiles over the main frames (a block time apart, so that the blocks of the
+errors are independent) and the MSD over the tail, whose spacing resolves D_p/U.
+
+L_D, the predicted D_air and the MSD diffusivity are results only where they have a
+meaning: not for a bed at rest (the run's target velocity is 0, or U = 0 was given), and
+not where U is not resolved from zero or the frames are too few to give its error. There
+:class:`RunAnalysis` holds NaN and its ``notes`` say why (the summary CSV's ``notes``
+column, and the ``granheat analyze`` output).
 """
 
 import csv
@@ -24,6 +35,7 @@ from granheat.micromechanics.kinetic_theory import (
     flowing_air_gap,
 )
 from granheat.micromechanics.lammps_dump import DumpUnits, count_dump_frames, dump_walls, read_dump
+from granheat.micromechanics.layers import DEFAULT_LAYOUT, layer_bounds
 from granheat.micromechanics.profiles import COLUMNS, ProfileResult, WallProfiles
 from granheat.micromechanics.wall_frame import (
     WallGeometry,
@@ -32,6 +44,11 @@ from granheat.micromechanics.wall_frame import (
     geometry_from_metadata,
 )
 from granheat.outputs import atomic_path
+
+#: Default distance [D_p] that the profiles keep from spanwise walls (walls on the lateral
+#: axis): the corner particles next to them are not the x-wall's first layer (about 13 % of
+#: each bin of a 15 D_p channel without it).
+LATERAL_CLEARANCE_DP = 2.0
 
 
 @dataclass(frozen=True)
@@ -44,11 +61,12 @@ class AnalysisOptions:
     ``diameter`` D_p [m]. Physics: ``density`` [kg/m3], ``restitution`` e_p [-],
     ``temperature`` ("transverse" or "isotropic"), ``contacts``. Averaging: ``window``
     {axis: (lo, hi) [m]} (default: the measurement section that a granheat DEM run records
-    in its metadata, clear of outlet, feed and surface; ``{}``: every particle),
-    ``n_blocks``, frames ``start``/``stop``/``step``, ``msd_max_lag``
-    [frames] (0 turns the MSD off). Dumps: ``units``, ``dt`` [s], ``radius`` [m]. L_D and
-    D_air: ``velocity`` U [m/s] (default: the measured mean flow speed), ``d_air_stationary``
-    D_air(0) [m] and its error [m].
+    in its metadata, clear of outlet, feed and surface, and ``lateral_clearance`` D_p
+    [-] clear of spanwise walls, default :data:`LATERAL_CLEARANCE_DP`; ``{}``: every
+    particle), ``n_blocks``, frames ``start``/``stop``/``step``, ``msd_max_lag`` the
+    longest MSD lag [frames] (0 turns the MSD off; every frame is a time origin). Dumps:
+    ``units``, ``dt`` [s], ``radius`` [m]. L_D and D_air: ``velocity`` U [m/s] (default:
+    the measured mean flow speed), ``d_air_stationary`` D_air(0) [m] and its error [m].
     """
 
     wall_axis: object = None
@@ -67,7 +85,8 @@ class AnalysisOptions:
     start: int = 0
     stop: int | None = None
     step: int = 1
-    msd_max_lag: int = 10
+    msd_max_lag: int = 200
+    lateral_clearance: float | None = None
     units: DumpUnits = field(default_factory=DumpUnits)
     dt: float | None = None
     radius: float | None = None
@@ -78,7 +97,9 @@ class AnalysisOptions:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """An opened run: ``label``, ``path``, ``geometry``, frame count and a frame reader."""
+    """An opened run: ``label``, ``path``, ``geometry``, frame count and a frame reader;
+    ``tail_from`` the index among the selected frames of the first fine-frame tail frame
+    (None: no tail), ``target_velocity`` [m/s] from the run metadata (None if unknown)."""
 
     label: str
     path: Path
@@ -86,6 +107,8 @@ class Trajectory:
     geometry: WallGeometry
     n_frames: int
     options: AnalysisOptions
+    tail_from: int | None = None
+    target_velocity: float | None = None
 
     def frames(self):
         """Iterate the selected frames (SI :class:`Frame` objects)."""
@@ -124,10 +147,16 @@ def open_trajectory(path, options: AnalysisOptions = AnalysisOptions()) -> Traje
                                               flow_axis=o.flow_axis, fold=o.fold,
                                               source=str(path))
         section = meta.get("measurement_section")
-        if o.window is None and section and int(section["axis"]) != geometry.axis:
-            o = replace(o, window={int(section["axis"]): tuple(section["limits"])})
+        if o.window is None:
+            window = {}
+            if section and int(section["axis"]) != geometry.axis:
+                window[int(section["axis"])] = tuple(section["limits"])
+            window.update(_lateral_window(path, meta, geometry, o.lateral_clearance))
+            o = replace(o, window=window or None)
         total = count_frames(path)
         kind = "hdf5"
+        tail = meta.get("sampling_tail")
+        target = meta.get("target_velocity")
     else:
         if o.walls is not None:
             if o.wall_axis is None:
@@ -141,19 +170,46 @@ def open_trajectory(path, options: AnalysisOptions = AnalysisOptions()) -> Traje
         geometry = WallGeometry(axis, walls, flow, o.fold)
         total = count_dump_frames(path)
         kind = "dump"
-    n = len(range(total)[o.start:o.stop:o.step])
-    if n == 0:
+        tail = target = None
+    selected = range(total)[o.start:o.stop:o.step]
+    if len(selected) == 0:
         raise DataError(f"{path}: no frames selected (file has {total})")
+    tail_from = None
+    if tail:
+        tail_from = next((k for k, i in enumerate(selected) if i >= int(tail["first_frame"])),
+                         len(selected))
     return Trajectory(path.parent.name if path.name == "frames.h5" else path.stem, path, kind,
-                      geometry, n, o)
+                      geometry, len(selected), o, tail_from,
+                      None if target is None else float(target))
+
+
+def _lateral_window(path, meta, geometry: WallGeometry, clearance) -> dict:
+    """{lateral axis: (lo, hi) [m]} ``clearance`` D_p (default
+    :data:`LATERAL_CLEARANCE_DP`) inside the spanwise walls of a run's metadata, or {}
+    without such walls, with a clearance of 0, or where the walls are too close to keep
+    any of the cross-section."""
+    c = LATERAL_CLEARANCE_DP if clearance is None else float(clearance)
+    side = [w for w in meta.get("walls", []) if int(w["axis"]) == geometry.lateral_axis]
+    if c <= 0 or len(side) != 2:
+        return {}
+    from granheat.trajectory import read_frames
+
+    first = next(iter(read_frames(path, 0, 1)))
+    d = float(np.mean(2 * first.radii))
+    lo, hi = sorted(float(w["position"]) for w in side)
+    if hi - lo <= 2 * c * d + d:
+        return {}
+    return {geometry.lateral_axis: (lo + c * d, hi - c * d)}
 
 
 @dataclass(frozen=True)
 class RunAnalysis:
-    """Results of one run: profiles, MSD (or None), bed velocity U [m/s], the first layer,
-    L_D [m] (Eq. 6) and the predicted D_air [m] (NaN without D_air(0)), each with errors,
-    ``notes`` on what was skipped or assumed, and (beyond the paper) the first layer's D_yy
-    from its MSD [m2/s] with the L_D [m] that Eq. 6 gives with it (NaN without the MSD)."""
+    """Results of one run: profiles, MSD (or None), bed velocity U [m/s], the first layer
+    (the ``"paper"`` layer at y = 0.5 D_p), L_D [m] (Eq. 6) and the predicted D_air [m],
+    each with errors, ``notes`` on what was skipped or assumed and why, and (beyond the
+    paper) the first layer's D_yy(D_p/U) from its MSD [m2/s] with the L_D [m] that Eq. 6
+    gives with it. NaN where a value has no meaning (see the module docstring); the notes
+    then say why."""
 
     label: str
     path: Path
@@ -170,37 +226,39 @@ class RunAnalysis:
     notes: tuple = ()
     first_layer_msd: tuple = (math.nan, math.nan)
     diffusion_length_msd: tuple = (math.nan, math.nan)
+    passage_time: float = math.nan
 
     def table(self) -> dict:
-        """Tidy columns for this run (see :data:`TABLE_COLUMNS`)."""
+        """Tidy columns for this run (see :data:`TABLE_COLUMNS`); ``D_yy_msd`` is the MSD's
+        D_yy at the lag D_p/U per starting bin (NaN where it cannot be read)."""
         t = self.profiles.table()
         n = len(t["y_m"])
         out = {"run": np.array([self.label] * n, dtype=object),
                "U_m_s": np.full(n, self.velocity)}
         out.update(t)
-        if self.msd is not None:
-            d, e = self.msd.diffusivity()
-        else:
-            d = e = np.full(n, np.nan)
+        d = e = np.full(n, np.nan)
+        if self.msd is not None and math.isfinite(self.passage_time):
+            d, e = self.msd.diffusivity_at(self.passage_time, self.profiles.n_blocks)
         out["D_yy_msd"], out["D_yy_msd_err"] = d, e
         return out
 
     def summary(self) -> dict:
         """Scalars per run: U, first-layer D_yy (both T readings, and MSD), L_D, D_air,
-        mean coordination number, each with its error (SI)."""
+        mean coordination number, each with its error (SI), and the ``notes``."""
         fl = self.first_layer
         z, z_err = self.profiles.mean_coordination()
         out = {"run": self.label, "U_m_s": self.velocity, "U_m_s_err": self.velocity_err,
-               "D_p_m": self.profiles.diameter}
-        for name in ("D_yy", "D_yy_transverse", "D_yy_isotropic", "v_fluct_y",
-                     "solid_fraction", "P_center", "E_trans", "E_rot", "E_trans_fluct_xy",
-                     "E_rot_fluct"):
+               "D_p_m": self.profiles.diameter, "tau_m_s": self.passage_time}
+        for name in ("D_yy", "D_yy_transverse", "D_yy_isotropic", "v_fluct_x", "v_fluct_y",
+                     "v_fluct_z", "solid_fraction", "P_center", "E_trans", "E_rot",
+                     "E_trans_fluct_xy", "E_rot_fluct", "coordination"):
             out[f"first_layer_{name}"], out[f"first_layer_{name}_err"] = fl[name]
         out["first_layer_D_yy_msd"], out["first_layer_D_yy_msd_err"] = self.first_layer_msd
         out["L_D_m"], out["L_D_m_err"] = self.diffusion_length, self.diffusion_length_err
         out["L_D_msd_m"], out["L_D_msd_m_err"] = self.diffusion_length_msd
         out["D_air_m"], out["D_air_m_err"] = self.air_gap, self.air_gap_err
         out["coordination"], out["coordination_err"] = z, z_err
+        out["notes"] = "; ".join(self.notes)
         return out
 
 
@@ -214,38 +272,44 @@ def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
     """Analyse one run (see module docstring); ``progress`` shows a rich progress bar."""
     traj = open_trajectory(path, options)
     o = traj.options
+    n_profile = traj.n_frames if traj.tail_from is None else traj.tail_from
+    n_msd = traj.n_frames - (traj.tail_from or 0)
+    if n_profile < 1:
+        raise DataError(f"{traj.path}: no frames before the fine-frame tail")
     profiles = WallProfiles(traj.geometry, bin_width=o.bin_width, y_max=o.y_max,
                             diameter=o.diameter, density=o.density,
                             restitution=o.restitution, temperature=o.temperature,
                             contacts=o.contacts, window=o.window, n_blocks=o.n_blocks).begin()
-    msd = None
     notes = []
-    frames = traj.frames()
-    first = next(iter(frames))
-    if o.msd_max_lag > 0 and traj.n_frames > o.msd_max_lag and math.isfinite(first.time):
-        edges = profiles.resolve_edges(first)
-        msd = TransverseMSD(traj.geometry, edges, max_lag=o.msd_max_lag,
-                            window=o.window).begin()
+    frames = iter(traj.frames())
+    first = next(frames)
+    msd = None
+    if o.msd_max_lag > 0 and n_msd >= 2 and math.isfinite(first.time):
+        msd = TransverseMSD(traj.geometry, profiles.resolve_edges(first),
+                            max_lag=min(o.msd_max_lag, n_msd - 1), window=o.window).begin()
     elif o.msd_max_lag > 0:
-        notes.append("MSD skipped: frame times unknown (give dt)"
+        notes.append("MSD not measured: frame times unknown (give dt)"
                      if not math.isfinite(first.time)
-                     else f"MSD skipped: {traj.n_frames} frames <= max lag {o.msd_max_lag}")
-    analyses = [a for a in (profiles, msd) if a is not None]
-    for a in analyses:
-        a.step(first)
+                     else f"MSD not measured: {n_msd} frame(s)")
+
+    def feed(k, frame):
+        if k < n_profile:
+            profiles.step(frame)
+        if msd is not None and k >= traj.n_frames - n_msd:
+            msd.step(frame)
+
+    feed(0, first)
     if progress:
         from rich.progress import Progress
 
         with Progress(transient=True) as bar:
             task = bar.add_task(f"analysing {traj.label}", total=traj.n_frames, completed=1)
-            for frame in frames:
-                for a in analyses:
-                    a.step(frame)
+            for k, frame in enumerate(frames, start=1):
+                feed(k, frame)
                 bar.advance(task)
     else:
-        for frame in frames:
-            for a in analyses:
-                a.step(frame)
+        for k, frame in enumerate(frames, start=1):
+            feed(k, frame)
     result = profiles.finish().results
     msd_result = msd.finish().results if msd is not None else None
     if o.velocity is not None:
@@ -253,37 +317,57 @@ def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
     else:
         u, u_err = result.bed_velocity()
     layer = result.first_layer()
-    d, d_err = layer["D_yy"]
-    if o.velocity is None and math.isfinite(u) and math.isfinite(u_err) and u <= 3.0 * u_err:
-        notes.append(f"bed stationary within error (U = {u:.2g} +- {u_err:.1g} m/s): L_D = 0")
-        stationary = True
+    why = _no_passage(traj, o, u, u_err, n_profile)
+    if why:
+        notes.append(f"no L_D, predicted D_air or MSD diffusivity: {why}")
+        tau = math.nan
     else:
-        stationary = False
-    if not math.isfinite(u):
-        notes.append("no velocities: no L_D")
-    L, L_err = _eq6_length(d, d_err, result.diameter, u, u_err, stationary)
-    if o.d_air_stationary is not None:
+        tau = result.diameter / u
+    L, L_err = _eq6_length(*layer["D_yy"], result.diameter, u, u_err)
+    if o.d_air_stationary is not None and math.isfinite(L):
         gap, gap_err = flowing_air_gap(o.d_air_stationary, L, o.d_air_stationary_err, L_err)
         gap, gap_err = float(gap), float(gap_err)
     else:
         gap = gap_err = math.nan
-    d_msd = (msd_result.layer_diffusivity(0.0, result.diameter) if msd_result is not None
-             else (math.nan, math.nan))
-    l_msd = _eq6_length(*d_msd, result.diameter, u, u_err, stationary)
+    d_msd = l_msd = (math.nan, math.nan)
+    if msd_result is not None and math.isfinite(tau):
+        reason = msd_result.reach(tau)
+        if reason:
+            notes.append(f"MSD diffusivity at D_p/U not measured: {reason}")
+        else:
+            lo, hi = layer_bounds(DEFAULT_LAYOUT, 0.5)
+            d_msd = msd_result.layer_diffusivity_at(tau, lo * result.diameter,
+                                                    hi * result.diameter, o.n_blocks)
+            l_msd = _eq6_length(*d_msd, result.diameter, u, u_err)
+    if not math.isfinite(tau):
+        L = L_err = math.nan
     return RunAnalysis(traj.label, traj.path, traj.geometry, result, msd_result, u, u_err,
-                       layer, L, L_err, gap, gap_err, tuple(notes), d_msd, l_msd)
+                       layer, L, L_err, gap, gap_err, tuple(notes), d_msd, l_msd, tau)
 
 
-def _eq6_length(d, d_err, diameter, u, u_err, stationary) -> tuple[float, float]:
-    """L_D of Eq. 6 and its error [m] for a first-layer D_yy ``d`` +- ``d_err`` [m2/s], D_p
-    [m] and U +- ``u_err`` [m/s]: NaN without a velocity or without a non-negative D_yy (an
-    MSD slope can come out negative in noise), 0 for a stationary bed (no diffusion during
-    D_p / U)."""
+def _no_passage(traj: Trajectory, o: AnalysisOptions, u: float, u_err: float,
+                n_frames: int) -> str | None:
+    """Why a run has no passage time D_p/U (and so no L_D), or None: a bed at rest (its
+    metadata's target velocity 0, or U = 0 given), U not measured, not resolved from zero
+    (U <= 3 standard errors) or from too few frames to give its error."""
+    if o.velocity is not None:
+        return "U = 0 given: a bed at rest has no passage time D_p/U" if u == 0 else None
+    if traj.target_velocity == 0.0:
+        return "bed at rest (the run's target velocity is 0): no passage time D_p/U"
     if not math.isfinite(u):
-        return math.nan, math.nan
-    if stationary or u <= 0:
-        return 0.0, 0.0
-    if not d >= 0:
+        return "no velocities in the frames"
+    if not math.isfinite(u_err):
+        return f"U not resolved: {n_frames} frame(s) give no error of U"
+    if u <= 3.0 * u_err:
+        return f"U not resolved from zero (U = {u:.2g} +- {u_err:.1g} m/s)"
+    return None
+
+
+def _eq6_length(d, d_err, diameter, u, u_err) -> tuple[float, float]:
+    """L_D of Eq. 6 and its error [m] for a first-layer D_yy ``d`` +- ``d_err`` [m2/s], D_p
+    [m] and U +- ``u_err`` [m/s]: NaN without a positive velocity or without a
+    non-negative D_yy."""
+    if not (math.isfinite(u) and u > 0 and d >= 0):
         return math.nan, math.nan
     return (float(diffusion_length(d, diameter, u)),
             float(diffusion_length_error(d, d_err, diameter, u,
@@ -337,7 +421,7 @@ def write_profiles_csv(path, analyses) -> Path:
 def write_summary_csv(path, analyses) -> Path:
     """Write one row of :meth:`RunAnalysis.summary` per run to ``path`` atomically."""
     rows = [a.summary() for a in analyses]
-    columns = {k: np.array([r[k] for r in rows], dtype=object if k == "run" else float)
+    columns = {k: np.array([r[k] for r in rows], dtype=object if k in ("run", "notes") else float)
                for k in rows[0]}
     with atomic_path(path) as tmp:
         tmp.write_text(_csv_text(columns, "# granheat micromechanics summary (SI units)\n"))

@@ -192,9 +192,9 @@ class ProfileResult:
         return {k: (float(value[k][0]), float(error[k][0])) for k in value}
 
     def first_layer(self) -> dict:
-        """The first layer of wall-adjacent particles, centres within one D_p of the wall
-        (their mean position is near y = 0.5 D_p, the paper's first layer)."""
-        return self.layer(0.0, self.diameter)
+        """The first layer of wall-adjacent particles, the paper's "y = 0.5 D_p": centres at
+        0.25-0.75 D_p from the wall (the ``"paper"`` layout of :mod:`.layers`)."""
+        return self.layer(0.25 * self.diameter, 0.75 * self.diameter)
 
     def bed_velocity(self) -> tuple[float, float]:
         """Bed velocity U [m/s] and its error: the mean transit velocity between successive

@@ -388,20 +388,18 @@ def _stationary_air_gap(run, particles: str) -> tuple[float, float]:
 
 
 def _analyses(run):
-    """The micromechanics of every DEM case. The MSD uses lags up to 10 frames, fewer where
-    the run has too few frames for two independent time origins (the demo channel's 10)."""
+    """The micromechanics of every DEM case (the MSD read at D_p/U wherever the frames
+    allow it; the notes say why not elsewhere)."""
     from granheat.materials import material
-    from granheat.micromechanics.pipeline import AnalysisOptions, analyze_run, open_trajectory
+    from granheat.micromechanics.pipeline import AnalysisOptions, analyze_run
 
     out = []
     for particles, u, name in run.dem_cases:
         d0, d0_err = _stationary_air_gap(run, particles)
         mat = material(particles)
         folder = run.folder / "dem" / name
-        n_frames = open_trajectory(folder).n_frames
         options = AnalysisOptions(density=mat.value("particle_density"),
                                   restitution=mat.value("restitution"),
-                                  msd_max_lag=min(10, max(1, (n_frames - 1) // 2)),
                                   d_air_stationary=None if math.isnan(d0) else d0,
                                   d_air_stationary_err=0.0 if math.isnan(d0_err) else d0_err)
         out.append((particles, u, analyze_run(folder, options, progress=run.progress)))
