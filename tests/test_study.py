@@ -305,26 +305,35 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     parser = _Report()
     parser.feed((folder / "report.html").read_text())
     shown = {row["key"]: (row["cells"][2], row["cells"][3]) for row in parser.claims}
-    assert len(shown) == 18
+    assert len(shown) == 20
     recomputed = {c.key: c for c in claims_mod.all_claims(folder)}
     for key, (verdict, source) in shown.items():
-        assert verdict in ("holds", "does not hold", "not tested")
+        assert verdict in claims_mod.VERDICTS
         assert recomputed[key].verdict == verdict and recomputed[key].source == source
     # one verdict re-derived here by hand from the linked table, independently of claims.py
-    # (the fall within 2 standard errors of the range scaled to 10 mm/s, the errors of
-    # the means from the replicates' scatter)
+    # (the fall's distance inside the range scaled to 10 mm/s, decided at 2 standard
+    # errors, the errors of the means from the replicates' scatter)
     rows = claims_mod.read_csv(folder / shown["keff_reduction"][1])
     k = {(r["temperature_K"], float(r["velocity_m_s"])):
          (float(r["mean"]), float(r["std"]) / math.sqrt(float(r["n"]))) for r in rows
          if r["parameter"] == "k_eff" and r["fit"] == "individual"}
-    ok = True
+    outcomes = set()
     for t in {t for t, u in k if u == 0.0}:
         (k0, e0), (k1, e1) = k[(t, 0.0)], k[(t, 0.01)]
         fall, err = 1 - k1 / k0, k1 / k0 * math.sqrt((e0 / k0) ** 2 + (e1 / k1) ** 2)
-        ok &= 0.14 * 10 / 15 - 2 * err <= fall <= 0.26 * 10 / 15 + 2 * err
-    assert shown["keff_reduction"][0] == ("holds" if ok else "does not hold")
-    # and the DEM verdicts are all tested (the quick study has the data for every claim)
-    assert all(v != "not tested" for v, _ in shown.values())
+        margin = min(fall - 0.14 * 10 / 15, 0.26 * 10 / 15 - fall)
+        outcomes.add("holds" if margin > 2 * err else
+                     "does not hold" if margin < -2 * err else "inconclusive")
+    expected = ("does not hold" if "does not hold" in outcomes else
+                "inconclusive" if "inconclusive" in outcomes else "holds")
+    assert shown["keff_reduction"][0] == expected
+    # what the quick study (one particle type, 10 frames 20 ms apart) cannot test, it says
+    untestable = {k for k, (v, _) in shown.items() if v == claims_mod.NOT_TESTABLE}
+    assert untestable == {"cross_particle", "ld_msd_vs_dair"}
+    assert "two particle types" in recomputed["cross_particle"].found
+    assert "MSD" in recomputed["ld_msd_vs_dair"].found
+    page = (folder / "report.html").read_text()
+    assert "What this study shows" in page and "Pipeline checks" in page
 
 
 def test_study_resumes_without_redoing_steps(quick_study):
@@ -338,7 +347,7 @@ def test_study_resumes_without_redoing_steps(quick_study):
 def test_interim_report_covers_the_finished_dem_cases_only(quick_study, tmp_path, capsys):
     """A study whose flowing DEM case is still running: --interim reports on the finished
     stationary bed (its folder linked), says which case is missing, and the claims that need
-    the flowing case read "not tested"; with no case finished it exits 2 in one line."""
+    the flowing case read "not testable here"; with no case finished it exits 2 in one line."""
     import json
     import shutil
 
@@ -358,12 +367,11 @@ def test_interim_report_covers_the_finished_dem_cases_only(quick_study, tmp_path
     runs = {r["run"] for r in claims_mod.read_csv(interim / "conduction" / "keff.csv")}
     assert runs == {"hsp-40-70_0mm_s"}
     verdicts = {c.key: c.verdict for c in claims_mod.all_claims(interim)}
-    for key in ("p_center", "vy_peak", "energy_exchange", "energy_exchange_fluct",
-                "coordination_falls",
-                "dem_keff_falls", "dem_keff_falls_mpr_depth", "ld_vs_dair",
-                "ld_msd_vs_dair"):
-        assert verdicts[key] == "not tested", key
-    assert verdicts["keff_reduction"] != "not tested"   # the MPR claims need no DEM
+    for key in ("p_center", "p_center_flow", "vy_peak", "energy_exchange",
+                "energy_exchange_fluct", "coordination_falls", "dem_keff_falls",
+                "dem_keff_falls_mpr_depth", "ld_vs_dair", "ld_msd_vs_dair", "cross_particle"):
+        assert verdicts[key] == claims_mod.NOT_TESTABLE, key
+    assert verdicts["keff_reduction"] != claims_mod.NOT_TESTABLE   # the MPR claims need no DEM
     assert (folder / "report.html").read_text() != page   # the full report is untouched
     assert not (folder / ".interim.tmp").exists()
     state.write_text(json.dumps({**data, "phase": "transient"}))
@@ -389,18 +397,116 @@ def test_reproduce_command_needs_a_study_or_a_preset(tmp_path, capsys):
         assert len(capsys.readouterr().err.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("peak, verdict", [(1.0, "holds"), (0.8, "holds"),
-                                           (0.55, "does not hold"),
-                                           (1.73, "does not hold")])
-def test_fluctuation_peak_rule_wants_the_second_layer(peak, verdict):
-    """Fig. 4a-b: the v'_y peak must sit nearer D_p than 0.5 D_p (first layer) or 1.5 D_p
-    (third layer). A profile with one maximum at ``peak`` [D_p] and a stationary run."""
-    y = np.round(np.arange(0.025, 2.0, 0.05), 3)
-    profile = [{"run": "flowing", "y_Dp": str(v), "v_fluct_y": str(-(v - peak) ** 2)}
-               for v in y]
-    summary = [{"run": "flowing", "U_target_m_s": "0.01"},
-               {"run": "stationary", "U_target_m_s": "0.0"}]
-    assert claims_mod.fluctuation_peak(profile, summary).verdict == verdict
+def _layers(run, layout, values, errors=None):
+    """layers.csv rows of ``run`` in ``layout`` ("paper" or "half-from-wall") for the
+    layers at 0.5, 1.0, 1.5 D_p: ``values`` {column: (v(0.5), v(1.0), v(1.5))}, ``errors``
+    the same for the standard errors (default 0)."""
+    rows = []
+    for i, y in enumerate((0.5, 1.0, 1.5)):
+        lo = y - 0.25 if layout == "paper" else y
+        row = {"run": run, "layout": layout, "layer_lo_Dp": str(lo),
+               "layer_hi_Dp": str(lo + 0.5)}
+        for c, v in values.items():
+            row[c] = str(v[i])
+            row[f"{c}_err"] = str((errors or {}).get(c, (0.0,) * 3)[i])
+        rows.append(row)
+    return rows
+
+
+DEM_RUNS = [{"run": "r", "particles": "hsp-40-70", "U_target_m_s": "0.01"},
+            {"run": "s", "particles": "hsp-40-70", "U_target_m_s": "0.0"}]
+
+
+@pytest.mark.parametrize("paper, other, err, verdict", [
+    ((1.0, 1.5, 1.2), (1.0, 1.5, 1.2), 0.05, "holds"),
+    ((1.5, 1.0, 0.8), (1.5, 1.0, 0.8), 0.05, "does not hold"),
+    ((1.0, 1.05, 0.9), (1.0, 1.05, 0.9), 0.05, "inconclusive"),  # 0.05 against 2 x 0.071
+    ((1.0, 1.5, 1.2), (1.5, 1.0, 0.8), 0.05, "inconclusive"),    # flips between layouts
+])
+def test_fluctuation_peak_rule_wants_the_second_layer(paper, other, err, verdict):
+    """Fig. 4a-b on the paper's layers: v'_y [mm/s] at 0.5, 1.0, 1.5 D_p, each layer with a
+    standard error of 0.05 mm/s (combined 0.071 for a difference). The second layer must
+    exceed both neighbours by 2 combined errors; within them the verdict is inconclusive,
+    and so it is when the 0.5 D_p layers with edges at the wall ('half-from-wall') decide
+    the other way. Without layers, or without a flowing run, it is not testable."""
+    rows = (_layers("r", "paper", {"v_fluct_y": [v * 1e-3 for v in paper]},
+                    {"v_fluct_y": (err * 1e-3,) * 3})
+            + _layers("r", "half-from-wall", {"v_fluct_y": [v * 1e-3 for v in other]},
+                      {"v_fluct_y": (err * 1e-3,) * 3}))
+    claim = claims_mod.fluctuation_peak(rows, DEM_RUNS)
+    assert claim.verdict == verdict
+    assert "layout paper" in claim.rule
+    if paper != other:
+        assert "half-from-wall: does not hold" in claim.alternatives
+    assert claims_mod.fluctuation_peak([], DEM_RUNS).verdict == claims_mod.NOT_TESTABLE
+    assert claims_mod.fluctuation_peak(rows, DEM_RUNS[1:]).verdict == claims_mod.NOT_TESTABLE
+
+
+def test_p_center_is_tested_against_the_bed_at_rest():
+    """The issue's numbers: a stopped HSP bed reads 0.551 +- 0.030 in its first layer. A
+    flowing first layer at 0.560 +- 0.010 is above 0.5 by 6 errors (holds), but not above
+    the bed at rest (0.009 against 2 x 0.032: inconclusive); at 0.66 +- 0.01 it is (holds).
+    Without the stationary run the flow test is not testable."""
+    def rows(p, e):
+        return (_layers("r", "paper", {"P_center": (p, 0.5, 0.5)}, {"P_center": (e, 0, 0)})
+                + _layers("s", "paper", {"P_center": (0.551, 0.5, 0.5)},
+                          {"P_center": (0.030, 0, 0)}))
+
+    assert claims_mod.p_center_above_half(rows(0.56, 0.01), DEM_RUNS).verdict == "holds"
+    assert claims_mod.p_center_above_rest(rows(0.56, 0.01), DEM_RUNS).verdict == "inconclusive"
+    assert claims_mod.p_center_above_rest(rows(0.66, 0.01), DEM_RUNS).verdict == "holds"
+    alone = claims_mod.p_center_above_rest(rows(0.66, 0.01), DEM_RUNS[:1])
+    assert alone.verdict == claims_mod.NOT_TESTABLE and "stationary" in alone.found
+
+
+def _fig4d(ld_hsp, ld_cp, d_hsp=10.5e-6, d_cp=16.8e-6, notes=""):
+    return [{"particles": p, "U_m_s": "0.01", "L_D_m": str(ld), "L_D_m_err": "0",
+             "L_D_msd_m": "nan", "L_D_msd_m_err": "nan", "dD_air_m": str(dd),
+             "dD_air_m_err": "0.5e-6", "notes": notes}
+            for p, ld, dd in (("hsp-40-70", ld_hsp, d_hsp), ("cp-40-100", ld_cp, d_cp))]
+
+
+def _readings(values):
+    """readings.csv rows: {(T, nu source): (L_D HSP, L_D CP)} at 10 mm/s."""
+    return [{"particles": p, "U_target_m_s": "0.01", "temperature": t,
+             "solid_fraction_source": nu, "L_D_m": str(ld[i]), "L_D_m_err": "0"}
+            for (t, nu), ld in values.items() for i, p in enumerate(("hsp-40-70", "cp-40-100"))]
+
+
+def test_diffusion_length_rule_is_decided_under_every_reading():
+    """L_D against ΔD_air (HSP 10.5 um, CP 16.8 um, the paper's increments; errors 0.5 um):
+    L_D = 12 and 10.5 um hold on the default reading; if another reading of Eq. 4 gives
+    47 um (4.5 x, the issue's least favourable case) the verdict flips and is inconclusive.
+    The cross-particle test: L_D(CP)/L_D(HSP) = 0.875 against ΔD_air(CP)/ΔD_air(HSP) =
+    1.6 +- 0.09 (first-order from the 0.5 um errors) is 0.55 +- 0.03 of it (inconclusive,
+    within 2 s.e. of 1/2); 7 um for CP gives 0.58/1.6 = 0.36 +- 0.02 (does not hold) on
+    every reading that keeps the two types' ratio."""
+    fig4d = _fig4d(12e-6, 10.5e-6)
+    default = {("transverse", "first-layer"): (12e-6, 10.5e-6)}
+    agree = _readings({**default, ("isotropic", "bulk"): (11e-6, 9.625e-6)})
+    flips = _readings({**default, ("isotropic", "bulk"): (47e-6, 41e-6)})
+    assert claims_mod.diffusion_explains_air_gap(fig4d, agree).verdict == "holds"
+    claim = claims_mod.diffusion_explains_air_gap(fig4d, flips)
+    assert claim.verdict == "inconclusive"
+    assert "T isotropic, nu bulk: does not hold" in claim.alternatives
+    cross = claims_mod.cross_particle_ratio(fig4d, agree)
+    assert cross.verdict == "inconclusive" and "L_D ratio 0.87" in cross.found
+    slow = _fig4d(12e-6, 7e-6)
+    apart = _readings({**{k: (12e-6, 7e-6) for k in default},
+                       ("isotropic", "bulk"): (11e-6, 6.4e-6)})
+    assert claims_mod.cross_particle_ratio(slow, apart).verdict == "does not hold"
+    assert claims_mod.cross_particle_ratio(fig4d[:1], agree).verdict == claims_mod.NOT_TESTABLE
+
+
+def test_diffusion_length_claims_say_why_they_cannot_be_tested():
+    """A run without L_D (its notes give the reason) makes the claim not testable, with the
+    reason in the found text; so does a table without flowing rows."""
+    fig4d = _fig4d("nan", "nan", notes="no L_D, predicted D_air or MSD diffusivity: U not "
+                   "resolved: 1 frame(s) give no error of U")
+    claim = claims_mod.diffusion_explains_air_gap(fig4d)
+    assert claim.verdict == claims_mod.NOT_TESTABLE and "U not resolved" in claim.found
+    assert claims_mod.trajectory_diffusion_explains_air_gap([]).verdict == \
+        claims_mod.NOT_TESTABLE
 
 
 def test_estimate_follows_how_the_dem_runs_are_spread():
@@ -655,18 +761,20 @@ def test_a_dem_folder_of_another_recipe_is_refused_not_resumed(tmp_path):
 
 
 @pytest.mark.parametrize("flowing, std, n, verdict", [
-    (31.0e-6, 1.0e-6, 3, "holds"),           # +51 %, the paper's HSP values
-    (29.0e-6, 1.0e-6, 3, "holds"),           # +41.5 +- 4.9 %: within 2 s.e. of 50 %
+    (31.0e-6, 1.0e-6, 3, "inconclusive"),    # +51 +- 5 %, the paper's HSP values: at 50 %
+    (29.0e-6, 1.0e-6, 3, "inconclusive"),    # +41.5 +- 4.9 %: within 2 s.e. of 50 %
     (27.0e-6, 1.0e-6, 3, "does not hold"),   # +31.7 +- 4.7 %: 3.9 s.e. below
+    (40.0e-6, 1.0e-6, 3, "holds"),           # +95 +- 6 %: 7 s.e. above
     (29.0e-6, float("nan"), 1, "does not hold"),  # one replicate: no scatter, strict
 ])
-def test_dair_rise_rule_allows_the_fits_scatter(flowing, std, n, verdict):
+def test_dair_rise_rule_decides_at_two_standard_errors(flowing, std, n, verdict):
     """The D_air rise against the paper's "more than 50 %": stationary 20.5 um, flowing
     ``flowing``, each the mean of ``n`` replicate fits of sample s.d. ``std``. The rise's
     standard error, by first-order propagation of the two means' (std/sqrt(3) = 0.577 um
     each), is (1 + r) sqrt((0.577/20.5)^2 + (0.577/D)^2): 4.9 % at 29 um, 4.7 % at 27 um
-    (worked here by hand). Two standard errors decide. The k_eff rule uses the same errors:
-    a 20 % fall is inside 14-26 %, a 40 +- 1.3 % fall is not."""
+    (worked here by hand). Beyond 2 s.e. of 50 % decides; within them it is inconclusive.
+    The k_eff rule uses the same errors: a 20 +- 1.5 % fall is 6 % inside 14-26 % (holds),
+    a 40 % fall is 14 % outside (does not hold)."""
     def row(parameter, u, mean, sd):
         return {"fit": "individual", "material": "hsp-40-70", "temperature_K": "573.15",
                 "velocity_m_s": str(u), "parameter": parameter, "mean": str(mean),
@@ -678,24 +786,25 @@ def test_dair_rise_rule_allows_the_fits_scatter(flowing, std, n, verdict):
     assert claims_mod.keff_reduction(k).verdict == "holds"
     k[1] = row("k_eff", 0.015, 0.18, 0.006)
     assert claims_mod.keff_reduction(k).verdict == "does not hold"
-    assert claims_mod.dair_increase(rows[:1]).verdict == "not tested"
+    assert claims_mod.dair_increase(rows[:1]).verdict == claims_mod.NOT_TESTABLE
     # a flowing fit at zero is a fall of 100 %, not a division by zero
     zero = [rows[0], row("d_air", 0.015, 0.0, std)]
     assert claims_mod.dair_increase(zero).verdict == "does not hold"
 
 
 @pytest.mark.parametrize("flowing, verdict", [((0.15, 0.16, 0.14), "holds"),
-                                              ((0.195, 0.205, 0.185), "does not hold"),
-                                              ((0.21, 0.22, 0.20), "does not hold"),
-                                              ((), "not tested")])
+                                              ((0.195, 0.205, 0.185), "inconclusive"),
+                                              ((0.21, 0.22, 0.20), "inconclusive"),
+                                              ((0.25, 0.26, 0.24), "does not hold"),
+                                              ((), "not testable here")])
 def test_dem_keff_rule_wants_a_fall_beyond_the_scatter(flowing, verdict):
     """Fig. 3c from the packings: the fastest run's near-wall slabs must conduct less than
     the stationary run's by more than the combined standard error of the two means. The
     stationary slabs 0.20, 0.19, 0.21 (mean 0.200, s.e. 0.0058; combined s.e. with three
     flowing slabs of the same spread 0.0082): a flowing mean of 0.150 lies 6 s.e. below
-    (holds), 0.195 within the scatter and 0.210 above (do not hold); without a flowing
-    run there is nothing to compare. Bulk cubes and other runs' slower velocities are
-    ignored."""
+    (holds), 0.195 and 0.210 within 2 s.e. (inconclusive), 0.250 6 s.e. above (does not
+    hold); without a flowing run there is nothing to compare. Bulk cubes and other runs'
+    slower velocities are ignored."""
     def row(u, sample, k, position=0):
         return {"particles": "hsp-40-70", "temperature_K": "573.15", "U_target_m_s": str(u),
                 "sample": sample, "k_eff": str(k), "position": str(position), "wall": "0"}
@@ -707,19 +816,19 @@ def test_dem_keff_rule_wants_a_fall_beyond_the_scatter(flowing, verdict):
         rows = [r for r in rows if r["U_target_m_s"] == "0.0"]
     assert claims_mod.dem_keff_falls(rows).verdict == verdict
     # the same rule on the 3 D_p slabs reads only those rows (none here)
-    assert claims_mod.dem_keff_falls(rows, "mpr_depth").verdict == "not tested"
+    assert claims_mod.dem_keff_falls(rows, "mpr_depth").verdict == claims_mod.NOT_TESTABLE
 
 
 @pytest.mark.parametrize("flowing, verdict", [((0.905, 0.900, 0.910), "holds"),
                                               ((0.85, 0.84, 0.86), "does not hold"),
-                                              ((0.905,), "not tested"),
-                                              ((), "not tested")])
+                                              ((0.905,), "not testable here"),
+                                              ((), "not testable here")])
 def test_network_voxel_rule_pairs_the_slabs(flowing, verdict):
     """The ratio network/voxel of the stationary slabs 0.91, 0.915, 0.905 (mean 0.910, s.e.
     0.0029); with three flowing slabs of the same spread the combined s.e. is 0.0041. A
     flowing mean of 0.905 is within two of it (holds); 0.850 is 15 s.e. lower, the network
     falling faster than the voxel (does not hold). One flowing slab has no error, and
-    without a flowing run there is nothing to compare (not tested). Slower runs are
+    without a flowing run there is nothing to compare (not testable here). Slower runs are
     ignored."""
     def row(u, ratio, position):
         return {"particles": "hsp-40-70", "U_target_m_s": str(u), "ratio": str(ratio),
@@ -754,7 +863,7 @@ def test_near_wall_rule_takes_the_interior_k_where_the_cube_is_not_bulk(gap, ver
 
 
 @pytest.mark.parametrize("packing, verdict", [(37e-6, "holds"), (45e-6, "does not hold"),
-                                              (9e-6, "does not hold"), (None, "not tested")])
+                                              (9e-6, "does not hold"), (None, "not testable here")])
 def test_stationary_gap_rule_compares_the_packing_with_the_fit_at_rest(packing, verdict):
     """The stationary D_air of the packing's wall resistance against the MPR fit at U = 0
     (20.5 um, the paper's HSP value): within a factor of 2 holds (37 um, the paper-size
@@ -771,7 +880,7 @@ def test_stationary_gap_rule_compares_the_packing_with_the_fit_at_rest(packing, 
 
 
 @pytest.mark.parametrize("increment, verdict", [(6.6e-6, "holds"), (4e-6, "does not hold"),
-                                                ("nan", "not tested")])
+                                                ("nan", "not testable here")])
 def test_packing_increment_rule_reads_its_own_column(increment, verdict):
     """The packing's ΔD_air against the measured ΔD_air (10.5 um): 6.6 um (the paper-size
     result at 5 mm/s) is within a factor of 2, 4 um is not; the L_D columns beside it do
@@ -807,17 +916,20 @@ def test_stationary_view_rule_wants_the_fits_at_rest_at_every_temperature(k_650,
     claim = claims_mod.mpr_view_stationary(rows, mpr)
     assert claim.verdict == verdict
     assert "300 °C: k_eff 0.302 vs 0.298" in claim.found
-    assert claims_mod.mpr_view_stationary(rows, []).verdict == "not tested"
+    assert claims_mod.mpr_view_stationary(rows, []).verdict == claims_mod.NOT_TESTABLE
 
 
 @pytest.mark.parametrize("flowing_k, flowing_d, k_verdict, d_verdict", [
     ((0.25, 0.26), (31e-6, 32e-6), "holds", "holds"),
-    ((0.30, 0.31), (17e-6, 18e-6), "does not hold", "does not hold")])
+    ((0.30, 0.31), (17e-6, 18e-6), "inconclusive", "does not hold"),
+    ((0.35, 0.36), (31e-6, 32e-6), "does not hold", "holds")])
 def test_mpr_view_rules_compare_the_fastest_run_with_the_stationary(flowing_k, flowing_d,
                                                                     k_verdict, d_verdict):
     """The packings through the MPR model: k_eff must fall and D_air rise by more than 50 %,
-    both beyond the combined standard error of two walls each (stationary 0.30 ± 0.005 and
-    20 ± 0.5 um): 0.255 and 31.5 um do; 0.305 and 17.5 um do not. A 5 mm/s run in between
+    decided at 2 combined standard errors of two walls each (stationary 0.30 ± 0.005 and
+    20 ± 0.5 um; combined 0.0071 and 0.71 um): 0.255 (6.4 s.e. lower) and 31.5 um (2.1 s.e.
+    above 30) hold; 0.305 is within the errors (inconclusive), 0.355 and 17.5 um are beyond
+    them on the wrong side (do not hold). A 5 mm/s run in between
     and the 650 °C rows are ignored (the fastest run, the lowest temperature), and so are
     the rows that see a packing moving (the rule compares structures)."""
     def row(u, wall, k, d, t="573.15", seen=0.0):
@@ -831,40 +943,32 @@ def test_mpr_view_rules_compare_the_fastest_run_with_the_stationary(flowing_k, f
     rows += [row(0.015, w, k, d) for w, (k, d) in enumerate(zip(flowing_k, flowing_d, strict=True))]
     assert claims_mod.mpr_view_keff_falls(rows).verdict == k_verdict
     assert claims_mod.mpr_view_dair_rises(rows).verdict == d_verdict
-    assert claims_mod.mpr_view_keff_falls([]).verdict == "not tested"
-
-
-def _energy_profiles(first, second):
-    """profiles.csv rows of one flowing run "r": two bins per layer, each column {name:
-    (first layer value, second layer value)} [J]."""
-    return [{"run": "r", "y_Dp": str(y), **{k: str(v[layer]) for k, v in first.items()},
-             **{k: str(v[layer]) for k, v in second.items()}}
-            for layer, ys in ((0, (0.4, 0.6)), (1, (0.9, 1.1))) for y in ys]
+    assert claims_mod.mpr_view_keff_falls([]).verdict == claims_mod.NOT_TESTABLE
 
 
 @pytest.mark.parametrize("rot_fluct, err, verdicts", [
     ((3e-13, 2e-13), 0.0, ("does not hold", "holds")),
-    ((3e-13, 2e-13), 0.5e-13, ("does not hold", "holds")),
-    ((3e-13, 2e-13), 1.5e-13, ("does not hold",) * 2),
+    ((3e-13, 2e-13), 0.3e-13, ("does not hold", "holds")),
+    ((3e-13, 2e-13), 0.5e-13, ("does not hold", "inconclusive")),
     ((3e-13, 4e-13), 0.0, ("does not hold",) * 2),
-    (None, 0.0, ("does not hold", "not tested"))])
+    (None, 0.0, ("does not hold", "not testable here"))])
 def test_energy_exchange_rule_in_both_readings(rot_fluct, err, verdicts):
     """The paper's E_rot falls from layer 1 to 2 (4 -> 3e-13 J) but its E_trans, swollen by
     the streamwise scatter, falls too (9 -> 8e-12 J): the paper's reading does not hold. In
     the x-y fluctuations E_trans rises (3 -> 7e-13 J); the fluctuation reading holds where
-    E_rot_fluct falls, not where it rises, and is not tested on a table without its
-    columns (one written before they existed). The fall must exceed the combined standard
-    error: with a bin error ``err`` of E_rot_fluct, a layer's mean of two bins has
-    err/sqrt(2), and the two layers' combine to err; a fall of 1e-13 J holds at
-    err = 0.5e-13 J (combined 0.5e-13 J) and not at 1.5e-13 J."""
-    first = {"E_trans": (9e-12, 8e-12), "E_rot": (4e-13, 3e-13)}
-    second = {} if rot_fluct is None else {"E_trans_fluct_xy": (3e-13, 7e-13),
-                                           "E_rot_fluct": rot_fluct,
-                                           "E_rot_fluct_err": (err, err)}
-    rows = _energy_profiles(first, second)
-    dem = [{"run": "r", "U_target_m_s": "0.005"}, {"run": "s", "U_target_m_s": "0"}]
-    claims = (claims_mod.energy_exchange(rows, dem), claims_mod.energy_exchange(rows, dem,
-                                                                                "fluct"))
+    E_rot_fluct falls beyond 2 combined errors, is inconclusive within them, does not hold
+    where it rises, and is not testable on a table without its columns. With a layer error
+    ``err`` the combined error is err sqrt(2): a fall of 1e-13 J holds at err = 0.3e-13 J
+    (2 x 0.42e-13) and is inconclusive at 0.5e-13 J (2 x 0.71e-13)."""
+    values = {"E_trans": (9e-12, 8e-12, 8e-12), "E_rot": (4e-13, 3e-13, 3e-13)}
+    errors = {}
+    if rot_fluct is not None:
+        values.update({"E_trans_fluct_xy": (3e-13, 7e-13, 7e-13),
+                       "E_rot_fluct": rot_fluct + (rot_fluct[1],)})
+        errors = {"E_rot_fluct": (err,) * 3}
+    rows = _layers("r", "paper", values, errors)
+    claims = (claims_mod.energy_exchange(rows, DEM_RUNS),
+              claims_mod.energy_exchange(rows, DEM_RUNS, "fluct"))
     assert tuple(c.verdict for c in claims) == verdicts
     assert "first layer E_r/E_t 0.04" in claims[0].found
 

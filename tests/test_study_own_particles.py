@@ -145,7 +145,7 @@ def test_a_study_runs_the_whole_chain_on_own_particles(tmp_path, monkeypatch):
     summary = read_csv(run.folder / "micromechanics" / "summary.csv")
     assert {r["run"] for r in summary} == {"my-beads_0mm_s", "my-beads_10mm_s"}
     verdicts = {r["key"]: r["verdict"] for r in read_csv(run.folder / "claims.csv")}
-    assert verdicts["coordination_falls"] != "not tested"
+    assert verdicts["coordination_falls"] != "not testable here"
     assert (run.folder / "report.html").is_file()
     assert math.isfinite(float(read_csv(run.folder / "conduction" / "keff.csv")[0]["k_eff"]))
 

@@ -1,8 +1,19 @@
-"""The paper's claims, each with a verdict computed from the study's CSV tables.
+"""The paper's claims, each with a three-level verdict computed from the study's CSV tables.
 
 Every function takes the tables as read from the CSV files the report links (lists of dicts
 with string values, as :func:`read_csv` returns them) and returns a :class:`Claim`. The test
 suite re-derives the verdicts from the same files, so the report cannot say "holds" by hand.
+
+**Verdicts.** Each rule is a set of checks "margin > 0" with the margin's standard error
+(from the replicate fits, the blocks of the DEM frames or the independent samples). A check
+*holds* where its margin exceeds ``SIGMAS`` (2) standard errors, *does not hold* where it is
+below minus that, and is *inconclusive* in between. A claim does not hold if any check does
+not hold, is inconclusive if any check is, and holds otherwise. It is also inconclusive if
+its verdict flips under an equally defensible definition shown beside it: the other layer
+layout of :data:`~granheat.micromechanics.layers.LAYER_LAYOUTS` for the layer claims, the
+other readings of Eq. 4 (:data:`~granheat.micromechanics.readings.READINGS`) for the L_D
+claims. A claim the study cannot test (no flowing case, no stationary one, frames too
+sparse for the MSD at D_p/U, a bed too narrow) is *not testable here*, with the reason.
 """
 
 import csv
@@ -12,17 +23,26 @@ from pathlib import Path
 
 import numpy as np
 
+HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
+NOT_TESTABLE = "not testable here"
+VERDICTS = (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTABLE)
+#: A check is decided where its margin lies beyond this many combined standard errors.
+SIGMAS = 2.0
+
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim of the paper, what granheat found, and the verdict: "holds", "does not
-    hold" or "not tested" (when the study lacks the data)."""
+    """One claim of the paper, what granheat found, the verdict (one of :data:`VERDICTS`),
+    the table it comes from, the ``rule`` (with the layout or reading it uses) and the
+    verdicts under the ``alternatives`` (empty where the claim has none)."""
 
     key: str
     claim: str
     found: str
     verdict: str
     source: str
+    rule: str = ""
+    alternatives: str = ""
 
 
 def read_csv(path) -> list[dict]:
@@ -36,6 +56,56 @@ def _f(value) -> float:
         return float(value)
     except (TypeError, ValueError):
         return math.nan
+
+
+def check(margin: float, error: float) -> str:
+    """The outcome of one check "margin > 0" with the margin's standard ``error``: holds
+    beyond ``SIGMAS`` errors, does not hold below minus that, inconclusive between (an
+    unknown error counts as 0: the check is then strict). NaN margin: not testable."""
+    if not math.isfinite(margin):
+        return NOT_TESTABLE
+    e = error if math.isfinite(error) else 0.0
+    if margin > SIGMAS * e:
+        return HOLDS
+    if margin < -SIGMAS * e:
+        return FAILS
+    return INCONCLUSIVE
+
+
+def combine(outcomes) -> str:
+    """One verdict from the outcomes of a claim's checks (see module docstring)."""
+    outcomes = [o for o in outcomes if o != NOT_TESTABLE]
+    if not outcomes:
+        return NOT_TESTABLE
+    if FAILS in outcomes:
+        return FAILS
+    return INCONCLUSIVE if INCONCLUSIVE in outcomes else HOLDS
+
+
+def within_factor(ratio: float, error: float, factor: float = 2.0) -> str:
+    """The check "1/factor <= ratio <= factor" with the ratio's standard ``error``."""
+    return check(min(ratio - 1.0 / factor, factor - ratio), error)
+
+
+def ratio_error(a, ea, b, eb) -> tuple[float, float]:
+    """a/b and its first-order standard error from those of a and b."""
+    if not (math.isfinite(a) and math.isfinite(b)) or b == 0:
+        return math.nan, math.nan
+    ea, eb = (x if math.isfinite(x) else 0.0 for x in (ea, eb))
+    r = a / b
+    return r, abs(r) * math.hypot(ea / a if a else 0.0, eb / b)
+
+
+def _flip(verdict: str, alternatives: dict, defensible) -> str:
+    """``verdict`` made inconclusive where a defensible alternative's verdict differs
+    (both testable and decided)."""
+    others = {alternatives[k] for k in defensible if k in alternatives}
+    decided = {v for v in others | {verdict} if v in (HOLDS, FAILS)}
+    return INCONCLUSIVE if verdict != NOT_TESTABLE and len(decided) > 1 else verdict
+
+
+def _alt_text(alternatives: dict) -> str:
+    return "; ".join(f"{k}: {v}" for k, v in alternatives.items())
 
 
 def independent_samples(rows: list[dict], column: str, key) -> dict:
@@ -62,9 +132,7 @@ def mean_and_error(values) -> tuple[float, float]:
                              else math.nan)
 
 
-def _verdict(ok: bool | None) -> str:
-    return "not tested" if ok is None else ("holds" if ok else "does not hold")
-
+# --------------------------------------------------------------------------- MPR fits
 
 def _fits_by_condition(summary: list[dict], parameter: str) -> dict:
     """{(material, T [K], U [m/s]): (mean, standard error of the mean)} of the individual
@@ -78,13 +146,6 @@ def _fits_by_condition(summary: list[dict], parameter: str) -> dict:
                  round(_f(r["velocity_m_s"]), 6))] = (_f(r["mean"]),
                                                       se if math.isfinite(se) else 0.0)
     return out
-
-
-def _by_condition(summary: list[dict], parameter: str) -> dict:
-    return {k: mean for k, (mean, _) in _fits_by_condition(summary, parameter).items()}
-
-
-MPR_AGREEMENT_SIGMAS = 2.0  # a fitted change agrees with the paper's number within 2 s.e.
 
 
 def _changes_from_rest(summary: list[dict], parameter: str, top_only: bool) -> list[tuple]:
@@ -106,115 +167,183 @@ def _changes_from_rest(summary: list[dict], parameter: str, top_only: bool) -> l
 
 def keff_reduction(mpr_summary: list[dict]) -> Claim:
     """k_eff falls 14-26 % from 0 to 15 mm/s (Fig. 2a-b): the fall 1 - k(U_top)/k(0) per
-    material and temperature, from the fitted values, within ``MPR_AGREEMENT_SIGMAS``
-    standard errors of the range (the errors from the replicate fits' scatter). When the
-    study's top velocity U_top is not 15 mm/s, the range is scaled by U_top/15 mm/s (the
-    paper's trend is close to linear)."""
+    material and temperature must lie inside the range (margin: the distance to its nearer
+    end) with the fall's standard error from the replicate fits. When the study's top
+    velocity U_top is not 15 mm/s, the range is scaled by U_top/15 mm/s (the paper's trend
+    is close to linear)."""
     drops = [(m, t, u, 1 - ratio, err) for m, t, u, ratio, err
              in _changes_from_rest(mpr_summary, "k_eff", top_only=True)]
-    n = MPR_AGREEMENT_SIGMAS
-    ok = None if not drops else all(
-        0.14 * min(u / 0.015, 1) - n * e <= d <= 0.26 * min(u / 0.015, 1) + n * e
-        for _, _, u, d, e in drops)
+    outcomes = [check(min(d - 0.14 * min(u / 0.015, 1), 0.26 * min(u / 0.015, 1) - d), e)
+                for _, _, u, d, e in drops]
     found = "; ".join(f"{m} {t - 273.15:.0f} °C, 0-{u * 1e3:g} mm/s: {100 * d:.1f} ± "
                       f"{100 * e:.1f} % (expected {14 * min(u / 0.015, 1):.1f}-"
                       f"{26 * min(u / 0.015, 1):.1f} %)" for m, t, u, d, e in drops)
     return Claim("keff_reduction", "k_eff falls by 14-26 % from 0 to 15 mm/s (MPR fits)",
-                 found or "no flowing data", _verdict(ok), "mpr/summary.csv")
+                 found or "no stationary and flowing MPR fits", combine(outcomes),
+                 "mpr/summary.csv", "fall inside the range scaled to U_top, 2 s.e.")
 
 
 def dair_increase(mpr_summary: list[dict]) -> Claim:
     """D_air rises by more than 50 % when the bed flows (Fig. 2c-d): the rise
-    D_air(U)/D_air(0) - 1 of every flowing condition above 0.5, or within
-    ``MPR_AGREEMENT_SIGMAS`` standard errors of it.
+    D_air(U)/D_air(0) - 1 of every flowing condition above 0.5, decided at 2 standard
+    errors of the rise from the replicate fits.
 
-    The paper's own HSP 40/70 values (20.5 -> 31 um) rise by 51 %. Fits of replicate sweeps
-    scatter about such a value by several per cent, so a rule without the errors would fail
-    most of the nine HSP conditions by chance; with them, a rise measured well below 50 %
-    (e.g. 30 +- 5 %) still fails."""
+    The paper's own HSP 40/70 values (20.5 -> 31 um) rise by 51 %: fits of sweeps built
+    from them sit at the threshold, and their verdict is inconclusive unless the replicates
+    resolve 1 % (a verdict on synthetic sweeps checks the pipeline, not the physics)."""
     rises = [(m, t, u, ratio - 1, err) for m, t, u, ratio, err
              in _changes_from_rest(mpr_summary, "d_air", top_only=False)]
-    ok = None if not rises else all(r + MPR_AGREEMENT_SIGMAS * e > 0.5
-                                    for *_, r, e in rises)
+    outcomes = [check(r - 0.5, e) for *_, r, e in rises]
     found = "; ".join(f"{m} {t - 273.15:.0f} °C {u * 1e3:g} mm/s: {100 * r:+.0f} ± "
                       f"{100 * e:.0f} %" for m, t, u, r, e in rises)
     return Claim("dair_increase", "D_air rises by more than 50 % in flowing beds (MPR fits)",
-                 found or "no flowing data", _verdict(ok), "mpr/summary.csv")
+                 found or "no stationary and flowing MPR fits", combine(outcomes),
+                 "mpr/summary.csv", "rise - 50 % > 0 at 2 s.e.")
+
+
+# --------------------------------------------------------------------------- DEM runs
+
+def _flowing(dem_summary: list[dict]) -> list[dict]:
+    return [r for r in dem_summary if _f(r["U_target_m_s"]) > 0]
+
+
+def _at_rest(dem_summary: list[dict]) -> dict:
+    return {r["particles"]: r for r in dem_summary if _f(r["U_target_m_s"]) == 0.0}
 
 
 def coordination_falls(dem_summary: list[dict]) -> Claim:
-    """The mean coordination number falls with U (Fig. 3e): the fastest run's is below the
-    stationary run's by more than their combined standard error, per particle type."""
+    """The mean coordination number falls with U (Fig. 3e): the stationary run's minus the
+    fastest run's, per particle type, with their combined standard error."""
     results = []
     for mat in sorted({r["particles"] for r in dem_summary}):
         rows = sorted((r for r in dem_summary if r["particles"] == mat),
                       key=lambda r: _f(r["U_target_m_s"]))
-        if len(rows) < 2:
+        if len(rows) < 2 or _f(rows[0]["U_target_m_s"]) != 0.0:
             continue
         lo, hi = rows[0], rows[-1]
         z0, e0 = _f(lo["coordination"]), _f(lo["coordination_err"])
         z1, e1 = _f(hi["coordination"]), _f(hi["coordination_err"])
-        results.append((mat, z0, z1, z1 < z0 - math.hypot(e0, e1)))
-    ok = None if not results else all(r[-1] for r in results)
+        results.append((mat, z0, z1, check(z0 - z1, math.hypot(e0, e1))))
     found = "; ".join(f"{m}: {z0:.2f} -> {z1:.2f}" for m, z0, z1, _ in results)
     return Claim("coordination_falls", "The coordination number falls with flow velocity "
                  "(DEM; paper: 1.8 -> 1.1 from 0 to 35 mm/s)",
-                 found or "fewer than two DEM velocities per particle type", _verdict(ok),
-                 "micromechanics/summary.csv")
+                 found or "needs a stationary and a flowing DEM run per particle type",
+                 combine(r[-1] for r in results), "micromechanics/summary.csv",
+                 "z(0) - z(U_top) > 0 at 2 combined s.e.")
 
 
-def p_center_above_half(dem_summary: list[dict]) -> Claim:
-    """P_center > 0.5 in the first layer of flowing beds (Fig. 5), beyond its error."""
-    rows = [r for r in dem_summary if _f(r["U_target_m_s"]) > 0]
-    vals = [(r["run"], _f(r["first_layer_P_center"]), _f(r["first_layer_P_center_err"]))
-            for r in rows]
-    ok = None if not vals else all(p - e > 0.5 for _, p, e in vals)
-    found = "; ".join(f"{run}: {p:.3f} ± {e:.3f}" for run, p, e in vals)
-    return Claim("p_center", "P_center > 0.5 next to the wall in flowing beds (DEM)",
-                 found or "no flowing DEM runs", _verdict(ok), "micromechanics/summary.csv")
+class _Layers:
+    """Lookup of micromechanics/layers.csv: the value and error of a column in the layer of
+    a layout that contains y [D_p], per run."""
 
+    def __init__(self, rows: list[dict]):
+        self.by: dict = {}
+        for r in rows:
+            self.by.setdefault((r["run"], r["layout"]), []).append(
+                (_f(r["layer_lo_Dp"]), _f(r["layer_hi_Dp"]), r))
 
-def _peak_position(profile: list[dict], column: str, run: str, y_max: float = 2.0):
-    rows = [r for r in profile if r["run"] == run and _f(r["y_Dp"]) <= y_max]
-    if not rows:
-        return math.nan
-    y = np.array([_f(r["y_Dp"]) for r in rows])
-    v = np.array([_f(r[column]) for r in rows])
-    good = np.isfinite(v)
-    return float(y[good][np.argmax(v[good])]) if good.any() else math.nan
-
-
-def fluctuation_peak(profiles: list[dict], dem_summary: list[dict]) -> Claim:
-    """v'_y peaks at y = D_p (second layer), not at 0.5 D_p (first layer): the peak of the
-    profile within 2 D_p of the wall lies nearer 1.0 D_p than 0.5 D_p and than 1.5 D_p (the
-    next layer), i.e. between 0.75 and 1.25 D_p, in every flowing run."""
-    runs = [r["run"] for r in dem_summary if _f(r["U_target_m_s"]) > 0]
-    peaks = [(run, _peak_position(profiles, "v_fluct_y", run)) for run in runs]
-    ok = None if not peaks else all(0.75 < p < 1.25 for _, p in peaks)
-    found = "; ".join(f"{run}: peak at {p:.2f} D_p" for run, p in peaks)
-    return Claim("vy_peak", "v'_y peaks at y = D_p, not at 0.5 D_p (DEM, Fig. 4a-b)",
-                 found or "no flowing DEM runs", _verdict(ok), "micromechanics/profiles.csv")
-
-
-def _layer_mean(profile, run, column, lo, hi) -> tuple[float, float]:
-    """Mean of ``column`` over the bins of ``run`` with lo <= y/D_p < hi, and its standard
-    error from the bins' ``column_err`` (independent bins: sqrt(sum err^2)/n; 0 where the
-    table has no errors). NaN if there are no bins, or if the table predates the column."""
-    rows = [r for r in profile if r["run"] == run and lo <= _f(r["y_Dp"]) < hi
-            and math.isfinite(_f(r.get(column)))]
-    if not rows:
+    def get(self, run: str, layout: str, y_dp: float, column: str) -> tuple[float, float]:
+        for lo, hi, r in self.by.get((run, layout), ()):
+            if lo - 1e-9 <= y_dp < hi - 1e-9:
+                return _f(r.get(column)), _f(r.get(f"{column}_err"))
         return math.nan, math.nan
-    errors = np.nan_to_num([_f(r.get(f"{column}_err")) for r in rows])
-    return (float(np.mean([_f(r[column]) for r in rows])),
-            float(np.sqrt(np.sum(errors ** 2)) / len(rows)))
 
 
-def energy_exchange(profiles: list[dict], dem_summary: list[dict],
+def _layered(key: str, text: str, rule: str, layers: list[dict], dem_summary: list[dict],
+             checks, needs_rest: bool = False) -> Claim:
+    """A claim on the layers of every flowing run, decided on the default layout and
+    re-decided on every other (:data:`~granheat.micromechanics.layers.LAYOUTS`).
+    ``checks(get, rest_get)`` gives ([(margin, error), ...], found text) for one run, where
+    ``get(y_dp, column)`` reads that run's layer and ``rest_get`` the stationary run's of
+    the same particles (None without one)."""
+    from granheat.micromechanics.layers import DEFAULT_LAYOUT, LAYER_LAYOUTS, LAYOUTS
+
+    table, flowing, rest = _Layers(layers), _flowing(dem_summary), _at_rest(dem_summary)
+    if not flowing or not layers:
+        return Claim(key, text, "no flowing DEM run" if not flowing else
+                     "no micromechanics/layers.csv", NOT_TESTABLE,
+                     "micromechanics/layers.csv", rule)
+    if needs_rest and not any(r["particles"] in rest for r in flowing):
+        return Claim(key, text, "no stationary DEM run of the same particles", NOT_TESTABLE,
+                     "micromechanics/layers.csv", rule)
+    verdicts, founds = {}, {}
+    for layout in LAYOUTS:
+        outcomes, parts = [], []
+        for r in flowing:
+            stopped = rest.get(r["particles"])
+            if needs_rest and stopped is None:
+                continue
+            margins, found = checks(
+                lambda y, c, run=r["run"], lay=layout: table.get(run, lay, y, c),
+                None if stopped is None else
+                (lambda y, c, run=stopped["run"], lay=layout: table.get(run, lay, y, c)))
+            outcomes += [check(m, e) for m, e in margins]
+            parts.append(f"{r['run']}: {found}")
+        verdicts[layout], founds[layout] = combine(outcomes), "; ".join(parts)
+    verdict = verdicts.pop(DEFAULT_LAYOUT)
+    flipped = _flip(verdict, verdicts, LAYER_LAYOUTS)
+    found = founds[DEFAULT_LAYOUT]
+    if verdict == NOT_TESTABLE:
+        found = f"the layers at 0.5-1.5 D_p are missing ({found})"
+    elif flipped != verdict:
+        found += f" (the {verdict!r} of the paper's layers flips on the other 0.5 D_p layers)"
+    return Claim(key, text, found, flipped, "micromechanics/layers.csv",
+                 f"{rule}; layout {DEFAULT_LAYOUT} (0.5 D_p layers at 0.5, 1.0, 1.5 D_p)",
+                 _alt_text(verdicts))
+
+
+def _difference(a, b) -> tuple[float, float]:
+    """a - b and its error for (value, error) pairs."""
+    return a[0] - b[0], math.hypot(a[1] if math.isfinite(a[1]) else 0.0,
+                                   b[1] if math.isfinite(b[1]) else 0.0)
+
+
+def p_center_above_half(layers: list[dict], dem_summary: list[dict]) -> Claim:
+    """P_center > 0.5 in the first layer (y = 0.5 D_p) of flowing beds (Fig. 5), at 2
+    standard errors."""
+    def checks(get, _):
+        p = get(0.5, "P_center")
+        return [(p[0] - 0.5, p[1])], f"{p[0]:.3f} ± {p[1]:.3f}"
+
+    return _layered("p_center", "P_center > 0.5 next to the wall in flowing beds (DEM)",
+                    "P_center(0.5 D_p) - 0.5 > 0 at 2 s.e.", layers, dem_summary, checks)
+
+
+def p_center_above_rest(layers: list[dict], dem_summary: list[dict]) -> Claim:
+    """What makes P_center > 0.5 a flow effect: the first layer's P_center in flow above the
+    stationary bed's own (a bed at rest already reads above 0.5: its first layer rests on
+    the wall, and the centre fraction of a settled layer is not 0.5)."""
+    def checks(get, rest):
+        p, p0 = get(0.5, "P_center"), rest(0.5, "P_center")
+        return ([_difference(p, p0)],
+                f"{p[0]:.3f} ± {p[1]:.3f} against {p0[0]:.3f} ± {p0[1]:.3f} at rest")
+
+    return _layered("p_center_flow", "P_center next to the wall is higher in flow than in "
+                    "the same bed at rest (what makes Fig. 5's P_center > 0.5 a flow effect)",
+                    "P_center(U) - P_center(0) > 0 at 2 combined s.e.", layers, dem_summary,
+                    checks, needs_rest=True)
+
+
+def fluctuation_peak(layers: list[dict], dem_summary: list[dict]) -> Claim:
+    """v'_y peaks at y = D_p (second layer), not at 0.5 D_p (first layer) (Fig. 4a-b): the
+    second layer's v'_y above both the first's and the third's (1.5 D_p), each at 2
+    combined standard errors, in every flowing run."""
+    def checks(get, _):
+        v1, v2, v3 = (get(y, "v_fluct_y") for y in (0.5, 1.0, 1.5))
+        return ([_difference(v2, v1), _difference(v2, v3)],
+                f"v'_y {v1[0] * 1e3:.3g}, {v2[0] * 1e3:.3g}, {v3[0] * 1e3:.3g} mm/s at 0.5, "
+                f"1.0, 1.5 D_p (± {v2[1] * 1e3:.2g})")
+
+    return _layered("vy_peak", "v'_y peaks at y = D_p, not at 0.5 D_p (DEM, Fig. 4a-b)",
+                    "v'_y(1.0 D_p) above v'_y(0.5 D_p) and v'_y(1.5 D_p) at 2 s.e.", layers,
+                    dem_summary, checks)
+
+
+def energy_exchange(layers: list[dict], dem_summary: list[dict],
                     reading: str = "paper") -> Claim:
     """Rotational energy is high in the first layer and converted to translational energy in
-    the second (S7, Fig. S11): from the first (0.25-0.75 D_p) to the second layer
-    (0.75-1.25 D_p) E_rot falls and E_trans rises, each by more than the combined standard
-    error of the two layers' means, in every flowing run.
+    the second (S7, Fig. S11): from the first (y = 0.5 D_p) to the second layer (y = D_p)
+    E_rot falls and E_trans rises, each at 2 combined standard errors, in every flowing run.
 
     ``reading`` "paper": the mean energies per particle, as S7 defines them; "fluct" (beyond
     the paper): their fluctuating parts, the translational one in the x-y plane of Fig. 3a
@@ -227,82 +356,177 @@ def energy_exchange(profiles: list[dict], dem_summary: list[dict],
         "fluct": ("energy_exchange_fluct", "E_trans_fluct_xy", "E_rot_fluct", "The same "
                   "exchange in the fluctuating energies, translational in the x-y plane "
                   "(beyond the paper; Fig. S11c-d)")}[reading]
-    runs = [r["run"] for r in dem_summary if _f(r["U_target_m_s"]) > 0]
-    out = []
-    for run in runs:
-        ((t1, et1), (t2, et2)), ((r1, er1), (r2, er2)) = (
-            [_layer_mean(profiles, run, col, a, b) for a, b in ((0.25, 0.75), (0.75, 1.25))]
-            for col in (trans, rot))
-        out.append((run, t1, t2, r1, r2,
-                    r2 < r1 - math.hypot(er1, er2) and t2 > t1 + math.hypot(et1, et2)))
-    measured = out and all(np.all(np.isfinite(x[1:5])) for x in out)
-    ok = all(x[-1] for x in out) if measured else None
-    found = "; ".join(f"{run}: E_t {t1:.2e}->{t2:.2e} J, E_r {r1:.2e}->{r2:.2e} J "
-                      f"(first layer E_r/E_t {r1 / t1 if t1 else math.nan:.2f})"
-                      for run, t1, t2, r1, r2, _ in out)
-    return Claim(key, text, found or "no flowing DEM runs", _verdict(ok),
-                 "micromechanics/profiles.csv")
+
+    def checks(get, _):
+        t1, t2 = get(0.5, trans), get(1.0, trans)
+        r1, r2 = get(0.5, rot), get(1.0, rot)
+        ratio = r1[0] / t1[0] if t1[0] else math.nan
+        return ([_difference(r1, r2), _difference(t2, t1)],
+                f"E_t {t1[0]:.2e}->{t2[0]:.2e} J, E_r {r1[0]:.2e}->{r2[0]:.2e} J "
+                f"(first layer E_r/E_t {ratio:.2f})")
+
+    return _layered(key, text, f"{rot}(0.5 D_p) > {rot}(1.0 D_p) and {trans}(1.0 D_p) > "
+                    f"{trans}(0.5 D_p) at 2 s.e.", layers, dem_summary, checks)
 
 
-def _length_matches_increment(fig4d: list[dict], column: str, label: str = "L_D"):
-    rows = [(r["particles"], _f(r["U_m_s"]), _f(r.get(column)), _f(r["dD_air_m"]))
-            for r in fig4d if _f(r["U_m_s"]) > 0]
-    rows = [r for r in rows if math.isfinite(r[2]) and math.isfinite(r[3]) and r[3] > 0]
-    ok = None if not rows else all(0.5 <= ld / dd <= 2.0 for *_, ld, dd in rows)
-    found = "; ".join(f"{m} {u * 1e3:g} mm/s: {label} {ld * 1e6:.1f} um vs ΔD_air "
-                      f"{dd * 1e6:.1f} um" for m, u, ld, dd in rows)
-    return found or "no common velocities", _verdict(ok)
+# --------------------------------------------------------------------------- L_D, Fig. 4d
+
+def _reading_lengths(readings: list[dict]) -> dict:
+    """{reading name: {(particles, U_target [m/s]): (L_D, error)}} of readings.csv."""
+    from granheat.micromechanics.readings import Reading
+
+    out: dict = {}
+    for r in readings:
+        name = Reading(r["temperature"], r["solid_fraction_source"]).name
+        out.setdefault(name, {})[(r["particles"], round(_f(r["U_target_m_s"]), 6))] = (
+            _f(r["L_D_m"]), _f(r["L_D_m_err"]))
+    return out
 
 
-def diffusion_explains_air_gap(fig4d: list[dict]) -> Claim:
-    """L_D (Eq. 6) matches the measured D_air increment (Fig. 4d): within a factor of 2 at
-    every flowing velocity present in both the DEM and MPR parts."""
-    found, verdict = _length_matches_increment(fig4d, "L_D_m")
-    return Claim("ld_vs_dair", "The diffusion length L_D matches the D_air increment "
-                 "(Fig. 4d; within a factor of 2)", found, verdict, "fig4d.csv")
+def _length_checks(rows, lengths, label: str):
+    """Outcomes and found text of "L within a factor of 2 of ΔD_air" for fig4d ``rows``
+    with ``lengths`` {(particles, U): (L, error)}; a row without L gives its notes."""
+    outcomes, parts, reasons = [], [], []
+    for r in rows:
+        key = (r["particles"], round(_f(r["U_m_s"]), 6))
+        L, eL = lengths.get(key, (math.nan, math.nan))
+        dd, edd = _f(r["dD_air_m"]), _f(r.get("dD_air_m_err"))
+        where = f"{r['particles']} {_f(r['U_m_s']) * 1e3:g} mm/s"
+        if not math.isfinite(L) or not dd > 0:
+            reasons.append(f"{where}: " + (r.get("notes") or f"no {label}" if math.isfinite(dd)
+                                           else "no ΔD_air"))
+            continue
+        q, eq = ratio_error(L, eL, dd, edd)
+        outcomes.append(within_factor(q, eq))
+        parts.append(f"{where}: {label} {L * 1e6:.1f} ± {eL * 1e6:.1f} um vs ΔD_air "
+                     f"{dd * 1e6:.1f} ± {edd * 1e6:.1f} um (ratio {q:.2f} ± {eq:.2f})")
+    return outcomes, "; ".join(parts) or "; ".join(reasons), reasons
+
+
+def _length_claim(key, text, fig4d, column, label, readings=()) -> Claim:
+    rows = [r for r in fig4d if _f(r["U_m_s"]) > 0]
+    if not rows:
+        return Claim(key, text, "no flowing velocity in both the DEM and MPR parts",
+                     NOT_TESTABLE, "fig4d.csv", "1/2 <= L / ΔD_air <= 2 at 2 s.e.")
+    lengths = {(r["particles"], round(_f(r["U_m_s"]), 6)): (_f(r.get(column)),
+                                                           _f(r.get(f"{column}_err")))
+               for r in rows}
+    outcomes, found, reasons = _length_checks(rows, lengths, label)
+    verdict, alternatives, rule = combine(outcomes), {}, "1/2 <= L / ΔD_air <= 2 at 2 s.e."
+    if readings:
+        from granheat.micromechanics.readings import DEFAULT_READING
+
+        alternatives = {name: combine(_length_checks(rows, ls, label)[0])
+                        for name, ls in _reading_lengths(readings).items()
+                        if name != DEFAULT_READING.name}
+        flipped = _flip(verdict, alternatives, alternatives)
+        if flipped != verdict:
+            found += f" (the {verdict!r} of the default reading flips under other readings)"
+        verdict, rule = flipped, f"{rule}; Eq. 4 reading {DEFAULT_READING.name}"
+    if verdict == NOT_TESTABLE:
+        found = "; ".join(reasons)
+    return Claim(key, text, found, verdict, "fig4d.csv", rule, _alt_text(alternatives))
+
+
+def diffusion_explains_air_gap(fig4d: list[dict], readings: list[dict] = ()) -> Claim:
+    """L_D (Eq. 6) matches the measured D_air increment (Fig. 4d): within a factor of 2, at
+    2 standard errors of the ratio, at every flowing velocity present in both the DEM and
+    MPR parts; decided on the default reading of Eq. 4 and re-decided on the others
+    (readings.csv), inconclusive where they disagree."""
+    return _length_claim("ld_vs_dair", "The diffusion length L_D matches the D_air increment "
+                         "(Fig. 4d; within a factor of 2)", fig4d, "L_D_m", "L_D", readings)
 
 
 def trajectory_diffusion_explains_air_gap(fig4d: list[dict]) -> Claim:
     """Beyond the paper: the same test with the D_yy that the first layer's mean-square
-    displacement gives instead of the kinetic theory's (Eq. 6 with the measured D_yy), i.e.
-    whether the diffusion the trajectories show explains the air gap."""
-    found, verdict = _length_matches_increment(fig4d, "L_D_msd_m")
-    return Claim("ld_msd_vs_dair", "The diffusion length with the D_yy of the trajectories' "
-                 "mean-square displacement matches the D_air increment (beyond the paper; "
-                 "within a factor of 2)", found, verdict, "fig4d.csv")
+    displacement at D_p/U gives instead of the kinetic theory's, i.e. whether the spreading
+    the trajectories show during D_p/U explains the air gap."""
+    return _length_claim("ld_msd_vs_dair", "The diffusion length with the D_yy of the "
+                         "trajectories' mean-square displacement at D_p/U matches the D_air "
+                         "increment (beyond the paper; within a factor of 2)", fig4d,
+                         "L_D_msd_m", "L_D (MSD)")
 
 
 def packing_increment_explains_air_gap(fig4d: list[dict]) -> Claim:
     """Beyond the paper: the increment of the packings' own wall resistance, as an air gap
     (R_NW k_air of the wall-to-wall slabs), against the measured D_air increment: whether
     the change of the near-wall structure alone, without the particles' motion, explains it
-    (within a factor of 2 at every common flowing velocity)."""
-    found, verdict = _length_matches_increment(fig4d, "dD_air_packing_m", "packing ΔD_air")
-    return Claim("packing_dair_increment", "The change of the packing's wall resistance "
-                 "matches the D_air increment (beyond the paper; within a factor of 2)",
-                 found, verdict, "fig4d.csv")
+    (within a factor of 2 at 2 s.e. at every common flowing velocity)."""
+    return _length_claim("packing_dair_increment", "The change of the packing's wall "
+                         "resistance matches the D_air increment (beyond the paper; within a "
+                         "factor of 2)", fig4d, "dD_air_packing_m", "packing ΔD_air")
+
+
+def cross_particle_ratio(fig4d: list[dict], readings: list[dict] = ()) -> Claim:
+    """Beyond the paper, a test its own data can fail: at a common U, L_D of one particle
+    type over another's must match their measured D_air increments' ratio, within a factor
+    of 2 at 2 s.e. (L_D ~ D_p sqrt(v'_y / U) at fixed mechanics, so a reading of Eq. 4 that
+    fits one type's ΔD_air must fit the other's too). Decided on the default reading and
+    re-decided on the others."""
+    from granheat.micromechanics.readings import DEFAULT_READING
+
+    key = "cross_particle"
+    text = ("L_D of the two particle types stand in the ratio of their D_air increments "
+            "(beyond the paper; within a factor of 2)")
+    rule = f"1/2 <= (L_a/L_b) / (ΔD_a/ΔD_b) <= 2 at 2 s.e.; Eq. 4 reading {DEFAULT_READING.name}"
+    rows = {(r["particles"], round(_f(r["U_m_s"]), 6)): r for r in fig4d if _f(r["U_m_s"]) > 0}
+    pairs = []
+    for u in sorted({u for _, u in rows}):
+        types = sorted(p for p, uu in rows if uu == u)
+        pairs += [(types[0], b, u) for b in types[1:]]
+    if not pairs:
+        return Claim(key, text, "needs two particle types at a common flowing velocity",
+                     NOT_TESTABLE, "fig4d.csv", rule)
+    default = {k: (_f(r["L_D_m"]), _f(r["L_D_m_err"])) for k, r in rows.items()}
+
+    def decide(lengths):
+        outcomes, parts = [], []
+        for a, b, u in pairs:
+            ql = ratio_error(*lengths.get((a, u), (math.nan,) * 2),
+                             *lengths.get((b, u), (math.nan,) * 2))
+            qd = ratio_error(_f(rows[(a, u)]["dD_air_m"]), _f(rows[(a, u)].get("dD_air_m_err")),
+                             _f(rows[(b, u)]["dD_air_m"]), _f(rows[(b, u)].get("dD_air_m_err")))
+            q = ratio_error(*ql, *qd)
+            outcomes.append(within_factor(*q) if math.isfinite(q[0]) and q[0] > 0
+                            else NOT_TESTABLE)
+            parts.append(f"{a}/{b} at {u * 1e3:g} mm/s: L_D ratio {ql[0]:.2f} ± {ql[1]:.2f}, "
+                         f"ΔD_air ratio {qd[0]:.2f} ± {qd[1]:.2f}")
+        return combine(outcomes), "; ".join(parts)
+
+    verdict, found = decide(default)
+    alternatives = {name: decide(ls)[0] for name, ls in _reading_lengths(readings).items()
+                    if name != DEFAULT_READING.name}
+    flipped = _flip(verdict, alternatives, alternatives)
+    if flipped != verdict:
+        found += f" (the {verdict!r} of the default reading flips under other readings)"
+    return Claim(key, text, found, flipped, "fig4d.csv", rule, _alt_text(alternatives))
 
 
 def stationary_gap_is_the_packing(wall_gap: list[dict]) -> Claim:
     """Beyond the paper: the paper attributes the stationary bed's air gap to "an average
     particle-wall distance" (the solid fraction vanishes at the wall); the stationary DEM
     packing's own wall resistance as an air gap (R_NW k_air) is within a factor of 2 of the
-    MPR D_air at U = 0, per particle type."""
+    MPR D_air at U = 0, per particle type. The errors are the tables' ``D_air_std``, the
+    spread of the samples and of the replicate fits (larger than the errors of the means:
+    the rule leans towards "inconclusive")."""
     values: dict = {}
     for r in wall_gap:
         if _f(r["U_m_s"]) == 0.0:
-            values.setdefault(r["particles"], {})[r["source"]] = _f(r["D_air_m"])
+            values.setdefault(r["particles"], {})[r["source"]] = (_f(r["D_air_m"]),
+                                                                   _f(r.get("D_air_std")))
+    nan = (math.nan, math.nan)
     pairs = [(p, v["DEM packing"], v["MPR fit"]) for p, v in sorted(values.items())
-             if math.isfinite(v.get("DEM packing", math.nan))
-             and v.get("MPR fit", math.nan) > 0]
-    ok = None if not pairs else all(0.5 <= d / m <= 2.0 for _, d, m in pairs)
-    found = "; ".join(f"{p}: packing {d * 1e6:.1f} um vs MPR {m * 1e6:.1f} um"
+             if math.isfinite(v.get("DEM packing", nan)[0]) and v.get("MPR fit", nan)[0] > 0]
+    outcomes = [within_factor(*ratio_error(*d, *m)) for _, d, m in pairs]
+    found = "; ".join(f"{p}: packing {d[0] * 1e6:.1f} um vs MPR {m[0] * 1e6:.1f} um"
                       for p, d, m in pairs)
     return Claim("stationary_gap_packing", "The stationary bed's D_air is the packing's own "
                  "wall resistance (paper: an average particle-wall distance; beyond the "
                  "paper, within a factor of 2)", found or "no stationary DEM and MPR values",
-                 _verdict(ok), "wall_gap.csv")
+                 combine(outcomes), "wall_gap.csv", "1/2 <= packing / MPR <= 2 at 2 s.e.")
 
+
+# --------------------------------------------------------------------------- conduction
 
 def _rest_and_fastest(rows: list[dict], column: str, group) -> list[tuple]:
     """Per ``group(row)``: (group, U_top [m/s], stationary mean, fastest run's mean, their
@@ -333,37 +557,39 @@ def _view_trend(view: list[dict], column: str):
         lambda r: r["particles"])]
 
 
-def _view_claim(view, column: str, key: str, text: str, passes, scale: float, unit: str):
+def _view_claim(view, column: str, key: str, text: str, margins, scale: float, unit: str,
+                rule: str):
     rows = _view_trend(view, column)
-    ok = None if not rows else all(passes(v0, v1, e) for *_, v0, v1, e in rows)
+    outcomes = [check(m, e) for *_, v0, v1, e in rows for m in margins(v0, v1)]
     found = "; ".join(f"{m} {t - 273.15:.0f} °C: {v0 * scale:.3g} -> {v1 * scale:.3g} ± "
                       f"{e * scale:.2g} {unit} (0 -> {u * 1e3:g} mm/s)"
                       for m, t, u, v0, v1, e in rows)
-    return Claim(key, text, found or "no stationary and flowing DEM samples", _verdict(ok),
-                 "conduction/mpr_view.csv")
+    return Claim(key, text, found or "no stationary and flowing DEM samples",
+                 combine(outcomes), "conduction/mpr_view.csv", rule)
 
 
 def mpr_view_keff_falls(view: list[dict]) -> Claim:
     """Beyond the paper's method, its claim from the packings: the DEM packings seen through
     the MPR model (their near-wall layers in the MPR stack, the gap model fitted,
     :mod:`granheat.mpr.layered_bed`), each at rest so that only its structure differs, give
-    a k_eff that falls with U: the fastest run's mean below the stationary run's by more
-    than the combined standard error, per particle type (Fig. 2a-b)."""
+    a k_eff that falls with U: the stationary minus the fastest run's mean, at 2 combined
+    standard errors, per particle type (Fig. 2a-b)."""
     return _view_claim(view, "k_eff", "mpr_view_keff_falls",
                        "k_eff falls with U, in the structure of the DEM packings seen through "
                        "the MPR model (Fig. 2a-b from the packings; beyond the paper)",
-                       lambda k0, k1, e: k1 < k0 - e, 1.0, "W/m/K")
+                       lambda k0, k1: (k0 - k1,), 1.0, "W/m/K",
+                       "k(0) - k(U_top) > 0 at 2 combined s.e.")
 
 
 def mpr_view_dair_rises(view: list[dict]) -> Claim:
     """The same for D_air: the paper measures a rise of more than 50 % (Fig. 2c-d); here
-    the fastest run's D_air must exceed the stationary run's by more than 50 % and by more
-    than the combined standard error."""
+    the fastest run's D_air must exceed 1.5 times the stationary run's, at 2 combined
+    standard errors."""
     return _view_claim(view, "D_air_m", "mpr_view_dair_rises",
                        "D_air rises by more than 50 % with U, in the structure of the DEM "
                        "packings seen through the MPR model (Fig. 2c-d from the packings; "
-                       "beyond the paper)",
-                       lambda d0, d1, e: d1 > 1.5 * d0 and d1 > d0 + e, 1e6, "um")
+                       "beyond the paper)", lambda d0, d1: (d1 - 1.5 * d0,), 1e6, "um",
+                       "D(U_top) - 1.5 D(0) > 0 at 2 combined s.e.")
 
 
 def mpr_view_stationary(view: list[dict], mpr_summary: list[dict]) -> Claim:
@@ -371,35 +597,40 @@ def mpr_view_stationary(view: list[dict], mpr_summary: list[dict]) -> Claim:
     layers in the MPR stack, the gap model fitted, :mod:`granheat.mpr.layered_bed`) gives
     the MPR fit's k_eff and D_air at U = 0, per particle type and temperature: k_eff within
     10 %, below the 14-26 % fall with U that the chain has to resolve, and D_air within a
-    factor of 2, as for ``stationary_gap_packing``. The means are over the independent
-    samples (positions and walls) of the stationary run's last frame."""
-    fits_k, fits_d = _by_condition(mpr_summary, "k_eff"), _by_condition(mpr_summary, "d_air")
+    factor of 2, as for ``stationary_gap_packing``, each at 2 standard errors. The means
+    are over the independent samples (positions and walls) of the stationary run's last
+    frame."""
+    fits_k = _fits_by_condition(mpr_summary, "k_eff")
+    fits_d = _fits_by_condition(mpr_summary, "d_air")
     rest = [r for r in view if _f(r["U_target_m_s"]) == 0.0 and _f(r["seen_at_m_s"]) == 0.0]
+
     def key(r):
         return r["particles"], round(_f(r["temperature_K"]), 2)
 
     k_view = independent_samples(rest, "k_eff", key)
     d_view = independent_samples(rest, "D_air_m", key)
-    rows = []
+    rows, outcomes = [], []
     for (mat, t), ks in sorted(k_view.items()):
-        k_fit, d_fit = fits_k.get((mat, t, 0.0)), fits_d.get((mat, t, 0.0))
-        if k_fit and d_fit:
-            rows.append((mat, t, float(np.mean(ks)), k_fit, float(np.mean(d_view[(mat, t)])),
-                         d_fit))
-    ok = None if not rows else all(abs(k / kf - 1.0) <= 0.10 and 0.5 <= d / df <= 2.0
-                                   for _, _, k, kf, d, df in rows)
+        kf, df = fits_k.get((mat, t, 0.0)), fits_d.get((mat, t, 0.0))
+        if kf and df:
+            k, d = mean_and_error(ks), mean_and_error(d_view[(mat, t)])
+            qk, qd = ratio_error(*k, *kf), ratio_error(*d, *df)
+            outcomes += [check(0.10 - abs(qk[0] - 1.0), qk[1]), within_factor(*qd)]
+            rows.append((mat, t, k[0], kf[0], d[0], df[0]))
     found = "; ".join(f"{m} {t - 273.15:.0f} °C: k_eff {k:.3f} vs {kf:.3f} W/m/K, D_air "
                       f"{d * 1e6:.1f} vs {df * 1e6:.1f} um" for m, t, k, kf, d, df in rows)
     return Claim("mpr_view_stationary", "The stationary DEM bed seen through the MPR model "
                  "gives the MPR fit's k_eff (within 10 %) and D_air (within a factor of 2) "
                  "at every temperature (beyond the paper)",
-                 found or "no stationary DEM view and MPR fit", _verdict(ok),
-                 "conduction/mpr_view.csv")
+                 found or "no stationary DEM view and MPR fit", combine(outcomes),
+                 "conduction/mpr_view.csv", "|k/k_fit - 1| < 10 % and 1/2 <= D/D_fit <= 2 "
+                 "at 2 s.e.")
 
 
 def near_wall_below_bulk(keff: list[dict], walls: list[dict] = ()) -> Claim:
-    """The near-wall slab conducts less than the bulk (Fig. 3c: THW vs MPR): the mean over
-    a run's slabs is below the bulk's, for every run and temperature.
+    """The near-wall slab conducts less than the bulk (Fig. 3c: THW vs MPR): 1 - near/bulk
+    of the means over a run's samples, at 2 standard errors of the ratio, for every run and
+    temperature.
 
     The bulk is the run's 5 D_p cube (THW-like) where its held faces lie at least
     ``WALL_INTERIOR_DP`` (2 D_p) from both walls. In a narrower channel (the demo's 6 D_p)
@@ -417,40 +648,40 @@ def near_wall_below_bulk(keff: list[dict], walls: list[dict] = ()) -> Claim:
     interior: dict = {}
     for r in walls:
         interior.setdefault((r["run"], r["temperature_K"]), []).append(_f(r["k_interior"]))
-    checks, replaced = [], 0
+    ratios, outcomes, replaced = [], [], 0
     for key, samples in groups.items():
         if "near_wall" not in samples or "bulk" not in samples:
             continue
-        near = float(np.mean([_f(r["k_eff"]) for r in samples["near_wall"]]))
+        near = mean_and_error([_f(r["k_eff"]) for r in samples["near_wall"]])
         edge = max(_f(r["size_Dp"]) for r in samples["bulk"])
         if key in interior and (gap.get(key[0], math.inf) - edge) / 2 < WALL_INTERIOR_DP:
-            bulk = float(np.mean(interior[key]))
+            bulk = mean_and_error(interior[key])
             replaced += 1
         else:
-            bulk = float(np.mean([_f(r["k_eff"]) for r in samples["bulk"]]))
-        checks.append(near / bulk)
-    ok = None if not checks else all(ratio < 1.0 for ratio in checks)
-    found = (f"mean near-wall/bulk k_eff from {min(checks):.2f} to {max(checks):.2f} over "
-             f"{len(checks)} runs x temperatures" if checks else "no samples")
+            bulk = mean_and_error([_f(r["k_eff"]) for r in samples["bulk"]])
+        q, e = ratio_error(*near, *bulk)
+        ratios.append(q)
+        outcomes.append(check(1.0 - q, e))
+    found = (f"mean near-wall/bulk k_eff from {min(ratios):.2f} to {max(ratios):.2f} over "
+             f"{len(ratios)} runs x temperatures" if ratios else "no samples")
     if replaced:
         found += (f" (bulk: the wall-to-wall interior k in {replaced}, where the cube's faces "
                   f"come within {WALL_INTERIOR_DP:g} D_p of a wall)")
     return Claim("near_wall_keff", "The near-wall bed conducts less than the bulk "
-                 "(DEM samples, Fig. 3c)", found, _verdict(ok), "conduction/keff.csv")
+                 "(DEM samples, Fig. 3c)", found, combine(outcomes), "conduction/keff.csv",
+                 "1 - k_near/k_bulk > 0 at 2 s.e.")
 
 
 def dem_keff_falls(keff: list[dict], sample: str = "near_wall") -> Claim:
     """The near-wall k_eff of the DEM packings falls with U (Fig. 3c, DEM+COMSOL, which the
-    paper finds "consistent with values measured by the MPR"): the fastest run's mean over
-    its slabs is below the stationary run's by more than their combined standard error, per
-    particle type and temperature; the errors count each slab position and wall once
-    (:func:`independent_samples`). The MPR claim above tests the fits of the sweeps; this
-    one tests the packings themselves. ``sample`` "near_wall" (the paper's 1.3 D_p slab)
-    or "mpr_depth" (3 D_p, what MPR probes; beyond the paper)."""
-    results = [(mat, _f(t), u, k0, k1, bool(k1 < k0 - e)) for (mat, t), u, k0, k1, e in
+    paper finds "consistent with values measured by the MPR"): the stationary minus the
+    fastest run's mean over its slabs, at 2 combined standard errors, per particle type and
+    temperature; the errors count each slab position and wall once
+    (:func:`independent_samples`). ``sample`` "near_wall" (the paper's 1.3 D_p slab) or
+    "mpr_depth" (3 D_p, what MPR probes; beyond the paper)."""
+    results = [(mat, _f(t), u, k0, k1, check(k0 - k1, e)) for (mat, t), u, k0, k1, e in
                _rest_and_fastest([r for r in keff if r["sample"] == sample], "k_eff",
                                  lambda r: (r["particles"], r["temperature_K"]))]
-    ok = None if not results else all(r[-1] for r in results)
     found = "; ".join(f"{m} {t - 273.15:.0f} °C: {k0:.3f} -> {k1:.3f} W/m/K (0 -> "
                       f"{u * 1e3:g} mm/s)" for m, t, u, k0, k1, _ in results)
     if sample == "near_wall":
@@ -459,8 +690,9 @@ def dem_keff_falls(keff: list[dict], sample: str = "near_wall") -> Claim:
         key, what = f"dem_keff_falls_{sample}", "(DEM slabs 3 D_p thick, the MPR probing " \
             "depth; beyond the paper)"
     return Claim(key, f"The near-wall k_eff of the DEM packings falls with flow velocity {what}",
-                 found or "no stationary and flowing DEM samples", _verdict(ok),
-                 "conduction/keff.csv")
+                 found or "no stationary and flowing DEM samples",
+                 combine(r[-1] for r in results), "conduction/keff.csv",
+                 "k(0) - k(U_top) > 0 at 2 combined s.e.")
 
 
 def network_tracks_voxel(checks: list[dict]) -> Claim:
@@ -470,18 +702,25 @@ def network_tracks_voxel(checks: list[dict]) -> Claim:
     must lie within two combined standard errors of the stationary run's, over the
     independent samples. The ratio is paired slab by slab, so the packings' own scatter
     cancels and a change of the ratio is the network's error in the trend that Fig. 3c
-    reports."""
-    results = [(mat, u, r0, r1, e, bool(abs(r1 - r0) <= 2.0 * e)) for mat, u, r0, r1, e in
+    reports. An equivalence test: it holds or does not hold (no inconclusive band), and
+    without two samples per run there is no error to test it with."""
+    results = [(mat, u, r0, r1, e, HOLDS if abs(r1 - r0) <= SIGMAS * e else FAILS)
+               for mat, u, r0, r1, e in
                _rest_and_fastest(checks, "ratio", lambda r: r["particles"])]
-    ok = None if not results or any(not math.isfinite(r[4]) for r in results) \
-        else all(r[-1] for r in results)
+    verdict = (NOT_TESTABLE if not results or any(not math.isfinite(r[4]) for r in results)
+               else combine(r[-1] for r in results))
     found = "; ".join(f"{m}: network/voxel {r0:.3f} at rest, {r1:.3f} at {u * 1e3:g} mm/s "
                       f"(change {r1 - r0:+.3f}, two combined standard errors {2 * e:.3f})"
                       for m, u, r0, r1, e, _ in results)
     return Claim("network_tracks_voxel", "The network's near-wall k_eff changes with U as "
                  "the resolved voxel solution's (the same slabs, k_s/k_g = 10; beyond the "
-                 "paper)", found or "no stationary and flowing DEM samples", _verdict(ok),
-                 "conduction/voxel_check.csv")
+                 "paper)", found or "no stationary and flowing DEM samples", verdict,
+                 "conduction/voxel_check.csv", "|ratio(U_top) - ratio(0)| <= 2 combined s.e.")
+
+
+#: The claims that test the MPR part: on a study's synthetic sweeps (built from the
+#: paper's numbers) they check the pipeline, not the physics.
+MPR_CLAIMS = ("keff_reduction", "dair_increase")
 
 
 def all_claims(folder: Path) -> list[Claim]:
@@ -494,13 +733,17 @@ def all_claims(folder: Path) -> list[Claim]:
 
     mpr = table("mpr/summary.csv")
     dem = table("micromechanics/summary.csv")
-    prof = table("micromechanics/profiles.csv")
+    layers = table("micromechanics/layers.csv")
+    readings = table("micromechanics/readings.csv")
+    fig4d = table("fig4d.csv")
     return [keff_reduction(mpr), dair_increase(mpr), coordination_falls(dem),
-            p_center_above_half(dem), fluctuation_peak(prof, dem), energy_exchange(prof, dem),
-            energy_exchange(prof, dem, "fluct"),
-            diffusion_explains_air_gap(table("fig4d.csv")),
-            trajectory_diffusion_explains_air_gap(table("fig4d.csv")),
-            packing_increment_explains_air_gap(table("fig4d.csv")),
+            p_center_above_half(layers, dem), p_center_above_rest(layers, dem),
+            fluctuation_peak(layers, dem), energy_exchange(layers, dem),
+            energy_exchange(layers, dem, "fluct"),
+            diffusion_explains_air_gap(fig4d, readings),
+            trajectory_diffusion_explains_air_gap(fig4d),
+            cross_particle_ratio(fig4d, readings),
+            packing_increment_explains_air_gap(fig4d),
             stationary_gap_is_the_packing(table("wall_gap.csv")),
             mpr_view_keff_falls(table("conduction/mpr_view.csv")),
             mpr_view_dair_rises(table("conduction/mpr_view.csv")),
@@ -510,3 +753,33 @@ def all_claims(folder: Path) -> list[Claim]:
             dem_keff_falls(table("conduction/keff.csv")),
             dem_keff_falls(table("conduction/keff.csv"), "mpr_depth"),
             network_tracks_voxel(table("conduction/voxel_check.csv"))]
+
+
+def conclusions(claims: list[Claim], synthetic_mpr: bool) -> list[str]:
+    """The report's "what this study shows", written from the computed verdicts only: one
+    sentence per verdict class, the MPR claims on synthetic sweeps set apart as pipeline
+    checks."""
+    by = {c.key: c for c in claims}
+    names = {v: [] for v in VERDICTS}
+    pipeline = []
+    for c in claims:
+        if synthetic_mpr and c.key in MPR_CLAIMS:
+            pipeline.append(c)
+        else:
+            names[c.verdict].append(c.key)
+    out = []
+    if pipeline:
+        out.append("Pipeline checks (the MPR sweeps are synthetic, built from the paper's "
+                   "numbers, so these verdicts test the fitting chain, not the physics): "
+                   + "; ".join(f"{c.key} {c.verdict}" for c in pipeline) + ".")
+    words = {HOLDS: "Tests of the physics that hold", FAILS: "Tests that do not hold",
+             INCONCLUSIVE: "Inconclusive (within 2 standard errors of the threshold, or "
+                           "changed by an equally defensible definition)",
+             NOT_TESTABLE: "Not testable with this study's data"}
+    for v in VERDICTS:
+        if names[v]:
+            out.append(f"{words[v]}: " + ", ".join(names[v]) + ".")
+    if "ld_vs_dair" in by and by["ld_vs_dair"].alternatives:
+        out.append("L_D against ΔD_air under the readings of Eq. 4: "
+                   + by["ld_vs_dair"].alternatives + ".")
+    return out

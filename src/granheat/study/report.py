@@ -31,6 +31,7 @@ class ReportContent:
     inputs: str
     figures: list[Figure] = field(default_factory=list)
     claims: list = field(default_factory=list)
+    conclusions: list[str] = field(default_factory=list)
     tables: list[tuple[str, str]] = field(default_factory=list)  # (title, csv path)
     timings: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
@@ -77,7 +78,8 @@ STYLE = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#2
 table{border-collapse:collapse;font-size:12px;margin:0.5em 0}
 td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}
 th{background:#f0f0f0}.holds{color:#060;font-weight:bold}
-.does-not-hold{color:#a00;font-weight:bold}.not-tested{color:#777}
+.does-not-hold{color:#a00;font-weight:bold}.inconclusive{color:#a60;font-weight:bold}
+.not-testable-here{color:#777}
 figure{display:inline-block;margin:0.5em;vertical-align:top;max-width:520px}
 figure img{max-width:520px}figcaption{font-size:12px}pre{background:#f7f7f7;padding:1em;
 overflow-x:auto;font-size:12px}"""
@@ -90,14 +92,25 @@ def render(content: ReportContent, folder: Path) -> str:
              f"<h1>{html.escape(content.title)}</h1>"]
     for note in content.notes:
         parts.append(f"<p><em>{html.escape(note)}</em></p>")
-    parts.append("<h2 id='claims'>The paper's claims</h2><table id='claims-table'>"
-                 "<tr><th>claim</th><th>granheat found</th><th>verdict</th><th>data</th></tr>")
+    if content.conclusions:
+        parts.append("<h2 id='shows'>What this study shows</h2><ul>"
+                     + "".join(f"<li>{html.escape(c)}</li>" for c in content.conclusions)
+                     + "</ul><p>Written from the verdicts below, not by hand.</p>")
+    parts.append("<h2 id='claims'>The paper's claims</h2><p>holds / does not hold: beyond "
+                 "2 standard errors of the rule's threshold; inconclusive: within them, or "
+                 "changed by an equally defensible definition (the other layer layout, "
+                 "another reading of Eq. 4: see 'alternatives'); not testable here: the "
+                 "study lacks the data, with the reason.</p><table id='claims-table'>"
+                 "<tr><th>claim</th><th>granheat found</th><th>verdict</th><th>data</th>"
+                 "<th>rule</th><th>alternatives</th></tr>")
+    left = "<td style='text-align:left'>"
     for c in content.claims:
         cls = c.verdict.replace(" ", "-")
-        parts.append(f"<tr data-key='{c.key}'><td style='text-align:left'>"
-                     f"{html.escape(c.claim)}</td><td style='text-align:left'>"
+        parts.append(f"<tr data-key='{c.key}'>{left}{html.escape(c.claim)}</td>{left}"
                      f"{html.escape(c.found)}</td><td class='{cls}'>{c.verdict}</td>"
-                     f"<td><a href='{c.source}'>{c.source}</a></td></tr>")
+                     f"<td><a href='{c.source}'>{c.source}</a></td>{left}"
+                     f"{html.escape(c.rule)}</td>{left}{html.escape(c.alternatives)}</td>"
+                     "</tr>")
     parts.append("</table>")
     parts.append("<h2>Figures</h2>")
     for fig in content.figures:

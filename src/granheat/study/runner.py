@@ -171,7 +171,7 @@ class StudyRun:
         part.interim_note = (f"INTERIM report: {len(finished)} of {len(self.dem_cases)} DEM "
                              f"cases had finished ({', '.join(c[2] for c in finished)}); not "
                              f"yet: {', '.join(missing) or 'none'}. Claims that need those "
-                             "read 'not tested'. Written " +
+                             "read 'not testable here'. Written " +
                              time.strftime("%Y-%m-%d %H:%M:%S") + ".")
         for step in self.STEPS:
             if step != "dem":

@@ -406,10 +406,20 @@ def _analyses(run):
     return out
 
 
+#: The layer columns of micromechanics/layers.csv (each with ``_err``).
+LAYER_COLUMNS = ("solid_fraction", "v_fluct_x", "v_fluct_y", "v_fluct_z", "D_yy",
+                 "D_yy_isotropic", "P_center", "E_trans", "E_rot", "E_trans_fluct_xy",
+                 "E_rot_fluct", "coordination", "particles_per_frame")
+
+
 def step_micromechanics(run) -> None:
-    """Profiles, first-layer values, L_D and the predicted D_air of every DEM run."""
+    """Profiles, first-layer values, L_D and the predicted D_air of every DEM run; the
+    layers of every layout (layers.csv) and L_D under every reading of Eq. 4
+    (readings.csv)."""
+    from granheat.micromechanics.layers import LAYOUTS, layer_table
     from granheat.micromechanics.pipeline import write_profiles_csv
     from granheat.micromechanics.plots import save_all
+    from granheat.micromechanics.readings import eq4_readings
 
     results = _analyses(run)
     out = run.folder / "micromechanics"
@@ -417,6 +427,20 @@ def step_micromechanics(run) -> None:
     write_profiles_csv(out / "profiles.csv", analyses)
     rows = [{"particles": p, "U_target_m_s": u, **a.summary()} for p, u, a in results]
     write_text(out / "summary.csv", _csv(rows))
+    layers, readings = [], []
+    for p, u, a in results:
+        base = {"run": a.label, "particles": p, "U_target_m_s": u}
+        for name in LAYOUTS:
+            layers += [{**base, "layout": name, **row}
+                       for row in layer_table(a.profiles, name, LAYER_COLUMNS)]
+        prof = a.profiles
+        end = float(prof.edges[-1])
+        bulk = prof.layer(end - prof.diameter, end)["solid_fraction"][0]
+        readings += [{**base, "U_m_s": a.velocity, **r} for r in eq4_readings(
+            a.first_layer, bulk, prof.diameter, prof.restitution,
+            a.velocity if math.isfinite(a.diffusion_length) else math.nan, a.velocity_err)]
+    write_text(out / "layers.csv", _csv(layers))
+    write_text(out / "readings.csv", _csv(readings))
     save_all(analyses, out)
 
 
@@ -660,51 +684,97 @@ def step_comparison(run) -> None:
                 d.setdefault(float(r["velocity_m_s"]), []).append(float(r["mean"]))
         if 0.0 not in d:
             continue
-        d0 = float(np.mean(d[0.0]))
+        d0, e0 = _mean_se(d[0.0])
         g0 = packing_gap.get((p, 0.0), (math.nan, math.nan))
         for r in dem:
             u = float(r["U_target_m_s"])
             if r["particles"] == p and u > 0 and u in d:
                 g = packing_gap.get((p, u), (math.nan, math.nan))
-                rows.append({"particles": p, "U_m_s": u, "L_D_m": float(r["L_D_m"]),
+                du, eu = _mean_se(d[u])
+                rows.append({"particles": p, "U_m_s": u, "L_D_m": _num(r["L_D_m"]),
                              "dD_air_packing_m": g[0] - g0[0],
                              "dD_air_packing_m_err": math.hypot(g[1], g0[1]),
                              "L_D_m_err": _num(r["L_D_m_err"]),
                              "L_D_msd_m": _num(r["L_D_msd_m"]),
                              "L_D_msd_m_err": _num(r["L_D_msd_m_err"]),
-                             "dD_air_m": float(np.mean(d[u])) - d0,
-                             "dD_air_m_std": float(np.std(d[u], ddof=1)) if len(d[u]) > 1
-                             else math.nan})
+                             "dD_air_m": du - d0, "dD_air_m_err": math.hypot(eu, e0),
+                             "notes": r.get("notes", "")})
+    band = _reading_band(folder / "micromechanics" / "readings.csv")
     fig, ax = plt.subplots(figsize=(5, 3.8))
-    for p in study.particles:
+    for i, p in enumerate(study.particles):
         pts = [r for r in rows if r["particles"] == p]
+        colour = f"C{i}"
+        if p in band:
+            bu, lo, hi = band[p]
+            ax.fill_between(bu * 1e3, lo * 1e6, hi * 1e6, color=colour, alpha=0.15, lw=0,
+                            label=f"{p}: L_D, the readings of Eq. 4")
         if pts:
             u = np.array([r["U_m_s"] for r in pts]) * 1e3
             ax.errorbar(u, [r["L_D_m"] * 1e6 for r in pts],
                         yerr=[np.nan_to_num(r["L_D_m_err"]) * 1e6 for r in pts], fmt="o-",
-                        capsize=2, label=f"{p}: L_D (DEM, Eq. 6)")
+                        color=colour, capsize=2, label=f"{p}: L_D (DEM, Eq. 6)")
             ax.errorbar(u, [r["L_D_msd_m"] * 1e6 for r in pts],
                         yerr=[np.nan_to_num(r["L_D_msd_m_err"]) * 1e6 for r in pts],
-                        fmt="D:", capsize=2, mfc="none",
-                        label=f"{p}: L_D with the MSD's D_yy (DEM)")
+                        fmt="D:", color=colour, capsize=2, mfc="none",
+                        label=f"{p}: L_D with the MSD's D_yy at D_p/U (DEM)")
             ax.errorbar(u, [r["dD_air_m"] * 1e6 for r in pts],
-                        yerr=[np.nan_to_num(r["dD_air_m_std"]) * 1e6 for r in pts], fmt="s--",
-                        capsize=2, label=f"{p}: ΔD_air (MPR)")
+                        yerr=[np.nan_to_num(r["dD_air_m_err"]) * 1e6 for r in pts], fmt="s--",
+                        color=colour, capsize=2, label=f"{p}: ΔD_air (MPR)")
             ax.errorbar(u, [r["dD_air_packing_m"] * 1e6 for r in pts],
                         yerr=[np.nan_to_num(r["dD_air_packing_m_err"]) * 1e6 for r in pts],
-                        fmt="v-.", capsize=2, mfc="none",
+                        fmt="v-.", color=colour, capsize=2, mfc="none",
                         label=f"{p}: ΔD_air of the packing's wall resistance (DEM)")
+    ratio = _cross_particle_text(rows)
+    if ratio:
+        ax.set_title(ratio, fontsize=7)
     ax.set_xlabel("U (mm/s)")
     ax.set_ylabel("length (µm)")
-    if rows:
-        ax.legend(fontsize=7, frameon=False)
+    if rows or band:
+        ax.legend(fontsize=6, frameon=False)
     fig.tight_layout()
     save_figure(fig, folder / "figures" / "fig4d.png")
     plt.close(fig)
     write_text(folder / "fig4d.csv", _csv(rows, ["particles", "U_m_s", "L_D_m", "L_D_m_err",
                                                  "L_D_msd_m", "L_D_msd_m_err", "dD_air_m",
-                                                 "dD_air_m_std", "dD_air_packing_m",
-                                                 "dD_air_packing_m_err"]))
+                                                 "dD_air_m_err", "dD_air_packing_m",
+                                                 "dD_air_packing_m_err", "notes"]))
+
+
+def _mean_se(values) -> tuple[float, float]:
+    """Mean and standard error of replicate fits (0 for a single one)."""
+    v = np.asarray(values, float)
+    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else 0.0
+
+
+def _reading_band(path: Path) -> dict:
+    """{particles: (U [m/s], lowest L_D [m], highest L_D [m])} over the readings of Eq. 4
+    in readings.csv, per flowing velocity (the band of Fig. 4d)."""
+    from granheat.study.claims import read_csv
+
+    if not path.exists():
+        return {}
+    by: dict = {}
+    for r in read_csv(path):
+        L = _num(r["L_D_m"])
+        if math.isfinite(L) and float(r["U_target_m_s"]) > 0:
+            by.setdefault(r["particles"], {}).setdefault(float(r["U_target_m_s"]), []).append(L)
+    return {p: (np.array(sorted(v)), np.array([min(v[u]) for u in sorted(v)]),
+                np.array([max(v[u]) for u in sorted(v)])) for p, v in by.items()}
+
+
+def _cross_particle_text(rows: list[dict]) -> str:
+    """The title of Fig. 4d: L_D and ΔD_air of one particle type over another's at each
+    common velocity (the cross-particle claim)."""
+    by = {(r["particles"], r["U_m_s"]): r for r in rows}
+    parts = []
+    for u in sorted({u for _, u in by}):
+        types = sorted(p for p, uu in by if uu == u)
+        for b in types[1:]:
+            ra, rb = by[(types[0], u)], by[(b, u)]
+            parts.append(f"{u * 1e3:g} mm/s: L_D {types[0]}/{b} = "
+                         f"{ra['L_D_m'] / rb['L_D_m']:.2f}, ΔD_air "
+                         f"{ra['dD_air_m'] / rb['dD_air_m']:.2f}")
+    return "; ".join(parts)
 
 
 #: The series of the k_eff(T) figure: (sample of the means, marker, colour), as in Fig. 3c.
@@ -920,13 +990,17 @@ def _dem_run_times(run) -> float:
 
 def step_report(run) -> None:
     """claims.csv and the self-contained report.html."""
-    from granheat.study.claims import all_claims
+    from granheat.study.claims import all_claims, conclusions
     from granheat.study.report import Figure, ReportContent, write_report
 
     folder = run.folder
     claims = all_claims(folder)
     write_text(folder / "claims.csv", _csv([c.__dict__ for c in claims],
-                                           ["key", "claim", "found", "verdict", "source"]))
+                                           ["key", "claim", "found", "verdict", "source",
+                                            "rule", "alternatives"]))
+    mpr = run.study.mpr
+    synthetic = len(mpr.sweeps) < (len(run.study.particles) * len(mpr.temperatures)
+                                   * len(mpr.velocities))
     figures = []
     for p in run.study.particles:
         for t in run.study.mpr.temperatures:
@@ -945,7 +1019,7 @@ def step_report(run) -> None:
     title = f"granheat study: {run.study.name}" + (" (INTERIM)" if run.interim_note else "")
     content = ReportContent(
         title=title, inputs=run.inputs_text, figures=figures,
-        claims=claims,
+        claims=claims, conclusions=conclusions(claims, synthetic),
         tables=[("MPR fits (summary over replicates)", "mpr/summary.csv"),
                 ("DEM runs: first-layer values, L_D, D_air, coordination",
                  "micromechanics/summary.csv"),
@@ -955,6 +1029,9 @@ def step_report(run) -> None:
                 ("Near-wall slabs, network against the voxel solution",
                  "conduction/voxel_check.csv"),
                 ("Fig. 4d data", "fig4d.csv"),
+                ("Layers of every layout (the claims use 'paper')",
+                 "micromechanics/layers.csv"),
+                ("L_D under every reading of Eq. 4", "micromechanics/readings.csv"),
                 ("DEM run times, summed over every session that ran them", DEM_TIMES)],
         timings=timings,
         notes=["MPR sweeps are SYNTHETIC unless the study names measured files: the forward "
