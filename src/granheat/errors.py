@@ -24,3 +24,8 @@ class FitError(GranheatError):
 
 class EngineError(GranheatError):
     """The simulation engine (LAMMPS) is missing, failed or produced invalid state."""
+
+
+class OutputError(GranheatError):
+    """An output file or folder cannot be written: a path that is a folder (or a file where a
+    folder is needed), no permission, a full disk, a figure format matplotlib does not write."""

@@ -32,6 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from granheat.errors import DataError
+from granheat.inputs import read_text, readable_file
 from granheat.outputs import atomic_path
 
 FORMAT = "granheat-packing"
@@ -327,10 +328,7 @@ def _read_csv(path: Path) -> Packing:
     rows = []
     ids = []
     header = None
-    try:
-        lines = path.read_text().splitlines()
-    except UnicodeDecodeError as exc:
-        raise DataError(f"{path}: not a text file") from exc
+    lines = read_text(path).splitlines()
     for lineno, raw in enumerate(lines, start=1):
         line = raw.strip()
         if not line:
@@ -406,9 +404,7 @@ def _read_npz(path: Path) -> Packing:
 
 def read_packing(path) -> Packing:
     """Read a packing from ``.csv`` or ``.npz`` (format in the module docstring), SI units."""
-    path = Path(path)
-    if not path.is_file():
-        raise DataError(f"{path}: no such file")
+    path = readable_file(path)
     if path.suffix.lower() == ".csv":
         return _read_csv(path)
     if path.suffix.lower() == ".npz":

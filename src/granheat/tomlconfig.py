@@ -10,19 +10,19 @@ import tomllib
 from pathlib import Path
 
 from granheat.errors import ConfigError
+from granheat.inputs import read_text
 from granheat.units import to_si
 
 _MISSING = object()
 
 
 def load_toml(path) -> dict:
-    """Parse a TOML file, turning syntax and I/O errors into :class:`ConfigError`."""
+    """Parse a TOML file, turning syntax and I/O errors into :class:`ConfigError` (the file
+    passes :func:`granheat.inputs.read_text`)."""
     path = Path(path)
+    text = read_text(path, ConfigError)
     try:
-        with path.open("rb") as handle:
-            return tomllib.load(handle)
-    except FileNotFoundError as exc:
-        raise ConfigError(f"{path}: no such file") from exc
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML ({exc})") from exc
 

@@ -21,11 +21,11 @@ and ``metadata["wall_axis"]`` name the flow and wall-normal axes (0, 1, 2 = x, y
 
 import json
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from granheat.errors import DataError
+from granheat.inputs import readable_file
 
 FORMAT = "granheat-trajectory"
 VERSION = 1
@@ -97,7 +97,7 @@ def read_metadata(path) -> dict:
     """The run metadata of a granheat HDF5 trajectory."""
     import h5py
 
-    path = Path(path)
+    path = readable_file(path)
     try:
         with h5py.File(path, "r") as h5:
             if h5.attrs.get("format") != FORMAT:
@@ -105,13 +105,19 @@ def read_metadata(path) -> dict:
             return json.loads(h5.attrs["metadata"])
     except OSError as exc:
         raise DataError(f"{path}: cannot open as HDF5 ({exc})") from exc
+    except (KeyError, TypeError, ValueError) as exc:
+        raise DataError(f"{path}: its metadata attribute is missing or not JSON") from exc
 
 
 def count_frames(path) -> int:
     import h5py
 
-    with h5py.File(path, "r") as h5:
-        return len(h5["frames"]) if "frames" in h5 else 0
+    path = readable_file(path)
+    try:
+        with h5py.File(path, "r") as h5:
+            return len(h5["frames"]) if "frames" in h5 else 0
+    except OSError as exc:
+        raise DataError(f"{path}: cannot open as HDF5 ({exc})") from exc
 
 
 def read_frames(path, start: int = 0, stop: int | None = None, step: int = 1):
@@ -120,11 +126,19 @@ def read_frames(path, start: int = 0, stop: int | None = None, step: int = 1):
 
     read_metadata(path)
     with h5py.File(path, "r") as h5:
+        if "frames" not in h5:
+            raise DataError(f"{path}: no frames group")
         names = sorted(h5["frames"])[start:stop:step]
         for name in names:
             g = h5["frames"][name]
-            extra = {attr: (g[key][()] if key in g else None) for key, attr in _OPTIONAL.items()}
-            yield Frame(time=float(g.attrs["time"]), step=int(g.attrs["step"]),
-                        ids=g["id"][()], types=g["type"][()], positions=g["position"][()],
-                        radii=g["radius"][()], box=g["box"][()], periodic=g["periodic"][()],
-                        **extra)
+            try:
+                extra = {attr: (g[key][()] if key in g else None)
+                         for key, attr in _OPTIONAL.items()}
+                frame = Frame(time=float(g.attrs["time"]), step=int(g.attrs["step"]),
+                              ids=g["id"][()], types=g["type"][()],
+                              positions=g["position"][()], radii=g["radius"][()],
+                              box=g["box"][()], periodic=g["periodic"][()], **extra)
+            except (KeyError, TypeError, ValueError, OSError) as exc:
+                raise DataError(f"{path}: frame {name}: missing or malformed data "
+                                f"({' '.join(str(exc).split())})") from exc
+            yield frame

@@ -209,6 +209,7 @@ def lockin_command(
     """Digital lock-in of raw detector records into a sweep CSV (amplitude, phase, errors)."""
     import numpy as np
 
+    from granheat.inputs import read_text
     from granheat.mpr.calibration import DetectorCalibration
     from granheat.mpr.lockin import lockin, read_time_series
     from granheat.mpr.sweep_data import SweepData, write_sweep
@@ -216,11 +217,11 @@ def lockin_command(
     cal = None
     if detector_calibration:
         try:
-            d = json.loads(Path(detector_calibration).read_text())
+            d = json.loads(read_text(detector_calibration, ConfigError))
             cal = DetectorCalibration(d["gain_K_per_V"], d["offset_K"],
                                       np.array(d["covariance"]), d["residual_std_K"],
                                       d["n_points"], "scaled" in d["noise_model"])
-        except (OSError, KeyError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"{detector_calibration}: not a detector calibration JSON "
                               f"({exc})") from exc
     rows = []

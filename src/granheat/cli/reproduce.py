@@ -20,6 +20,7 @@ def reproduce(
 ):
     """Run a study end to end and write report.html plus the CSV behind every figure."""
     from granheat.errors import ConfigError
+    from granheat.inputs import read_text
     from granheat.study.config import preset_study, quick_version, read_study
     from granheat.study.runner import StudyRun
 
@@ -31,7 +32,7 @@ def reproduce(
         text = f"preset {preset}\n"
     else:
         study = read_study(study_file)
-        text = study_file.read_text()
+        text = read_text(study_file, ConfigError)
     if quick:
         study = quick_version(study)
         text += "\n(--quick: reduced version)\n"

@@ -37,6 +37,7 @@ import numpy as np
 from granheat.dem import deck
 from granheat.dem.engine import EngineError, Session, library_path
 from granheat.dem.recipe import Recipe, load_recipe, recipe_from_dict, recipe_to_data
+from granheat.dem.state import read_state
 from granheat.errors import ConfigError
 from granheat.micromechanics.profiles import transit_velocity
 from granheat.outputs import atomic_path, write_text
@@ -124,7 +125,7 @@ class DemRun:
         self.progress = progress
         self.stop_after_frames = stop_after_frames
         path = self.folder / STATE
-        self.state = json.loads(path.read_text()) if path.exists() else {
+        self.state = read_state(path) if path.exists() else {
             "phase": "settle", "step": 0, "frames": 0, "restart": None, "interval": None,
             "solid_fraction": None, "surface": None, "blocks": [], "frame_velocity": [],
             "flow_start_step": None}
@@ -650,7 +651,7 @@ def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     """
     source = Path(source)
     recipe = load_recipe(source / RECIPE)
-    state = json.loads((source / STATE).read_text()) if (source / STATE).is_file() else {}
+    state = read_state(source / STATE) if (source / STATE).is_file() else {}
     if recipe.kind != "channel" or recipe.flow.stop:
         raise ConfigError(f"{source}: not a flowing channel run (a stopped channel is forked "
                           "from the flowing run it stops)")

@@ -7,13 +7,13 @@ target, the frames written, the load balance and the throughput of the last chec
 interval, with the least remaining wall time that follows from them.
 """
 
-import json
 from pathlib import Path
 
 from granheat.dem import deck
 from granheat.dem.presets import estimate_run_time, estimated_steps
 from granheat.dem.recipe import load_recipe
 from granheat.dem.run import RECIPE, STATE
+from granheat.dem.state import read_state
 from granheat.errors import ConfigError
 
 
@@ -24,14 +24,7 @@ def _read_state(folder: Path) -> dict:
             return {"phase": "settle", "step": 0, "frames": 0, "blocks": []}
         raise ConfigError(f"{folder}: not a DEM run folder (no {RECIPE} or {STATE}; "
                           "start one with `granheat dem run`)")
-    try:
-        state = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{path}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
-    for key in ("phase", "step", "frames", "blocks"):
-        if key not in state:
-            raise ConfigError(f"{path}: missing key {key!r}")
-    return state
+    return {"blocks": [], **read_state(path)}
 
 
 def _least_steps_left(state: dict, recipe, plan) -> int:

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from granheat.errors import ConfigError, DataError
+from granheat.inputs import decode_line, readable_file
 from granheat.trajectory import Frame
 from granheat.units import to_si
 
@@ -69,18 +70,13 @@ class DumpUnits:
 
 def _frames_raw(path: Path):
     """Yield (line number, timestep, time, box (3,2), flags (3,), columns, rows text)."""
-    try:
-        handle = path.open("r")
-    except OSError as exc:
-        raise DataError(f"{path}: cannot open ({exc})") from exc
-    with handle:
+    with readable_file(path).open("rb") as handle:
         lineno = 0
 
         def line():
             nonlocal lineno
-            text = handle.readline()
             lineno += 1
-            return text
+            return decode_line(handle.readline(), path, lineno)
 
         text = line()
         while text:
@@ -154,7 +150,7 @@ def dump_walls(path, units: DumpUnits = DumpUnits(), axis: int | None = None):
 def count_dump_frames(path) -> int:
     """Number of frames in a dump (counts 'ITEM: TIMESTEP' lines) [-]."""
     n = 0
-    with Path(path).open("rb") as handle:
+    with readable_file(path).open("rb") as handle:
         for text in handle:
             n += text.startswith(b"ITEM: TIMESTEP")
     return n

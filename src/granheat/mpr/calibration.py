@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from granheat.errors import ConfigError, DataError, FitError
+from granheat.inputs import read_text
 from granheat.mpr.case import Bed, Case, Detector, Layer, Source, Surface, validate
 from granheat.mpr.sweep_data import SweepData
 
@@ -107,11 +108,8 @@ def read_detector_pairs(path):
     from pathlib import Path
 
     path = Path(path)
-    try:
-        lines = [(i + 1, ln) for i, ln in enumerate(path.read_text().splitlines())
-                 if ln.strip() and not ln.strip().startswith("#")]
-    except FileNotFoundError as exc:
-        raise DataError(f"{path}: no such file") from exc
+    lines = [(i + 1, ln) for i, ln in enumerate(read_text(path).splitlines())
+             if ln.strip() and not ln.strip().startswith("#")]
     if len(lines) < 2:
         raise DataError(f"{path}: no data")
     cols = [c.strip() for c in next(csv.reader([lines[0][1]]))]

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from granheat.errors import DataError
+from granheat.inputs import read_text
 
 
 @dataclass(frozen=True)
@@ -185,10 +186,7 @@ def read_time_series(path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, f
     from pathlib import Path
 
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except FileNotFoundError as exc:
-        raise DataError(f"{path}: no such file") from exc
+    lines = read_text(path).splitlines()
     header = [ln.strip()[1:] for ln in lines if ln.strip().startswith("#")]
     frequency = None
     if header:

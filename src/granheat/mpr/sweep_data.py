@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from granheat.errors import ConfigError, DataError
+from granheat.inputs import read_text
 from granheat.outputs import write_text
 from granheat.tomlconfig import Table
 
@@ -154,10 +155,7 @@ def read_sweep(path, *, combine: str = "mean") -> SweepData:
     if combine not in COMBINE:
         raise ConfigError(f"combine must be one of {COMBINE}, got {combine!r}")
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError as exc:
-        raise DataError(f"{path}: no such file") from exc
+    text = read_text(path)
     header_text, lines = _split_header(text)
     sidecar = path.with_suffix(".toml")
     meta_dict = {}
@@ -171,7 +169,7 @@ def read_sweep(path, *, combine: str = "mean") -> SweepData:
             raise DataError(f"{path}: metadata both in the header block and in {sidecar}; "
                             "keep one")
         try:
-            meta_dict = tomllib.loads(sidecar.read_text())
+            meta_dict = tomllib.loads(read_text(sidecar))
         except tomllib.TOMLDecodeError as exc:
             raise DataError(f"{sidecar}: not valid TOML ({exc})") from exc
         metadata = _metadata(meta_dict, str(sidecar))
