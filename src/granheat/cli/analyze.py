@@ -115,28 +115,36 @@ def analyze(
         AnalysisOptions,
         ContactCriterion,
         DumpUnits,
+    )
+    from granheat.outputs import transaction
+
+    summary = summary or out.with_name(f"{out.stem}_summary.csv")
+    with transaction(files=[out, summary], folders=[plot, samples]):
+        _analyze(runs, out, summary, plot, samples, AnalysisOptions(
+            wall_axis=wall_axis, flow_axis=flow_axis, walls=_walls(wall) if wall else None,
+            fold=fold, bin_width=_si(bin_width, "m", "--bin-width"),
+            y_max=_si(y_max, "m", "--y-max"), diameter=_si(diameter, "m", "--diameter"),
+            density=to_si(density, "kg/m^3", "--density"), restitution=restitution,
+            temperature=temperature,
+            contacts=ContactCriterion(contacts, to_si(gap_tolerance, "m", "--gap-tolerance")),
+            window=_windows(window) or None, n_blocks=blocks, start=start, stop=stop, step=step,
+            msd_max_lag=msd_lag, units=DumpUnits.parse(units, length_unit, time_unit),
+            dt=_si(dt, "s", "--dt"), radius=_si(radius, "m", "--radius"),
+            velocity=_si(velocity, "m/s", "--velocity"),
+            d_air_stationary=_si(d_air0, "m", "--d-air0"),
+            d_air_stationary_err=to_si(d_air0_err, "m", "--d-air0-err")))
+
+
+def _analyze(runs, out: Path, summary: Path, plot, samples, options) -> None:
+    from granheat.micromechanics import (
         analyze_run,
         cut_samples,
         write_profiles_csv,
         write_summary_csv,
     )
 
-    options = AnalysisOptions(
-        wall_axis=wall_axis, flow_axis=flow_axis, walls=_walls(wall) if wall else None,
-        fold=fold, bin_width=_si(bin_width, "m", "--bin-width"),
-        y_max=_si(y_max, "m", "--y-max"), diameter=_si(diameter, "m", "--diameter"),
-        density=to_si(density, "kg/m^3", "--density"), restitution=restitution,
-        temperature=temperature,
-        contacts=ContactCriterion(contacts, to_si(gap_tolerance, "m", "--gap-tolerance")),
-        window=_windows(window) or None, n_blocks=blocks, start=start, stop=stop, step=step,
-        msd_max_lag=msd_lag, units=DumpUnits.parse(units, length_unit, time_unit),
-        dt=_si(dt, "s", "--dt"), radius=_si(radius, "m", "--radius"),
-        velocity=_si(velocity, "m/s", "--velocity"),
-        d_air_stationary=_si(d_air0, "m", "--d-air0"),
-        d_air_stationary_err=to_si(d_air0_err, "m", "--d-air0-err"))
     analyses = [analyze_run(run, options, progress=True) for run in runs]
     write_profiles_csv(out, analyses)
-    summary = summary or out.with_name(f"{out.stem}_summary.csv")
     write_summary_csv(summary, analyses)
     for a in analyses:
         fl = a.first_layer["D_yy"]

@@ -7,6 +7,9 @@ import typer
 
 from granheat.units import to_si
 
+#: the most MPI ranks a run may ask for
+MAX_RANKS = 4096
+
 app = typer.Typer(help="DEM on LAMMPS: recipes, runs with checkpoints, resume, export.",
                   no_args_is_help=True)
 
@@ -30,7 +33,8 @@ def run_command(
     recipe: str = typer.Argument(..., help="Recipe TOML file or preset name (demo, "
                                            "paper-hsp-40-70, paper-cp-40-100, bed-hsp-40-70)."),
     out: Path = typer.Option(..., "--out", help="New run folder."),
-    np_ranks: int = typer.Option(1, "--np", help="MPI ranks (mpirun -np N)."),
+    np_ranks: int = typer.Option(1, "--np", min=1, max=MAX_RANKS,
+                                  help="MPI ranks (mpirun -np N)."),
     velocity: str = typer.Option(None, help="Target velocity of a channel preset, "
                                             "e.g. '5 mm/s'."),
     quiet: bool = typer.Option(False, help="No progress bar."),
@@ -38,7 +42,9 @@ def run_command(
     """Run RECIPE into a new folder OUT (frames.h5, checkpoints, state.json)."""
     from granheat.dem.presets import estimate_run_time
     from granheat.dem.run import run_recipe
+    from granheat.outputs import check_folder
 
+    check_folder(out)
     r = _recipe(recipe, velocity)
     estimate = estimate_run_time(r, ranks=np_ranks)
     typer.echo(f"granheat dem: {r.name}: estimated run time {estimate / 3600:.2f} h "
@@ -50,8 +56,9 @@ def run_command(
 @app.command("resume")
 def resume_command(
     run_dir: Path = typer.Argument(..., help="Run folder of an interrupted run."),
-    np_ranks: int = typer.Option(1, "--np", help="MPI ranks (use the same as before for the "
-                                                 "same trajectory)."),
+    np_ranks: int = typer.Option(1, "--np", min=1, max=MAX_RANKS,
+                                  help="MPI ranks (use the same as before for the same "
+                                       "trajectory)."),
     quiet: bool = typer.Option(False, help="No progress bar."),
 ):
     """Continue the run in RUN_DIR from its last checkpoint."""
@@ -69,7 +76,8 @@ def stop_command(
     frames: int = typer.Option(None, help="Frames of the bed at rest (default: the "
                                           "flowing run's)."),
     interval: str = typer.Option(None, help="Time between those frames, e.g. '5 ms'."),
-    np_ranks: int = typer.Option(1, "--np", help="MPI ranks (mpirun -np N)."),
+    np_ranks: int = typer.Option(1, "--np", min=1, max=MAX_RANKS,
+                                  help="MPI ranks (mpirun -np N)."),
     quiet: bool = typer.Option(False, help="No progress bar."),
 ):
     """Stop the steady channel FLOWING into a bed at rest in OUT.
@@ -77,7 +85,9 @@ def stop_command(
     Shuts the outlet at FLOWING's last checkpoint, lets the bed come to rest and samples it:
     a stationary bed with the flow's packing history."""
     from granheat.dem.run import fork_stopped, resume_run
+    from granheat.outputs import check_folder
 
+    check_folder(out)
     sampling = {}
     if frames is not None:
         sampling["frames"] = frames
@@ -120,7 +130,9 @@ def export_command(
 ):
     """Export the frames as a LAMMPS text dump (opens in OVITO and ParaView)."""
     from granheat.dem.export import write_lammps_dump
+    from granheat.outputs import check_file
 
+    check_file(out)
     source = run_dir / "frames.h5" if run_dir.is_dir() else run_dir
     typer.echo(str(write_lammps_dump(source, out)))
 

@@ -15,19 +15,22 @@ _POINTS = typer.Option(None, "--points", help="Points along the channel (default
 _DESIGN = typer.Argument(..., help="Design file (TOML); `hx size` needs its [size] table.")
 
 
-def _load(design_file: Path, method, points):
+def _load(design_file: Path, out: Path, method, points):
     from granheat.hx.design import read_design
+    from granheat.outputs import check_folder
 
     loaded = read_design(design_file)
+    check_folder(out)
     return loaded, method or loaded.method, points or loaded.points
 
 
 def _write(out: Path, name: str, summary: dict, figures: dict) -> None:
-    from granheat.outputs import save_figure, write_text
+    from granheat.outputs import save_figure, transaction, write_text
 
-    write_text(out / f"{name}.json", json.dumps(summary, indent=2) + "\n")
-    for filename, fig in figures.items():
-        save_figure(fig, out / filename)
+    with transaction(folders=[out]):
+        write_text(out / f"{name}.json", json.dumps(summary, indent=2) + "\n")
+        for filename, fig in figures.items():
+            save_figure(fig, out / filename)
 
 
 def _rating_figures(rating):
@@ -51,7 +54,7 @@ def rate_command(design_file: Path = _DESIGN,
     """Rate a design: local and mean h, Nusselt number, bulk temperature, outlet."""
     from granheat.hx.channel import rate
 
-    loaded, method, points = _load(design_file, method, points)
+    loaded, method, points = _load(design_file, out, method, points)
     rating = rate(loaded.design, method=method, points=points)
     typer.echo(rating.report())
     _write(out, "rating", rating.summary(), _rating_figures(rating))
@@ -65,7 +68,7 @@ def size_command(design_file: Path = _DESIGN,
     from granheat.errors import ConfigError
     from granheat.hx.sizing import size
 
-    loaded, method, points = _load(design_file, method, points)
+    loaded, method, points = _load(design_file, out, method, points)
     if loaded.size is None:
         raise ConfigError(f"{design_file}: size: missing [size] table (solve_for and "
                           "outlet_temperature or duty)")
@@ -88,7 +91,7 @@ def sensitivity_command(design_file: Path = _DESIGN,
     from granheat.hx.sensitivity import default_gaps, sensitivity
     from granheat.hx.sizing import target_temperature
 
-    loaded, method, points = _load(design_file, method, points)
+    loaded, method, points = _load(design_file, out, method, points)
     design = loaded.design
     particles = design.bed.name
     gaps = default_gaps(design, paper_d_air(particles, "stationary"),

@@ -26,6 +26,15 @@ def keff(
     periodic the two box faces are held as isothermal planes, as in the paper's COMSOL
     model (Fig. 3b): a wall at a face is the wall, a face without one cuts the bed, and L
     is the box length along the direction (docs/conduction.md)."""
+    from granheat.outputs import transaction
+
+    with transaction(files=[table], figures=[figure]):
+        _keff(packings, temperature, direction, model, particles, resolution, as_json,
+              table, figure)
+
+
+def _keff(packings, temperature, direction, model, particles, resolution, as_json, table,
+          figure) -> None:
     from granheat.conduction.temperature_dependence import (
         keff_vs_temperature,
         plot_keff_temperature,
@@ -87,9 +96,11 @@ def wall_gap(
     from granheat.conduction.properties import bed_properties
     from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resistance
     from granheat.errors import ConfigError
-    from granheat.outputs import write_text
+    from granheat.outputs import check_file, write_text
     from granheat.packing import read_packing
 
+    if table is not None:
+        check_file(table)
     if not (interior >= 0.0):
         raise ConfigError(f"--interior {interior!r}: expected a number of diameters >= 0")
     if model not in ("network", "voxel"):

@@ -42,13 +42,20 @@ def simulate_command(
 ):
     """Compute the surface-temperature response of a case over its frequency sweep."""
     from granheat.errors import ConfigError
-    from granheat.mpr.case import read_case
-    from granheat.mpr.forward import sweep
-    from granheat.mpr.presets import paper_case
+    from granheat.outputs import transaction
 
     if (case_file is None) == (preset is None):
         raise ConfigError("give a CASE file or --preset"
                           + (", not both" if case_file is not None else ""))
+    with transaction(files=[out], figures=[plot]):
+        _simulate(case_file, preset, temperature, velocity, out, plot, rtol)
+
+
+def _simulate(case_file, preset, temperature, velocity, out, plot, rtol) -> None:
+    from granheat.mpr.case import read_case
+    from granheat.mpr.forward import sweep
+    from granheat.mpr.presets import paper_case
+
     if preset is not None:
         t = to_si(temperature, "K", "--temperature")
         u = to_si(velocity, "m/s", "--velocity")

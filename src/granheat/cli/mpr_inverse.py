@@ -15,6 +15,7 @@ from typing import Annotated
 import typer
 
 from granheat.errors import ConfigError
+from granheat.outputs import transaction
 from granheat.units import to_si
 
 
@@ -79,28 +80,30 @@ def fit_command(
     from granheat.mpr.sweep_data import read_sweep
     from granheat.outputs import save_figure
 
-    sweep = read_sweep(data, combine="keep" if keep_replicates else "mean")
-    model = read_case(case)
-    budget_arg = None
-    if budget:
-        budget_arg = "default" if budget.strip() == "default" else _pairs(budget, "--budget")
-    result = fit_sweep(sweep, model, _names(fit), initial=_pairs(initial, "--initial",
-                                                                 _si_unit),
-                       use_phase=phase, method=method, covariance=covariance,
-                       weighted=not unweighted, intervals=intervals, budget=budget_arg,
-                       options=None if max_nfev is None else
-                       {("max_nfev" if method == "least_squares" else "max_iter"): max_nfev})
-    typer.echo(result.fit_report())
-    if out:
-        result.to_json(out)
-        typer.echo(f"wrote {out}")
-    if plot:
-        import matplotlib.pyplot as plt
+    with transaction(files=[out], figures=[plot]):
+        sweep = read_sweep(data, combine="keep" if keep_replicates else "mean")
+        model = read_case(case)
+        budget_arg = None
+        if budget:
+            budget_arg = ("default" if budget.strip() == "default"
+                          else _pairs(budget, "--budget"))
+        result = fit_sweep(sweep, model, _names(fit), initial=_pairs(initial, "--initial",
+                                                                     _si_unit),
+                           use_phase=phase, method=method, covariance=covariance,
+                           weighted=not unweighted, intervals=intervals, budget=budget_arg,
+                           options=None if max_nfev is None else
+                           {("max_nfev" if method == "least_squares" else "max_iter"): max_nfev})
+        typer.echo(result.fit_report())
+        if out:
+            result.to_json(out)
+            typer.echo(f"wrote {out}")
+        if plot:
+            import matplotlib.pyplot as plt
 
-        ax = result.plot_fit()
-        save_figure(ax.figure, plot)
-        plt.close(ax.figure)
-        typer.echo(f"wrote {plot}")
+            ax = result.plot_fit()
+            save_figure(ax.figure, plot)
+            plt.close(ax.figure)
+            typer.echo(f"wrote {plot}")
     for w in result.warnings:
         typer.echo(f"warning: {w}", err=True)
     if not result.converged:
@@ -140,39 +143,42 @@ def calibrate_command(
         raise ConfigError(f"--method: expected slope, full or both, got {method!r}")
     if write_case and not case:
         raise ConfigError("--write-case needs --case (the case that receives q0)")
-    data = read_sweep(reference_data)
-    data = data.select((data.frequency >= fmin) & (data.frequency <= fmax))
-    e = None if effusivity is None else to_si(effusivity, "W*s**0.5/m**2/K", "--effusivity")
-    glass, u_e = cal.reference_properties(
-        reference, e, None if effusivity_std is None else
-        to_si(effusivity_std, "W*s**0.5/m**2/K", "--effusivity-std"))
-    results = []
-    if method in ("slope", "both"):
-        results.append(cal.calibrate_slope(data, glass.effusivity, u_e))
-    if method in ("full", "both"):
-        bw = math.inf if beam_width.strip() == "inf" else to_si(beam_width, "m", "--beam-width")
-        ref_case = cal.reference_case(
-            reference, effusivity=e, coating_thickness=to_si(coating_thickness, "m",
-                                                             "--coating-thickness"),
-            temperature=to_si(temperature, "K", "--temperature"), beam_width=bw)
-        results.append(cal.calibrate_full(data, ref_case, u_e))
-    typer.echo(cal.calibration_report(results))
-    chosen = results[-1]
-    typer.echo(f"q0 = {chosen.heat_flux:.2f} +/- {chosen.heat_flux_std:.2f} W/m2 "
-               f"({chosen.method})")
-    if out:
-        write_text(out, json.dumps({"calibrations": [r.as_dict() for r in results],
-                                    "heat_flux": chosen.heat_flux,
-                                    "heat_flux_std": chosen.heat_flux_std,
-                                    "reference": reference, "data": str(reference_data)},
-                                   indent=2) + "\n")
-        typer.echo(f"wrote {out}")
-    if write_case:
-        new = cal.with_heat_flux(read_case(case), chosen.heat_flux)
-        write_text(write_case, case_to_toml(new, f"{case} with q0 calibrated ({chosen.method})"
-                                            f" on {reference_data}: {chosen.heat_flux:.2f} "
-                                            f"+/- {chosen.heat_flux_std:.2f} W/m2"))
-        typer.echo(f"wrote {write_case}")
+    with transaction(files=[out, write_case]):
+        data = read_sweep(reference_data)
+        data = data.select((data.frequency >= fmin) & (data.frequency <= fmax))
+        e = (None if effusivity is None
+             else to_si(effusivity, "W*s**0.5/m**2/K", "--effusivity"))
+        glass, u_e = cal.reference_properties(
+            reference, e, None if effusivity_std is None else
+            to_si(effusivity_std, "W*s**0.5/m**2/K", "--effusivity-std"))
+        results = []
+        if method in ("slope", "both"):
+            results.append(cal.calibrate_slope(data, glass.effusivity, u_e))
+        if method in ("full", "both"):
+            bw = (math.inf if beam_width.strip() == "inf"
+                  else to_si(beam_width, "m", "--beam-width"))
+            ref_case = cal.reference_case(
+                reference, effusivity=e, coating_thickness=to_si(coating_thickness, "m",
+                                                                 "--coating-thickness"),
+                temperature=to_si(temperature, "K", "--temperature"), beam_width=bw)
+            results.append(cal.calibrate_full(data, ref_case, u_e))
+        typer.echo(cal.calibration_report(results))
+        chosen = results[-1]
+        typer.echo(f"q0 = {chosen.heat_flux:.2f} +/- {chosen.heat_flux_std:.2f} W/m2 "
+                   f"({chosen.method})")
+        if out:
+            write_text(out, json.dumps({"calibrations": [r.as_dict() for r in results],
+                                        "heat_flux": chosen.heat_flux,
+                                        "heat_flux_std": chosen.heat_flux_std,
+                                        "reference": reference, "data": str(reference_data)},
+                                       indent=2) + "\n")
+            typer.echo(f"wrote {out}")
+        if write_case:
+            new = cal.with_heat_flux(read_case(case), chosen.heat_flux)
+            write_text(write_case, case_to_toml(
+                new, f"{case} with q0 calibrated ({chosen.method}) on {reference_data}: "
+                     f"{chosen.heat_flux:.2f} +/- {chosen.heat_flux_std:.2f} W/m2"))
+            typer.echo(f"wrote {write_case}")
 
 
 def calibrate_detector_command(
@@ -186,15 +192,17 @@ def calibrate_detector_command(
     from granheat.mpr.calibration import calibrate_detector, read_detector_pairs
     from granheat.outputs import write_text
 
-    v, theta, std = read_detector_pairs(pairs)
-    cal = calibrate_detector(v, theta, std, through_origin=through_origin, where=str(pairs))
-    cov = cal.covariance
-    typer.echo(f"gain   = {cal.gain:.6g} +/- {math.sqrt(cov[0, 0]):.3g} K/V")
-    typer.echo(f"offset = {cal.offset:.6g} +/- {math.sqrt(cov[1, 1]):.3g} K")
-    typer.echo(f"residual std = {cal.residual_std:.3g} K over {cal.n_points} pairs")
-    if out:
-        write_text(out, json.dumps(cal.as_dict(), indent=2) + "\n")
-        typer.echo(f"wrote {out}")
+    with transaction(files=[out]):
+        v, theta, std = read_detector_pairs(pairs)
+        cal = calibrate_detector(v, theta, std, through_origin=through_origin,
+                                 where=str(pairs))
+        cov = cal.covariance
+        typer.echo(f"gain   = {cal.gain:.6g} +/- {math.sqrt(cov[0, 0]):.3g} K/V")
+        typer.echo(f"offset = {cal.offset:.6g} +/- {math.sqrt(cov[1, 1]):.3g} K")
+        typer.echo(f"residual std = {cal.residual_std:.3g} K over {cal.n_points} pairs")
+        if out:
+            write_text(out, json.dumps(cal.as_dict(), indent=2) + "\n")
+            typer.echo(f"wrote {out}")
 
 
 def lockin_command(
@@ -213,7 +221,9 @@ def lockin_command(
     from granheat.mpr.calibration import DetectorCalibration
     from granheat.mpr.lockin import lockin, read_time_series
     from granheat.mpr.sweep_data import SweepData, write_sweep
+    from granheat.outputs import check_file
 
+    check_file(out)
     cal = None
     if detector_calibration:
         try:
@@ -272,24 +282,25 @@ def sensitivity_command(
     )
     from granheat.outputs import save_figure, write_text
 
-    model = read_case(case)
-    sens = sensitivities(model, None if params is None else _names(params),
-                         scheme=scheme)
-    typer.echo(sens.table())
-    if out:
-        write_text(out, sens.to_csv())
-        typer.echo(f"wrote {out}")
-    if plot:
-        import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-        plot_sensitivity(sens, axes[0])
-        plot_sensitivity(sens, axes[1], phase=True)
-        save_figure(fig, plot)
-        plt.close(fig)
-        typer.echo(f"wrote {plot}")
     rel = parse_uncertainty(noise, 1.0, "--noise")
     names = _names(fit)
+    with transaction(files=[out], figures=[plot]):
+        model = read_case(case)
+        sens = sensitivities(model, None if params is None else _names(params),
+                             scheme=scheme)
+        typer.echo(sens.table())
+        if out:
+            write_text(out, sens.to_csv())
+            typer.echo(f"wrote {out}")
+        if plot:
+            import matplotlib.pyplot as plt
+
+            fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+            plot_sensitivity(sens, axes[0])
+            plot_sensitivity(sens, axes[1], phase=True)
+            save_figure(fig, plot)
+            plt.close(fig)
+            typer.echo(f"wrote {plot}")
     pred = predicted_errors(model, model.frequencies, names, noise=rel)
     typer.echo(f"predicted relative standard errors at {100 * rel:g} % noise, case sweep: " +
                ", ".join(f"{k} {100 * v:.2f} %" for k, v in pred["relative_stderr"].items()))
@@ -317,8 +328,9 @@ def fit_campaign_command(
         if workers < 1:
             raise ConfigError("--workers must be >= 1")
         camp = replace(camp, workers=workers)
-    outcome = run_campaign(camp, progress=not no_progress)
-    paths = write_outputs(camp, outcome)
+    with transaction(folders=[camp.output]):
+        outcome = run_campaign(camp, progress=not no_progress)
+        paths = write_outputs(camp, outcome)
     for name, path in paths.items():
         typer.echo(f"wrote {name}: {path}")
     for name, msg in outcome["failures"].items():

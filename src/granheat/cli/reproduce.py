@@ -21,9 +21,11 @@ def reproduce(
     """Run a study end to end and write report.html plus the CSV behind every figure."""
     from granheat.errors import ConfigError
     from granheat.inputs import read_text
+    from granheat.outputs import check_folder
     from granheat.study.config import preset_study, quick_version, read_study
     from granheat.study.runner import StudyRun
 
+    check_folder(out)
     if (study_file is None) == (preset is None):
         raise ConfigError("give a STUDY file or --preset"
                           + (", not both" if study_file is not None else ""))

@@ -81,7 +81,7 @@ def _names(table: Table, key: str, default: list) -> tuple:
 
 def read_manifest(path) -> Campaign:
     """Read a campaign manifest (see the module docstring) strictly."""
-    from granheat.mpr.fit import METHODS
+    from granheat.mpr.fit import METHODS, unit_of
     from granheat.mpr.sweep_data import read_sweep
 
     path = Path(path)
@@ -91,6 +91,11 @@ def read_manifest(path) -> Campaign:
     fit = _names(c, "fit", ["k_eff", "d_air"])
     if not fit:
         raise ConfigError(f"{c.where('fit')}: expected at least one parameter")
+    for name in fit:
+        try:
+            unit_of(name)
+        except ConfigError as exc:
+            raise ConfigError(f"{c.where('fit')}: {exc}") from None
     use_phase = c.boolean("use_phase", False)
     method = c.choice("method", METHODS, "least_squares")
     workers = c.integer("workers", 1, minimum=1)
