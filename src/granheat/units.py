@@ -2,9 +2,17 @@
 
 Config values may be plain numbers (taken as SI) or strings with a unit ("10 um", "300 degC",
 "5 mm/s"). :func:`to_si` converts either to a float in the requested SI unit.
+
+A string is read in time linear in its length and at most :data:`MAX_LENGTH` characters
+long: its leading number is read by a regular expression, and only the unit after it goes to
+pint. Powers may be written ``m**3``, ``m^3`` or ``m3`` ("kg/m^3", "kg m^-3", "kg/m3" and
+"kg/m**3" are one unit); exponents are numbers up to 99 and are not stacked (``m**2**3``),
+so no string makes pint compute a huge power. Error messages echo at most
+:data:`ECHO_LENGTH` characters of the string.
 """
 
 import math
+import re
 from functools import lru_cache
 
 import pint
@@ -13,37 +21,83 @@ from granheat.errors import ConfigError
 
 ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
+#: the longest string :func:`to_si` reads [characters]
+MAX_LENGTH = 100
+#: the most characters of a bad string an error message repeats [characters]
+ECHO_LENGTH = 40
+
+_NUMBER = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)")
+_BARE_POWER = re.compile(r"(?<=[A-Za-z])(\d+)")  # m3 -> m**3
+_POWER = re.compile(r"\*\*\s*\(?\s*[+-]?\s*([\d.]+)")
+_STACKED_POWER = re.compile(r"\*\*\s*\(?\s*[+-]?\s*[\d.]+\s*\)?\s*\*\*")
+
+
+def echo(text: str) -> str:
+    """``text`` quoted for an error message, cut to :data:`ECHO_LENGTH` characters."""
+    if len(text) <= ECHO_LENGTH:
+        return repr(text)
+    return repr(text[:ECHO_LENGTH]) + f"... ({len(text)} characters)"
+
+
+def unit_text(text: str) -> str:
+    """A unit expression in pint's spelling: ``^`` and a bare digit after a letter become
+    ``**`` (``kg/m^3``, ``kg/m3`` -> ``kg/m**3``)."""
+    return _BARE_POWER.sub(r"**\1", text.replace("^", "**"))
+
 
 @lru_cache(maxsize=256)
 def _unit(unit: str):
-    return ureg.Unit(unit)
+    """The pint unit of ``unit`` (pint's or :func:`unit_text`'s spelling); ValueError and
+    pint's errors for a string that is not one."""
+    text = unit_text(unit.strip())
+    if _STACKED_POWER.search(text) or any(len(p) > 6 or float(p) > 99
+                                          for p in _POWER.findall(text)):
+        raise ValueError("exponents must be numbers up to 99, not stacked")
+    return ureg.Unit(text) if text else ureg.dimensionless
+
+
+def _parse(text: str, unit: str, where: str) -> float:
+    """The quantity in ``text`` ("3480 kg/m^3", "300 degC", "0.5") in ``unit``."""
+    match = _NUMBER.match(text)
+    magnitude = float(match.group(1)) if match else 1.0
+    rest = text[match.end():] if match else text
+    if rest.lstrip().startswith("/"):  # "2/s": the number is the numerator
+        rest = "1" + rest.lstrip()
+    try:
+        quantity = ureg.Quantity(magnitude, _unit(rest))
+    except Exception as exc:  # pint raises several unrelated types on bad text
+        raise ConfigError(f"{where}: cannot read {echo(text)} as a quantity in {unit}") from exc
+    try:
+        return float(quantity.to(_unit(unit)).magnitude)
+    except pint.DimensionalityError as exc:
+        raise ConfigError(f"{where}: {echo(text)} is not convertible to {unit}") from exc
 
 
 def to_si(value, unit: str, where: str) -> float:
     """Return ``value`` as a float in ``unit`` (an SI unit string such as "W/m/K").
 
-    ``value`` is a number (already in ``unit``) or a string with a unit. ``where`` names the
-    key or argument, for the error message. NaN, infinities and booleans are rejected.
+    ``value`` is a number (already in ``unit``) or a string with a unit, at most
+    :data:`MAX_LENGTH` characters. ``where`` names the key or argument, for the error
+    message. NaN, infinities and booleans are rejected.
     """
     if isinstance(value, bool):
         raise ConfigError(f"{where}: expected a number in {unit}, got {value!r}")
     if isinstance(value, (int, float)):
-        result = float(value)
+        try:
+            result = float(value)
+        except OverflowError:
+            result = math.inf
+        shown = repr(value) if math.isfinite(result) else echo(str(value))
     elif isinstance(value, str):
-        text = value.strip()
-        try:
-            quantity = ureg.Quantity(text)
-        except Exception as exc:  # pint raises several unrelated types on bad text
-            raise ConfigError(f"{where}: cannot read {value!r} as a quantity in {unit}") from exc
-        try:
-            if isinstance(quantity, (int, float)):
-                result = float(ureg.Quantity(quantity, "dimensionless").to(_unit(unit)).magnitude)
-            else:
-                result = float(quantity.to(_unit(unit)).magnitude)
-        except pint.DimensionalityError as exc:
-            raise ConfigError(f"{where}: {value!r} is not convertible to {unit}") from exc
+        if len(value) > MAX_LENGTH:
+            raise ConfigError(f"{where}: {echo(value)} is longer than {MAX_LENGTH} characters; "
+                              f"expected a number with a unit in {unit}")
+        result = _parse(value.strip(), unit, where)
+        shown = echo(value)
     else:
-        raise ConfigError(f"{where}: expected a number or a string with a unit, got {value!r}")
+        shown = repr(value)
+        shown = shown if len(shown) <= ECHO_LENGTH else shown[:ECHO_LENGTH] + "..."
+        raise ConfigError(f"{where}: expected a number or a string with a unit, got {shown}")
     if not math.isfinite(result):
-        raise ConfigError(f"{where}: expected a finite number in {unit}, got {value!r}")
+        raise ConfigError(f"{where}: expected a finite number in {unit}, got {shown}")
     return result
