@@ -9,6 +9,7 @@ import math
 import tomllib
 from pathlib import Path
 
+from granheat import bounds
 from granheat.errors import ConfigError
 from granheat.inputs import read_text
 from granheat.units import to_si
@@ -54,9 +55,10 @@ class Table:
         return default
 
     def quantity(self, key, unit: str, default=_MISSING, *, positive=False, nonnegative=False,
-                 maximum=None):
+                 maximum=None, bound=None):
         """A number in ``unit`` (SI float); strings with units are converted. A missing key
-        gives ``default`` as it is (it may be None or inf)."""
+        gives ``default`` as it is (it may be None or inf). A value given must also lie in
+        ``bound`` (default: its unit's, :mod:`granheat.bounds`)."""
         if key not in self.data and default is not _MISSING:
             self._used.add(key)
             return default
@@ -70,10 +72,11 @@ class Table:
         if maximum is not None and value > maximum:
             raise ConfigError(f"{self.where(key)}: expected at most {maximum} {unit}, "
                               f"got {raw!r}")
-        return value
+        return bounds.check(value, unit, self.where(key), bound, raw)
 
-    def quantities(self, key, unit: str, default=_MISSING, *, positive=False, min_length=1):
-        """A list of numbers in ``unit``."""
+    def quantities(self, key, unit: str, default=_MISSING, *, positive=False, min_length=1,
+                   bound=None):
+        """A list of numbers in ``unit``, each in ``bound`` (default: its unit's)."""
         raw = self._raw(key, default)
         if raw is None:
             return None
@@ -83,6 +86,8 @@ class Table:
         values = [to_si(item, unit, f"{self.where(key)}[{i}]") for i, item in enumerate(raw)]
         if positive and any(not v > 0 for v in values):
             raise ConfigError(f"{self.where(key)}: expected positive values in {unit}")
+        for i, (item, value) in enumerate(zip(raw, values, strict=True)):
+            bounds.check(value, unit, f"{self.where(key)}[{i}]", bound, item)
         return values
 
     def integer(self, key, default=_MISSING, *, minimum=None, maximum=None) -> int:

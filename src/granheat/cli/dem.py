@@ -73,8 +73,9 @@ def stop_command(
     flowing: Path = typer.Argument(..., help="Run folder of a channel whose flow is steady "
                                              "(phase sample or done)."),
     out: Path = typer.Option(..., "--out", help="New run folder for the stopped bed."),
-    frames: int = typer.Option(None, help="Frames of the bed at rest (default: the "
-                                          "flowing run's)."),
+    frames: int = typer.Option(None, min=1, max=10 ** 6,
+                               help="Frames of the bed at rest (default: the "
+                                    "flowing run's)."),
     interval: str = typer.Option(None, help="Time between those frames, e.g. '5 ms'."),
     np_ranks: int = typer.Option(1, "--np", min=1, max=MAX_RANKS,
                                   help="MPI ranks (mpirun -np N)."),

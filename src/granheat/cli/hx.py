@@ -11,7 +11,8 @@ app = typer.Typer(help="Moving packed bed in a channel: rate (h(x), T(x), outlet
 
 _OUT = typer.Option(Path("hx-output"), "--out", help="Folder for figures and JSON.")
 _METHOD = typer.Option(None, "--method", help="series or numerical (default: the file's).")
-_POINTS = typer.Option(None, "--points", help="Points along the channel (default: file's).")
+_POINTS = typer.Option(None, "--points", min=11, max=20001,
+                       help="Points along the channel, 11 to 20001 (default: file's).")
 _DESIGN = typer.Argument(..., help="Design file (TOML); `hx size` needs its [size] table.")
 
 

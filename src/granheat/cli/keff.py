@@ -15,7 +15,8 @@ def keff(
     direction: str = typer.Option("y", "--direction", "-d", help="Heat-flow axis: x, y or z."),
     model: str = typer.Option("network", "--model", "-m", help="network, voxel or zbs."),
     particles: str = typer.Option("hsp-40-70", help="Particle material (name or .toml)."),
-    resolution: int = typer.Option(24, help="Voxels per particle diameter (voxel model)."),
+    resolution: int = typer.Option(24, min=4, max=256,
+                                   help="Voxels per particle diameter (voxel model)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result(s) as JSON."),
     table: Path = typer.Option(None, help="Write the k_eff(T) table (CSV) here."),
     figure: Path = typer.Option(None, help="Write the k_eff(T) figure (.png/.svg) here."),
@@ -78,7 +79,8 @@ def wall_gap(
     model: str = typer.Option("network", "--model", "-m",
                               help="network, or voxel (the resolved check: continuum gas, "
                                    "no radiation)."),
-    resolution: int = typer.Option(16, help="Voxels per particle diameter (voxel model)."),
+    resolution: int = typer.Option(16, min=4, max=256,
+                                   help="Voxels per particle diameter (voxel model)."),
     mpr_view: bool = typer.Option(False, "--mpr-view",
                                   help="Also fit the paper's MPR gap model to the bed with "
                                        "these near-wall layers (hsp-40-70, cp-40-100)."),

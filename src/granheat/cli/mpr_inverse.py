@@ -70,7 +70,7 @@ def fit_command(
                                          help="Keep replicate rows instead of averaging."),
     unweighted: bool = typer.Option(False, "--unweighted",
                                     help="Ignore the data's sigmas (Eq. S7)."),
-    max_nfev: int = typer.Option(None, "--max-nfev",
+    max_nfev: int = typer.Option(None, "--max-nfev", min=1, max=10 ** 6,
                                  help="Most model evaluations (least_squares) or iterations "
                                       "(paper)."),
 ):
@@ -266,7 +266,7 @@ def sensitivity_command(
     noise: str = typer.Option("1%", "--noise",
                               help="Relative amplitude noise for predicted errors."),
     fit: str = typer.Option("k_eff,d_air", "--fit", help="Parameters of the design."),
-    design: int = typer.Option(0, "--design",
+    design: int = typer.Option(0, "--design", min=0, max=1000,
                                help="Suggest this many D-optimal frequencies (0: off)."),
     fmin: float = typer.Option(0.03, "--fmin", help="Design range, lowest frequency [Hz]."),
     fmax: float = typer.Option(20.0, "--fmax", help="Design range, highest frequency [Hz]."),
@@ -315,7 +315,8 @@ def sensitivity_command(
 
 def fit_campaign_command(
     manifest: str = typer.Argument(..., help="Campaign manifest TOML."),
-    workers: int = typer.Option(None, "--workers", help="Override the number of processes."),
+    workers: int = typer.Option(None, "--workers", min=1, max=256,
+                                help="Override the number of processes (1 to 256)."),
     no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
 ):
     """Fit every dataset of a campaign; write results.csv, summary.csv and Fig. 2."""

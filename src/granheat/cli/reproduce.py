@@ -11,8 +11,9 @@ def reproduce(
     quick: bool = typer.Option(False, "--quick", help="Run the reduced version of the study "
                                                       "(one particle type, small DEM)."),
     out: Path = typer.Option(..., "--out", help="Output folder (re-running resumes)."),
-    workers: int = typer.Option(2, min=1, help="Parallel processes for the fits."),
-    np_ranks: int = typer.Option(1, "--np", min=1, help="MPI ranks for each DEM run."),
+    workers: int = typer.Option(2, min=1, max=256, help="Parallel processes for the fits."),
+    np_ranks: int = typer.Option(1, "--np", min=1, max=4096,
+                                 help="MPI ranks for each DEM run."),
     interim: bool = typer.Option(False, "--interim", help="Report on the DEM cases finished "
                                  "so far into OUT/interim/ (the study may be running)."),
     status: bool = typer.Option(False, "--status", help="Print where the study in OUT stands "

@@ -12,6 +12,7 @@ Layout (SI, z up): the wall-normal axis is x (walls at x = 0 and x = W), the spa
 import math
 from dataclasses import asdict, dataclass
 
+from granheat import bounds
 from granheat.errors import ConfigError
 from granheat.materials import MATERIAL_NAME, material
 from granheat.tomlconfig import Table, load_toml
@@ -167,25 +168,30 @@ def _particles(table: Table) -> Particles:
         mat = material(name)
     except ConfigError as exc:
         raise ConfigError(f"{table.where('material')}: {exc}") from None
-    diameter = table.quantity("diameter", "m", mat.value("particle_diameter"), positive=True)
+    diameter = table.quantity("diameter", "m", mat.value("particle_diameter"), positive=True,
+                              bound=bounds.PARTICLE_DIAMETER)
     classes = []
     if table.has("size_class"):
-        for row in table.tables("size_class"):
-            classes.append(SizeClass(row.quantity("diameter", "m", positive=True),
+        rows = table.tables("size_class")
+        if not 1 <= len(rows) <= 8:
+            raise ConfigError(f"{table.where('size_class')}: expected 1 to 8 size classes "
+                              f"[[particles.size_class]], got {len(rows)}")
+        for row in rows:
+            classes.append(SizeClass(row.quantity("diameter", "m", positive=True,
+                                                  bound=bounds.PARTICLE_DIAMETER),
                                      row.quantity("fraction", "dimensionless", positive=True)))
             row.finish()
         total = sum(c.fraction for c in classes)
         classes = [SizeClass(c.diameter, c.fraction / total) for c in classes]
         diameter = sum(c.diameter * c.fraction for c in classes)
-        if len(classes) > 8:
-            raise ConfigError(f"{table.where('size_class')}: at most 8 size classes")
     else:
         classes = [SizeClass(diameter, 1.0)]
     particles = Particles(
         material=name, diameter=diameter,
-        density=table.quantity("density", "kg/m3", mat.value("particle_density"), positive=True),
+        density=table.quantity("density", "kg/m3", mat.value("particle_density"), positive=True,
+                               bound=bounds.PARTICLE_DENSITY),
         youngs_modulus=table.quantity("youngs_modulus", "Pa", mat.value("youngs_modulus"),
-                                      positive=True),
+                                      positive=True, bound=bounds.MODULUS),
         poisson_ratio=table.quantity("poisson_ratio", "dimensionless",
                                      mat.value("poisson_ratio"), positive=True, maximum=0.5),
         restitution=_fraction(table, "restitution", mat.value("restitution")),
@@ -205,7 +211,7 @@ def _wall(table: Table, particles: Particles) -> Wall:
     wall = Wall(
         material=name,
         youngs_modulus=table.quantity("youngs_modulus", "Pa", mat.value("youngs_modulus"),
-                                      positive=True),
+                                      positive=True, bound=bounds.MODULUS),
         poisson_ratio=table.quantity("poisson_ratio", "dimensionless",
                                      mat.value("poisson_ratio"), positive=True, maximum=0.5),
         restitution=_fraction(table, "restitution", particles.restitution),
@@ -259,14 +265,16 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
     r = table.table("sampling", {})
     sampling = Sampling(
         settle_energy=r.quantity("settle_energy", "dimensionless", 1e-4, positive=True),
-        max_settle_time=r.quantity("max_settle_time", "s", 2.0, positive=True),
-        block_time=r.quantity("block_time", "s", 0.05, positive=True),
+        max_settle_time=r.quantity("max_settle_time", "s", 2.0, positive=True,
+                                   bound=bounds.DEM_TIME),
+        block_time=r.quantity("block_time", "s", 0.05, positive=True, bound=bounds.DEM_TIME),
         window=r.integer("window", 4, minimum=4, maximum=100),
         tolerance=r.quantity("tolerance", "dimensionless", 0.05, positive=True, maximum=1),
-        max_transient_time=r.quantity("max_transient_time", "s", 5.0, positive=True),
+        max_transient_time=r.quantity("max_transient_time", "s", 5.0, positive=True,
+                                      bound=bounds.DEM_TIME),
         frames=r.integer("frames", 20, minimum=1, maximum=10 ** 6),
-        interval=r.quantity("interval", "s", 0.01, positive=True),
-        checkpoint_frames=r.integer("checkpoint_frames", 5, minimum=1),
+        interval=r.quantity("interval", "s", 0.01, positive=True, bound=bounds.DEM_TIME),
+        checkpoint_frames=r.integer("checkpoint_frames", 5, minimum=1, maximum=10 ** 6),
         contacts=r.boolean("contacts", True),
         packing_tolerance=r.quantity("packing_tolerance", "dimensionless", None,
                                      positive=True, maximum=1))

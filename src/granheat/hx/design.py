@@ -20,6 +20,7 @@ Tables and keys (values are numbers in SI or strings with units)::
 from dataclasses import dataclass
 from pathlib import Path
 
+from granheat.bounds import PRESSURE
 from granheat.errors import ConfigError
 from granheat.hx.channel import (
     METHODS,
@@ -103,7 +104,7 @@ def _channel(t: Table) -> Channel:
         size = t.quantity("diameter", "m", positive=True)
         width, heated = 1.0, "wall"
     length = t.quantity("length", "m", positive=True)
-    count = t.integer("count", 1, minimum=1)
+    count = t.integer("count", 1, minimum=1, maximum=10 ** 6)
     t.finish()
     return Channel(shape, size, length, width=width, heated=heated, count=count)
 
@@ -132,7 +133,7 @@ def _bed(t: Table, particles: str):
 
 
 def _near_wall(t: Table, particles: str) -> NearWall:
-    pressure = t.quantity("pressure", "Pa", 101325.0, positive=True)
+    pressure = t.quantity("pressure", "Pa", 101325.0, positive=True, bound=PRESSURE)
     if t.has("resistance"):
         value = t.quantity("resistance", "m**2*K/W", nonnegative=True)
         t.finish()

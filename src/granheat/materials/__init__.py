@@ -19,9 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
+from granheat import bounds
 from granheat.errors import ConfigError
 from granheat.tomlconfig import Table, load_toml
-from granheat.units import to_si
+from granheat.units import echo, to_si
 
 
 @dataclass(frozen=True)
@@ -77,14 +78,58 @@ class Material:
         return prop in self.properties
 
 
+#: the SI unit of each property granheat reads from a material; a file may give the
+#: property in any unit of the same dimension, and its values are converted to this one
+PROPERTY_UNITS = {
+    "density": "kg/m3", "particle_density": "kg/m3", "bed_density": "kg/m3",
+    "conductivity": "W/m/K", "solid_conductivity": "W/m/K", "specific_heat": "J/kg/K",
+    "youngs_modulus": "Pa", "poisson_ratio": "dimensionless", "restitution": "dimensionless",
+    "friction": "dimensionless", "rolling_friction": "dimensionless",
+    "emissivity": "dimensionless", "particle_diameter": "m",
+    "effusivity": "W*s**0.5/m**2/K", "effusivity_uncertainty": "W*s**0.5/m**2/K",
+}
+#: properties with a bound narrower than their unit's (docs/bounds.md)
+PROPERTY_BOUNDS = {"density": bounds.SOLID_DENSITY, "particle_density": bounds.SOLID_DENSITY,
+                   "bed_density": bounds.SOLID_DENSITY, "youngs_modulus": bounds.MODULUS,
+                   "particle_diameter": bounds.PARTICLE_DIAMETER}
+#: known properties that may be zero; the others of PROPERTY_UNITS must be positive
+MAY_BE_ZERO = {"friction", "rolling_friction", "emissivity", "effusivity_uncertainty"}
+
+
+def _check_value(value: float, name: str, unit: str, where: str) -> None:
+    if name in PROPERTY_UNITS and (value < 0 or (value == 0 and name not in MAY_BE_ZERO)):
+        sign = ">= 0" if name in MAY_BE_ZERO else "> 0"
+        raise ConfigError(f"{where}: {name} must be {sign}, got {value:g} {unit}")
+    bounds.check(value, unit, where, PROPERTY_BOUNDS.get(name))
+
+
+def _property_unit(table: Table, name: str) -> tuple[str, str, float]:
+    """The unit the file gives property ``name`` in, the unit it is stored in (the SI unit
+    of a known property, the file's own for another) and the factor from one to the other."""
+    given = table.string("unit")
+    unit = PROPERTY_UNITS.get(name, given)
+    try:
+        factor = to_si(f"1 {given}", unit, table.where("unit"))
+    except ConfigError as exc:
+        hint = f"a unit of {PROPERTY_UNITS[name]}" if name in PROPERTY_UNITS else "a unit"
+        raise ConfigError(f"{table.where('unit')}: expected {hint}, got {echo(given)}") \
+            from exc
+    if not factor > 0:
+        raise ConfigError(f"{table.where('unit')}: expected a unit, got {echo(given)}")
+    return given, unit, factor
+
+
 def _read_property(table: Table, name: str) -> PropertyTable:
-    unit = table.string("unit")
+    given, unit, factor = _property_unit(table, name)
     if table.has("value"):
-        value = table.quantity("value", unit)
+        value = table.quantity("value", given) * factor
+        _check_value(value, name, unit, table.where("value"))
         table.finish()
         return PropertyTable(name, unit, (), (value,))
     temps = table.quantities("temperature_K", "K", positive=True)
-    values = table.quantities("values", unit)
+    values = [v * factor for v in table.quantities("values", given)]
+    for i, value in enumerate(values):
+        _check_value(value, name, unit, f"{table.where('values')}[{i}]")
     table.finish()
     if len(temps) != len(values):
         raise ConfigError(f"{table.where('values')}: {len(values)} values for "

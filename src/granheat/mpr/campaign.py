@@ -38,6 +38,9 @@ from granheat.errors import ConfigError, GranheatError
 from granheat.outputs import csv_text, save_figure, write_text
 from granheat.tomlconfig import Table, load_toml
 
+#: the most worker processes a campaign may ask for (manifest or --workers)
+MAX_WORKERS = 256
+
 
 @dataclass(frozen=True)
 class DatasetEntry:
@@ -98,7 +101,7 @@ def read_manifest(path) -> Campaign:
             raise ConfigError(f"{c.where('fit')}: {exc}") from None
     use_phase = c.boolean("use_phase", False)
     method = c.choice("method", METHODS, "least_squares")
-    workers = c.integer("workers", 1, minimum=1)
+    workers = c.integer("workers", 1, minimum=1, maximum=MAX_WORKERS)
     output = base / c.string("output", "campaign-out")
     case = c.string("case", None)
     c.finish()

@@ -10,6 +10,7 @@ stack from the heated surface. All values are SI.
 import math
 from dataclasses import dataclass, field, replace
 
+from granheat.bounds import PRESSURE
 from granheat.errors import ConfigError
 from granheat.tomlconfig import Table, load_toml
 
@@ -198,7 +199,8 @@ def _read_layer(t: Table) -> Layer:
 
         t.choice("gas", ("air",))
         temperature = t.quantity("temperature", "K", positive=True)
-        pressure = t.quantity("pressure", "Pa", air.ATMOSPHERE, positive=True)
+        pressure = t.quantity("pressure", "Pa", air.ATMOSPHERE, positive=True,
+                              bound=PRESSURE)
         gas = {"conductivity": air.conductivity, "density": air.density,
                "specific_heat": air.specific_heat}
         for prop, unit in LAYER_PROPERTIES.items():

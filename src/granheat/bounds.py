@@ -1,0 +1,101 @@
+"""Physical bounds: the range each quantity read from a file or an argument may take.
+
+A value that passes its reader's sign rule (positive, non-negative or any sign) must also
+lie inside a :class:`Bound` on its magnitude: zero passes where the sign rule allows it, a
+non-zero value needs ``low <= |value| <= high``. Every quantity of a recipe, case, design,
+study or material file has the bound of its SI unit (:data:`BY_UNIT`) unless its key names a
+narrower one (the named bounds below). The bounds are wide enough for any granular-flow or
+heat-transfer problem granheat models and narrow enough that no arithmetic on them
+overflows, divides by zero or hands LAMMPS an absurd number. docs/bounds.md prints the
+table; tests/test_bounds.py keeps it equal to this module.
+"""
+
+from dataclasses import dataclass
+
+import pint
+
+from granheat.errors import ConfigError
+from granheat.units import _unit, echo, ureg
+
+
+@dataclass(frozen=True)
+class Bound:
+    """The magnitudes ``low <= |value| <= high`` (in ``unit``) a non-zero value may take."""
+
+    low: float
+    high: float
+    unit: str
+    what: str
+
+    def check(self, value: float, where: str, raw=None, unit: str | None = None) -> float:
+        """``value`` (in ``unit``, default :attr:`unit`) if its magnitude is in the bound;
+        :class:`ConfigError` naming ``where`` otherwise."""
+        size = abs(value)
+        if unit is not None and unit != self.unit:
+            size = abs(float(ureg.Quantity(value, _unit(unit)).to(_unit(self.unit)).magnitude))
+        if size != 0 and not self.low <= size <= self.high:
+            shown = echo(raw) if isinstance(raw, str) else f"{value:g}"
+            raise ConfigError(f"{where}: {shown} is outside the physical bounds of "
+                              f"{self.what} ({self.low:g} to {self.high:g} {self.unit}, "
+                              "docs/bounds.md)")
+        return value
+
+
+#: the bound of a quantity in each SI unit, where its key names no narrower one
+BY_UNIT = {b.unit: b for b in (
+    Bound(1e-9, 1e3, "m", "a length"),
+    Bound(1e-9, 1e8, "s", "a time"),
+    Bound(1e-9, 1e3, "m/s", "a velocity"),
+    Bound(1.0, 1e4, "K", "a temperature"),
+    Bound(1e-3, 1e13, "Pa", "a pressure or modulus"),
+    Bound(1e-3, 1e5, "kg/m3", "a density"),
+    Bound(1e-4, 1e4, "W/m/K", "a thermal conductivity"),
+    Bound(1.0, 1e5, "J/kg/K", "a specific heat"),
+    Bound(1e-3, 1e6, "W*s**0.5/m**2/K", "a thermal effusivity"),
+    Bound(1e-6, 1e10, "W/m**2", "a heat flux"),
+    Bound(1e-6, 1e8, "W/m**2/K", "a heat transfer coefficient"),
+    Bound(1e-9, 1e3, "m**2*K/W", "a thermal resistance"),
+    Bound(1e-6, 1e9, "Hz", "a frequency"),
+    Bound(1e-9, 1e5, "kg/s", "a mass flow"),
+    Bound(1e-6, 1e10, "W", "a heat duty"),
+    Bound(1e-12, 1e6, "dimensionless", "a dimensionless number"),
+)}
+
+#: a Young's modulus (particles, walls)
+MODULUS = Bound(1e3, 1e13, "Pa", "a Young's modulus")
+#: a gas pressure
+PRESSURE = Bound(1.0, 1e8, "Pa", "a gas pressure")
+#: a DEM particle's diameter
+PARTICLE_DIAMETER = Bound(1e-6, 0.1, "m", "a DEM particle diameter")
+#: a DEM particle's density
+PARTICLE_DENSITY = Bound(10.0, 1e5, "kg/m3", "a DEM particle density")
+#: a DEM time (a block, a frame interval, the longest settling or transient)
+DEM_TIME = Bound(1e-6, 1e4, "s", "a DEM time")
+#: a solid's or bed's density (materials, MPR layers and bodies)
+SOLID_DENSITY = Bound(1.0, 1e5, "kg/m3", "a solid or bed density")
+
+#: the named bounds, for the docs table
+NAMED = {"MODULUS": MODULUS, "PRESSURE": PRESSURE, "PARTICLE_DIAMETER": PARTICLE_DIAMETER,
+         "PARTICLE_DENSITY": PARTICLE_DENSITY, "DEM_TIME": DEM_TIME,
+         "SOLID_DENSITY": SOLID_DENSITY}
+
+
+def for_unit(unit: str) -> Bound | None:
+    """The bound of a quantity in ``unit``: its :data:`BY_UNIT` entry, or the entry of the
+    same dimension (``"mm"`` -> the length bound), or None for a dimension it has none for."""
+    if unit in BY_UNIT:
+        return BY_UNIT[unit]
+    try:
+        dims = _unit(unit).dimensionality
+    except (ValueError, pint.errors.PintError, AttributeError, TypeError):
+        return None
+    for name, bound in BY_UNIT.items():
+        if _unit(name).dimensionality == dims:
+            return bound
+    return None
+
+
+def check(value: float, unit: str, where: str, bound: Bound | None = None, raw=None) -> float:
+    """``value`` (in ``unit``) checked against ``bound`` (default: :func:`for_unit`)."""
+    bound = bound or for_unit(unit)
+    return value if bound is None else bound.check(value, where, raw, unit)
