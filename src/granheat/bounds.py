@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import pint
 
 from granheat.errors import ConfigError
-from granheat.units import _unit, echo, ureg
+from granheat.units import _unit, echo, to_si, ureg
 
 
 @dataclass(frozen=True)
@@ -73,11 +73,13 @@ PARTICLE_DENSITY = Bound(10.0, 1e5, "kg/m3", "a DEM particle density")
 DEM_TIME = Bound(1e-6, 1e4, "s", "a DEM time")
 #: a solid's or bed's density (materials, MPR layers and bodies)
 SOLID_DENSITY = Bound(1.0, 1e5, "kg/m3", "a solid or bed density")
+#: a geometric contact's gap tolerance (any small value, up to a millimetre)
+GAP_TOLERANCE = Bound(0.0, 1e-3, "m", "a contact gap tolerance")
 
 #: the named bounds, for the docs table
 NAMED = {"MODULUS": MODULUS, "PRESSURE": PRESSURE, "PARTICLE_DIAMETER": PARTICLE_DIAMETER,
          "PARTICLE_DENSITY": PARTICLE_DENSITY, "DEM_TIME": DEM_TIME,
-         "SOLID_DENSITY": SOLID_DENSITY}
+         "SOLID_DENSITY": SOLID_DENSITY, "GAP_TOLERANCE": GAP_TOLERANCE}
 
 
 def for_unit(unit: str) -> Bound | None:
@@ -99,3 +101,17 @@ def check(value: float, unit: str, where: str, bound: Bound | None = None, raw=N
     """``value`` (in ``unit``) checked against ``bound`` (default: :func:`for_unit`)."""
     bound = bound or for_unit(unit)
     return value if bound is None else bound.check(value, where, raw, unit)
+
+
+def argument(value, unit: str, where: str, *, positive: bool = False, nonnegative: bool = False,
+             bound: Bound | None = None) -> float:
+    """A command-line quantity (a number in ``unit`` or a string with a unit) in SI, checked
+    like a file's: the sign rule (``positive``, ``nonnegative``) and then the bound (default:
+    its unit's). ``where`` names the option ("--coating-thickness")."""
+    result = to_si(value, unit, where)
+    shown = echo(value) if isinstance(value, str) else repr(value)
+    if positive and not result > 0:
+        raise ConfigError(f"{where}: expected a positive value in {unit}, got {shown}")
+    if nonnegative and result < 0:
+        raise ConfigError(f"{where}: expected a value >= 0 in {unit}, got {shown}")
+    return check(result, unit, where, bound, value)

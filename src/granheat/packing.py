@@ -381,6 +381,22 @@ def _read_csv(path: Path) -> Packing:
         raise DataError(f"{path}: {exc}") from exc
 
 
+def _inside(packing: Packing, path) -> Packing:
+    """``packing`` once every sphere is known to lie in its box: along an axis with walls or
+    open ends it must at least touch the box, along a periodic axis its centre may be at most
+    one box length outside (an unwrapped image)."""
+    size = packing.hi - packing.lo
+    reach = np.where(packing.periodic[None, :], size[None, :], packing.radii[:, None])
+    outside = (packing.centres < packing.lo - reach) | (packing.centres > packing.hi + reach)
+    if np.any(outside):
+        i, axis = (int(v) for v in np.argwhere(outside)[0])
+        raise DataError(f"{path}: sphere {i} at {packing.centres[i].tolist()} m lies outside "
+                        f"the box [{packing.lo[axis]:g}, {packing.hi[axis]:g}] m along axis "
+                        f"{'xyz'[axis]} ({int(np.count_nonzero(np.any(outside, axis=1)))} "
+                        "spheres outside)")
+    return packing
+
+
 def _read_npz(path: Path) -> Packing:
     try:
         with np.load(path, allow_pickle=False) as data:
@@ -406,9 +422,9 @@ def read_packing(path) -> Packing:
     """Read a packing from ``.csv`` or ``.npz`` (format in the module docstring), SI units."""
     path = readable_file(path)
     if path.suffix.lower() == ".csv":
-        return _read_csv(path)
+        return _inside(_read_csv(path), path)
     if path.suffix.lower() == ".npz":
-        return _read_npz(path)
+        return _inside(_read_npz(path), path)
     raise DataError(f"{path}: unknown packing format (expected .csv or .npz)")
 
 

@@ -10,6 +10,7 @@ from typing import Annotated
 
 import typer
 
+from granheat.bounds import GAP_TOLERANCE, argument
 from granheat.errors import ConfigError
 from granheat.units import to_si
 
@@ -51,7 +52,7 @@ HELP = {
 
 
 def _si(value, unit, where):
-    return None if value is None else to_si(value, unit, where)
+    return None if value is None else argument(value, unit, where)
 
 
 def _walls(specs):
@@ -124,15 +125,16 @@ def analyze(
             wall_axis=wall_axis, flow_axis=flow_axis, walls=_walls(wall) if wall else None,
             fold=fold, bin_width=_si(bin_width, "m", "--bin-width"),
             y_max=_si(y_max, "m", "--y-max"), diameter=_si(diameter, "m", "--diameter"),
-            density=to_si(density, "kg/m^3", "--density"), restitution=restitution,
-            temperature=temperature,
-            contacts=ContactCriterion(contacts, to_si(gap_tolerance, "m", "--gap-tolerance")),
+            density=argument(density, "kg/m^3", "--density", positive=True),
+            restitution=restitution, temperature=temperature,
+            contacts=ContactCriterion(contacts, argument(gap_tolerance, "m", "--gap-tolerance",
+                                                         nonnegative=True, bound=GAP_TOLERANCE)),
             window=_windows(window) or None, n_blocks=blocks, start=start, stop=stop, step=step,
             msd_max_lag=msd_lag, units=DumpUnits.parse(units, length_unit, time_unit),
             dt=_si(dt, "s", "--dt"), radius=_si(radius, "m", "--radius"),
             velocity=_si(velocity, "m/s", "--velocity"),
             d_air_stationary=_si(d_air0, "m", "--d-air0"),
-            d_air_stationary_err=to_si(d_air0_err, "m", "--d-air0-err")))
+            d_air_stationary_err=argument(d_air0_err, "m", "--d-air0-err", nonnegative=True)))
 
 
 def _analyze(runs, out: Path, summary: Path, plot, samples, options) -> None:

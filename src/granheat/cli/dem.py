@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from granheat.units import to_si
+from granheat.bounds import DEM_TIME, argument
 
 #: the most MPI ranks a run may ask for
 MAX_RANKS = 4096
@@ -19,7 +19,7 @@ def _recipe(source: str, velocity: str | None):
     from granheat.dem.recipe import load_recipe
 
     if source in PRESETS:
-        u = to_si(velocity, "m/s", "--velocity") if velocity else None
+        u = argument(velocity, "m/s", "--velocity", positive=True) if velocity else None
         return preset(source, u)
     if velocity:
         from granheat.errors import ConfigError
@@ -93,7 +93,8 @@ def stop_command(
     if frames is not None:
         sampling["frames"] = frames
     if interval is not None:
-        sampling["interval"] = to_si(interval, "s", "--interval")
+        sampling["interval"] = argument(interval, "s", "--interval", positive=True,
+                                        bound=DEM_TIME)
     folder = fork_stopped(flowing, out, sampling)
     resume_run(folder, np=np_ranks, progress=not quiet)
     typer.echo(str(folder / "frames.h5"))

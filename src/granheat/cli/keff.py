@@ -4,7 +4,7 @@ from pathlib import Path
 
 import typer
 
-from granheat.units import to_si
+from granheat.bounds import argument
 
 
 def keff(
@@ -43,7 +43,8 @@ def _keff(packings, temperature, direction, model, particles, resolution, as_jso
     from granheat.outputs import save_figure, write_text
     from granheat.packing import read_packing
 
-    temps = [to_si(t, "K", "--temperature") for t in temperature.split(",") if t.strip()]
+    temps = [argument(t, "K", "--temperature", positive=True)
+             for t in temperature.split(",") if t.strip()]
     samples = {}
     for path in packings:
         label = path.stem
@@ -109,8 +110,9 @@ def wall_gap(
         raise ConfigError(f"--model {model!r}: expected network or voxel")
     if model == "voxel" and mpr_view:
         raise ConfigError("--mpr-view needs the network model (the voxel gives no layers)")
-    temps = [to_si(t, "K", "--temperature") for t in temperature.split(",") if t.strip()]
-    u = to_si(velocity, "m/s", "--velocity")
+    temps = [argument(t, "K", "--temperature", positive=True)
+             for t in temperature.split(",") if t.strip()]
+    u = argument(velocity, "m/s", "--velocity")
     bed = read_packing(packing)
     axis = axis_index(direction)
     d_p = float(np.mean(2.0 * bed.radii))

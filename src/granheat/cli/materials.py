@@ -2,7 +2,7 @@
 
 import typer
 
-from granheat.units import to_si
+from granheat.bounds import argument
 
 
 def materials(
@@ -26,7 +26,7 @@ def materials(
             found = sorted(p.stem for p in folder.glob("*.toml")) if folder.is_dir() else []
             typer.echo(f"{folder}: " + (", ".join(found) or "(no material files)"))
         return
-    t = to_si(temperature, "K", "--temperature")
+    t = argument(temperature, "K", "--temperature", positive=True)
     for name in names:
         mat = material(name)
         typer.echo(f"{mat.name} ({mat.kind}): {mat.description}")

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from granheat.units import to_si
+from granheat.bounds import argument
 
 app = typer.Typer(help="MPR measurement model: simulate, fit, calibrate, sensitivity.",
                   no_args_is_help=True)
@@ -21,8 +21,8 @@ def case_command(
     from granheat.mpr.case import case_to_toml
     from granheat.mpr.presets import paper_case
 
-    t = to_si(temperature, "K", "--temperature")
-    u = to_si(velocity, "m/s", "--velocity")
+    t = argument(temperature, "K", "--temperature", positive=True)
+    u = argument(velocity, "m/s", "--velocity")
     case = paper_case(preset, t, u)
     sys.stdout.write(case_to_toml(case, f"granheat MPR case: preset {preset}, T = {t:.2f} K, "
                                         f"U = {u:g} m/s (Table S1 of the paper)"))
@@ -57,8 +57,8 @@ def _simulate(case_file, preset, temperature, velocity, out, plot, rtol) -> None
     from granheat.mpr.presets import paper_case
 
     if preset is not None:
-        t = to_si(temperature, "K", "--temperature")
-        u = to_si(velocity, "m/s", "--velocity")
+        t = argument(temperature, "K", "--temperature", positive=True)
+        u = argument(velocity, "m/s", "--velocity")
         case = paper_case(preset, t, u)
         label = f"{preset}, {t - 273.15:.0f} degC, {u * 1e3:g} mm/s"
     else:

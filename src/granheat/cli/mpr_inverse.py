@@ -14,6 +14,7 @@ from typing import Annotated
 
 import typer
 
+from granheat.bounds import argument
 from granheat.errors import ConfigError
 from granheat.outputs import transaction
 from granheat.units import to_si
@@ -106,6 +107,10 @@ def fit_command(
             typer.echo(f"wrote {plot}")
     for w in result.warnings:
         typer.echo(f"warning: {w}", err=True)
+    if not result.identifiable:
+        typer.echo("granheat: the data cannot identify the fitted parameters (not "
+                   "identifiable); fit fewer parameters or measure more frequencies", err=True)
+        raise SystemExit(1)  # typer.Exit(1) is swallowed by standalone_mode=False
     if not result.converged:
         typer.echo("granheat: the fit did not converge", err=True)
         raise SystemExit(1)  # typer.Exit(1) is swallowed by standalone_mode=False
@@ -143,24 +148,25 @@ def calibrate_command(
         raise ConfigError(f"--method: expected slope, full or both, got {method!r}")
     if write_case and not case:
         raise ConfigError("--write-case needs --case (the case that receives q0)")
+    e = (None if effusivity is None
+         else argument(effusivity, "W*s**0.5/m**2/K", "--effusivity", positive=True))
+    u_e_given = (None if effusivity_std is None else
+                 argument(effusivity_std, "W*s**0.5/m**2/K", "--effusivity-std",
+                          nonnegative=True))
+    bw = (math.inf if beam_width.strip() == "inf"
+          else argument(beam_width, "m", "--beam-width", positive=True))
+    thickness = argument(coating_thickness, "m", "--coating-thickness", nonnegative=True)
+    t_ref = argument(temperature, "K", "--temperature", positive=True)
     with transaction(files=[out, write_case]):
         data = read_sweep(reference_data)
         data = data.select((data.frequency >= fmin) & (data.frequency <= fmax))
-        e = (None if effusivity is None
-             else to_si(effusivity, "W*s**0.5/m**2/K", "--effusivity"))
-        glass, u_e = cal.reference_properties(
-            reference, e, None if effusivity_std is None else
-            to_si(effusivity_std, "W*s**0.5/m**2/K", "--effusivity-std"))
+        glass, u_e = cal.reference_properties(reference, e, u_e_given)
         results = []
         if method in ("slope", "both"):
             results.append(cal.calibrate_slope(data, glass.effusivity, u_e))
         if method in ("full", "both"):
-            bw = (math.inf if beam_width.strip() == "inf"
-                  else to_si(beam_width, "m", "--beam-width"))
-            ref_case = cal.reference_case(
-                reference, effusivity=e, coating_thickness=to_si(coating_thickness, "m",
-                                                                 "--coating-thickness"),
-                temperature=to_si(temperature, "K", "--temperature"), beam_width=bw)
+            ref_case = cal.reference_case(reference, effusivity=e, coating_thickness=thickness,
+                                          temperature=t_ref, beam_width=bw)
             results.append(cal.calibrate_full(data, ref_case, u_e))
         typer.echo(cal.calibration_report(results))
         chosen = results[-1]
@@ -283,6 +289,9 @@ def sensitivity_command(
     from granheat.outputs import save_figure, write_text
 
     rel = parse_uncertainty(noise, 1.0, "--noise")
+    if not rel > 0:
+        raise ConfigError(f"--noise: expected a relative noise > 0 ('1%' or 0.01), got "
+                          f"{noise!r}")
     names = _names(fit)
     with transaction(files=[out], figures=[plot]):
         model = read_case(case)

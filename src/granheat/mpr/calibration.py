@@ -82,9 +82,18 @@ def calibrate_detector(v_rms, theta, theta_std=None, *, through_origin: bool = F
         raise DataError(f"{where}: {len(v)} pairs are too few for a linear calibration")
     if not (np.all(np.isfinite(v)) and np.all(np.isfinite(y))):
         raise DataError(f"{where}: NaN or infinite values")
-    w = np.ones_like(y) if theta_std is None else 1.0 / np.asarray(theta_std, float)
+    if theta_std is not None:
+        s = np.asarray(theta_std, float)
+        if s.shape != y.shape or not np.all(np.isfinite(s) & (s > 0)):
+            raise DataError(f"{where}: the pyrometer standard deviations must be finite and "
+                            "> 0, one per pair")
+    w = np.ones_like(y) if theta_std is None else 1.0 / s
     x = v[:, None] if through_origin else np.column_stack([v, np.ones_like(v)])
     xw = x * w[:, None]
+    if np.linalg.matrix_rank(xw) < npar:
+        what = "are all zero" if through_origin else f"are all equal ({v[0]:g} V)"
+        raise DataError(f"{where}: the detector readings V_rms {what}: the gain cannot be "
+                        "fitted; calibrate over a range of readings")
     coef, *_ = np.linalg.lstsq(xw, y * w, rcond=None)
     resid = (y - x @ coef) * w
     dof = len(y) - npar
@@ -198,6 +207,9 @@ def reference_case(reference: str = "borosilicate", *, effusivity: float | None 
     conductivity [W/m/K], density [kg/m3], specific heat [J/kg/K]) on a semi-infinite glass,
     radiation loss at ``temperature`` [K] with ``emissivity`` [-], a beam of ``beam_width``
     [m] (inf = 1D) and ``heat_flux`` [W/m2]. Coating defaults: Table S1 at 300 degC."""
+    if not (math.isfinite(coating_thickness) and coating_thickness >= 0):
+        raise ConfigError(f"reference case ({reference}): the coating thickness must be >= 0 "
+                          f"(0: bare), got {coating_thickness!r} m")
     glass, _ = reference_properties(reference, effusivity)
     bed = Bed(glass.conductivity, glass.density, glass.specific_heat, math.inf, 0.0,
               "semi-infinite")

@@ -55,6 +55,8 @@ UNITS = {"conductivity": "W/m/K", "thickness": "m", "density": "kg/m3",
 SIGNED = {"velocity", "position"}  # fields that may be zero or negative: fitted linearly
 CORRELATION_LIMIT = 0.95
 CONDITION_LIMIT = 1e5
+#: a relative standard error above this leaves a parameter not identifiable
+IDENTIFIABLE_RELATIVE_ERROR = 1.0
 # Assumed standard uncertainties of the fixed inputs for the default budget (relative unless
 # marked "abs"); they are the user's to override (see docs/mpr-inverse.md).
 DEFAULT_BUDGET = {"source.heat_flux": "2%", "layers.coating.thickness": "20%",
@@ -111,9 +113,12 @@ def parse_uncertainty(text, value: float, where: str) -> float:
     """A standard uncertainty given as ``"2%"`` (relative to ``value``) or a number [SI]."""
     if isinstance(text, str) and text.strip().endswith("%"):
         try:
-            return abs(value) * float(text.strip()[:-1]) / 100.0
+            percent = float(text.strip()[:-1])
         except ValueError as exc:
             raise ConfigError(f"{where}: cannot read {text!r} as a percentage") from exc
+        if not (math.isfinite(percent) and percent >= 0):
+            raise ConfigError(f"{where}: an uncertainty must be finite and >= 0, got {text!r}")
+        return abs(value) * percent / 100.0
     try:
         u = float(text)
     except (TypeError, ValueError) as exc:
@@ -316,6 +321,7 @@ class FitResult:
     rtol: float
     intervals: dict = field(default_factory=dict)
     budget: dict = field(default_factory=dict)
+    identifiable: bool = True
 
     @property
     def n_params(self) -> int:
@@ -368,6 +374,7 @@ class FitResult:
             "parameters": params,
             "chi2": self.chi2, "reduced_chi2": self.reduced_chi2, "n_points": self.n_points,
             "n_parameters": self.n_params, "converged": self.converged,
+            "identifiable": self.identifiable,
             "message": self.message, "nfev": self.nfev,
             "noise_model": self.noise_model,
             "residuals": "amplitude and phase" if self.use_phase else "amplitude",
@@ -401,6 +408,8 @@ class FitResult:
                  f"    reduced chi-sq  = {self.reduced_chi2:.6g}",
                  f"    noise model     = {self.noise_model}",
                  f"    converged       = {self.converged} ({self.message})",
+                 f"    identifiable    = "
+                 f"{'yes' if self.identifiable else 'no: ' + '; '.join(identifiability(self))}",
                  "[[Parameters]]"]
         for i, p in enumerate(self.params):
             rel = 100 * self.stderr[i] / abs(p.value) if p.value else math.nan
@@ -692,13 +701,53 @@ def solve(problem: _Problem, *, method="least_squares", covariance="auto", optio
               "coordinates": {p.name: ("log" if p.log else "linear") for p in params},
               "start": {p.name: float(v) for p, v in zip(params, problem.start, strict=True)},
               "ci95_quantile": q, "jacobian_for_covariance": jac_text}
+    solver["outcome"] = {"converged": converged, "message": message}
     cases = tuple(problem.case_for(k, values) for k in range(len(problem.cases)))
-    return FitResult(params=params, stderr=stderr, ci95=ci, covariance=cov, correlation=corr,
-                     chi2=chi2, n_points=n, noise_model=noise_text, converged=converged,
-                     message=message, nfev=int(problem.evaluations), solver=solver,
-                     warnings=tuple(warnings), cases=cases, data=tuple(problem.data),
-                     use_phase=problem.use_phase, residuals=r, condition_number=cond,
-                     rtol=problem.rtol)
+    return judged(FitResult(params=params, stderr=stderr, ci95=ci, covariance=cov,
+                            correlation=corr, chi2=chi2, n_points=n, noise_model=noise_text,
+                            converged=converged, message=message,
+                            nfev=int(problem.evaluations), solver=solver,
+                            warnings=tuple(warnings), cases=cases, data=tuple(problem.data),
+                            use_phase=problem.use_phase, residuals=r, condition_number=cond,
+                            rtol=problem.rtol))
+
+
+def identifiability(result: FitResult) -> tuple[str, ...]:
+    """Why the data cannot identify the fitted parameters (empty when they can): fewer
+    points than parameters + 2, a standard error or 95 % interval (linearised, profile or
+    bootstrap) that is unbounded, or a relative standard error above
+    :data:`IDENTIFIABLE_RELATIVE_ERROR`."""
+    reasons = []
+    if result.n_points < result.n_params + 2:
+        reasons.append(f"{result.n_points} points for {result.n_params} parameters (need at "
+                       f"least {result.n_params + 2})")
+    extra = result.intervals.get("intervals", {})
+    for i, p in enumerate(result.params):
+        s, (lo, hi) = float(result.stderr[i]), result.ci95[i]
+        if not (math.isfinite(s) and math.isfinite(lo) and math.isfinite(hi)):
+            reasons.append(f"{p.name}: its standard error or 95 % interval is unbounded")
+        elif p.value and s / abs(p.value) > IDENTIFIABLE_RELATIVE_ERROR:
+            reasons.append(f"{p.name}: relative standard error {100 * s / abs(p.value):.0f} % "
+                           f"> {100 * IDENTIFIABLE_RELATIVE_ERROR:.0f} %")
+        if p.name in extra and not all(math.isfinite(v) for v in extra[p.name]):
+            reasons.append(f"{p.name}: its {result.intervals['method']} interval is unbounded")
+    return tuple(reasons)
+
+
+def judged(result: FitResult) -> FitResult:
+    """``result`` with :attr:`FitResult.identifiable` set from :func:`identifiability`; a
+    fit that cannot identify its parameters is not converged, whatever the solver said."""
+    reasons = identifiability(result)
+    outcome = result.solver.get("outcome", {"converged": result.converged,
+                                            "message": result.message})
+    warnings = tuple(w for w in result.warnings if not w.startswith("not identifiable"))
+    if not reasons:
+        return replace(result, identifiable=True, converged=outcome["converged"],
+                       message=outcome["message"], warnings=warnings)
+    text = "not identifiable: " + "; ".join(reasons)
+    return replace(result, identifiable=False, converged=False,
+                   message=f"{text} (solver: {outcome['message']})",
+                   warnings=(text,) + warnings)
 
 
 def fit_sweep(data: SweepData, case: Case, params=DEFAULT_PARAMETERS, *,
@@ -737,7 +786,7 @@ def fit_sweep(data: SweepData, case: Case, params=DEFAULT_PARAMETERS, *,
         result = replace(result, budget=uncertainty_budget(
             result, DEFAULT_BUDGET if budget == "default" else budget, weighted=weighted,
             use_phase=use_phase))
-    return result
+    return judged(result) if intervals else result
 
 
 # --------------------------------------------------------------------------- intervals

@@ -65,11 +65,9 @@ def _whole_periods(t: np.ndarray, frequency: float, where: str) -> tuple[np.ndar
     return mask, periods
 
 
-def sine_fit(time, signal, frequency: float, *, drift: bool = True, whole_periods: bool = True,
-             where: str = "signal") -> SineFit:
-    """Least-squares sine fit of ``signal`` [V] sampled at ``time`` [s] at a known
-    ``frequency`` [Hz] (see the module docstring); ``drift`` adds the linear drift column,
-    ``whole_periods`` trims the record to a whole number of periods."""
+def _record(time, signal, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """``time`` [s] and ``signal`` as arrays once they are one record: 1D, the same length,
+    finite, the time strictly increasing."""
     t = np.asarray(time, dtype=float)
     v = np.asarray(signal, dtype=float)
     if t.ndim != 1 or t.shape != v.shape:
@@ -78,6 +76,15 @@ def sine_fit(time, signal, frequency: float, *, drift: bool = True, whole_period
         raise DataError(f"{where}: NaN or infinite samples")
     if np.any(np.diff(t) <= 0):
         raise DataError(f"{where}: time must increase strictly")
+    return t, v
+
+
+def sine_fit(time, signal, frequency: float, *, drift: bool = True, whole_periods: bool = True,
+             where: str = "signal") -> SineFit:
+    """Least-squares sine fit of ``signal`` [V] sampled at ``time`` [s] at a known
+    ``frequency`` [Hz] (see the module docstring); ``drift`` adds the linear drift column,
+    ``whole_periods`` trims the record to a whole number of periods."""
+    t, v = _record(time, signal, where)
     if not (math.isfinite(frequency) and frequency > 0):
         raise DataError(f"{where}: frequency must be positive, got {frequency!r}")
     periods = int(math.floor((t[-1] - t[0]) * frequency))
@@ -99,6 +106,9 @@ def sine_fit(time, signal, frequency: float, *, drift: bool = True, whole_period
     cov = s2 * np.linalg.inv(x.T @ x)
     a, b = coef[0], coef[1]
     amp = math.hypot(a, b)
+    if not amp > 0:
+        raise DataError(f"{where}: the signal does not vary at {frequency:.4g} Hz (amplitude "
+                        "0): no modulation to fit")
     phase = math.atan2(-b, a)
     # delta method: dA = (a da + b db)/A, dphi = (b da - a db)/A^2
     ga = np.array([a, b]) / amp
@@ -117,17 +127,22 @@ def estimate_frequency(time, signal, where: str = "reference") -> float:
     the frequency (the nonlinear five-parameter sine fit, searched within one bin)."""
     from scipy.optimize import minimize_scalar
 
-    t = np.asarray(time, float)
-    v = np.asarray(signal, float) - np.mean(signal)
-    dt = np.median(np.diff(t))
+    t, v = _record(time, signal, where)
     n = len(t)
+    if n < 8:
+        raise DataError(f"{where}: {n} samples are too few to find the modulation frequency")
+    v = v - np.mean(v)
+    if not np.any(v):
+        raise DataError(f"{where}: the reference does not vary: no modulation frequency to find")
+    dt = np.median(np.diff(t))
     spec = np.abs(np.fft.rfft(v * np.hanning(n)))
     freqs = np.fft.rfftfreq(n, dt)
     k = int(np.argmax(spec[1:])) + 1
     if k + 1 >= len(spec):
         raise DataError(f"{where}: no modulation frequency below the Nyquist frequency")
     y0, y1, y2 = np.log(spec[k - 1:k + 2] + 1e-300)
-    shift = 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)
+    curvature = y0 - 2 * y1 + y2
+    shift = 0.5 * (y0 - y2) / curvature if curvature != 0 else 0.0
     guess = freqs[k] + shift * (freqs[1] - freqs[0])
     df = freqs[1] - freqs[0]
 

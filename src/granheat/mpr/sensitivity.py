@@ -158,6 +158,9 @@ def plot_sensitivity(sens: Sensitivity, ax=None, names=("k_eff", "d_air"), *,
 # --------------------------------------------------------------------------- design
 
 def _fisher_rows(sens: Sensitivity, noise: float, phase_noise: float | None) -> np.ndarray:
+    for name, value in (("noise", noise), ("phase_noise", phase_noise)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ConfigError(f"{name}: expected a finite noise > 0, got {value!r}")
     rows = sens.amplitude / noise
     if phase_noise is not None:
         rows = np.concatenate([rows, sens.phase / phase_noise])
