@@ -4,7 +4,7 @@ from pathlib import Path
 
 import typer
 
-from granheat.units import to_si
+from granheat.bounds import argument
 
 
 def keff(
@@ -15,7 +15,8 @@ def keff(
     direction: str = typer.Option("y", "--direction", "-d", help="Heat-flow axis: x, y or z."),
     model: str = typer.Option("network", "--model", "-m", help="network, voxel or zbs."),
     particles: str = typer.Option("hsp-40-70", help="Particle material (name or .toml)."),
-    resolution: int = typer.Option(24, help="Voxels per particle diameter (voxel model)."),
+    resolution: int = typer.Option(24, min=4, max=256,
+                                   help="Voxels per particle diameter (voxel model)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result(s) as JSON."),
     table: Path = typer.Option(None, help="Write the k_eff(T) table (CSV) here."),
     figure: Path = typer.Option(None, help="Write the k_eff(T) figure (.png/.svg) here."),
@@ -26,6 +27,15 @@ def keff(
     periodic the two box faces are held as isothermal planes, as in the paper's COMSOL
     model (Fig. 3b): a wall at a face is the wall, a face without one cuts the bed, and L
     is the box length along the direction (docs/conduction.md)."""
+    from granheat.outputs import transaction
+
+    with transaction(files=[table], figures=[figure]):
+        _keff(packings, temperature, direction, model, particles, resolution, as_json,
+              table, figure)
+
+
+def _keff(packings, temperature, direction, model, particles, resolution, as_json, table,
+          figure) -> None:
     from granheat.conduction.temperature_dependence import (
         keff_vs_temperature,
         plot_keff_temperature,
@@ -33,7 +43,8 @@ def keff(
     from granheat.outputs import save_figure, write_text
     from granheat.packing import read_packing
 
-    temps = [to_si(t, "K", "--temperature") for t in temperature.split(",") if t.strip()]
+    temps = [argument(t, "K", "--temperature", positive=True)
+             for t in temperature.split(",") if t.strip()]
     samples = {}
     for path in packings:
         label = path.stem
@@ -69,7 +80,8 @@ def wall_gap(
     model: str = typer.Option("network", "--model", "-m",
                               help="network, or voxel (the resolved check: continuum gas, "
                                    "no radiation)."),
-    resolution: int = typer.Option(16, help="Voxels per particle diameter (voxel model)."),
+    resolution: int = typer.Option(16, min=4, max=256,
+                                   help="Voxels per particle diameter (voxel model)."),
     mpr_view: bool = typer.Option(False, "--mpr-view",
                                   help="Also fit the paper's MPR gap model to the bed with "
                                        "these near-wall layers (hsp-40-70, cp-40-100)."),
@@ -87,17 +99,20 @@ def wall_gap(
     from granheat.conduction.properties import bed_properties
     from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resistance
     from granheat.errors import ConfigError
-    from granheat.outputs import write_text
+    from granheat.outputs import check_file, write_text
     from granheat.packing import read_packing
 
+    if table is not None:
+        check_file(table)
     if not (interior >= 0.0):
         raise ConfigError(f"--interior {interior!r}: expected a number of diameters >= 0")
     if model not in ("network", "voxel"):
         raise ConfigError(f"--model {model!r}: expected network or voxel")
     if model == "voxel" and mpr_view:
         raise ConfigError("--mpr-view needs the network model (the voxel gives no layers)")
-    temps = [to_si(t, "K", "--temperature") for t in temperature.split(",") if t.strip()]
-    u = to_si(velocity, "m/s", "--velocity")
+    temps = [argument(t, "K", "--temperature", positive=True)
+             for t in temperature.split(",") if t.strip()]
+    u = argument(velocity, "m/s", "--velocity")
     bed = read_packing(packing)
     axis = axis_index(direction)
     d_p = float(np.mean(2.0 * bed.radii))

@@ -11,8 +11,9 @@ def reproduce(
     quick: bool = typer.Option(False, "--quick", help="Run the reduced version of the study "
                                                       "(one particle type, small DEM)."),
     out: Path = typer.Option(..., "--out", help="Output folder (re-running resumes)."),
-    workers: int = typer.Option(2, min=1, help="Parallel processes for the fits."),
-    np_ranks: int = typer.Option(1, "--np", min=1, help="MPI ranks for each DEM run."),
+    workers: int = typer.Option(2, min=1, max=256, help="Parallel processes for the fits."),
+    np_ranks: int = typer.Option(1, "--np", min=1, max=4096,
+                                 help="MPI ranks for each DEM run."),
     interim: bool = typer.Option(False, "--interim", help="Report on the DEM cases finished "
                                  "so far into OUT/interim/ (the study may be running)."),
     status: bool = typer.Option(False, "--status", help="Print where the study in OUT stands "
@@ -20,9 +21,12 @@ def reproduce(
 ):
     """Run a study end to end and write report.html plus the CSV behind every figure."""
     from granheat.errors import ConfigError
+    from granheat.inputs import read_text
+    from granheat.outputs import check_folder
     from granheat.study.config import preset_study, quick_version, read_study
     from granheat.study.runner import StudyRun
 
+    check_folder(out)
     if (study_file is None) == (preset is None):
         raise ConfigError("give a STUDY file or --preset"
                           + (", not both" if study_file is not None else ""))
@@ -31,7 +35,7 @@ def reproduce(
         text = f"preset {preset}\n"
     else:
         study = read_study(study_file)
-        text = study_file.read_text()
+        text = read_text(study_file, ConfigError)
     if quick:
         study = quick_version(study)
         text += "\n(--quick: reduced version)\n"

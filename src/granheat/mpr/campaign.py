@@ -38,6 +38,9 @@ from granheat.errors import ConfigError, GranheatError
 from granheat.outputs import csv_text, save_figure, write_text
 from granheat.tomlconfig import Table, load_toml
 
+#: the most worker processes a campaign may ask for (manifest or --workers)
+MAX_WORKERS = 256
+
 
 @dataclass(frozen=True)
 class DatasetEntry:
@@ -81,7 +84,7 @@ def _names(table: Table, key: str, default: list) -> tuple:
 
 def read_manifest(path) -> Campaign:
     """Read a campaign manifest (see the module docstring) strictly."""
-    from granheat.mpr.fit import METHODS
+    from granheat.mpr.fit import METHODS, unit_of
     from granheat.mpr.sweep_data import read_sweep
 
     path = Path(path)
@@ -91,9 +94,14 @@ def read_manifest(path) -> Campaign:
     fit = _names(c, "fit", ["k_eff", "d_air"])
     if not fit:
         raise ConfigError(f"{c.where('fit')}: expected at least one parameter")
+    for name in fit:
+        try:
+            unit_of(name)
+        except ConfigError as exc:
+            raise ConfigError(f"{c.where('fit')}: {exc}") from None
     use_phase = c.boolean("use_phase", False)
     method = c.choice("method", METHODS, "least_squares")
-    workers = c.integer("workers", 1, minimum=1)
+    workers = c.integer("workers", 1, minimum=1, maximum=MAX_WORKERS)
     output = base / c.string("output", "campaign-out")
     case = c.string("case", None)
     c.finish()
