@@ -7,11 +7,9 @@ conduction in packings (``granheat.conduction``) and equipment design (``granhea
 All quantities inside are SI floats; units are parsed only at the boundaries.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("granheat")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree without install
-    __version__ = "0.0.0"
+# Kept equal to pyproject.toml's version by tests/test_startup.py: a string here costs
+# nothing, where importlib.metadata's scan of the installed distributions cost 0.2 s of a
+# start-up of the command line.
+__version__ = "0.1.0"
 
 __all__ = ["__version__"]

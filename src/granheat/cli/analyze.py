@@ -11,7 +11,6 @@ from typing import Annotated
 import typer
 
 from granheat.errors import ConfigError
-from granheat.units import to_si
 
 HELP = {
     'runs': 'granheat runs (frames.h5 or its folder) or LAMMPS/LIGGGHTS dump custom files.',
@@ -51,10 +50,14 @@ HELP = {
 
 
 def _si(value, unit, where):
+    from granheat.units import to_si
+
     return None if value is None else to_si(value, unit, where)
 
 
 def _walls(specs):
+    from granheat.units import to_si
+
     walls = []
     for spec in specs:
         position, sep, normal = spec.rpartition(":")
@@ -66,6 +69,7 @@ def _walls(specs):
 
 def _windows(specs):
     from granheat.micromechanics.wall_frame import axis_index
+    from granheat.units import to_si
 
     window = {}
     for spec in specs:
@@ -120,6 +124,7 @@ def analyze(
         write_profiles_csv,
         write_summary_csv,
     )
+    from granheat.units import to_si
 
     options = AnalysisOptions(
         wall_axis=wall_axis, flow_axis=flow_axis, walls=_walls(wall) if wall else None,

@@ -5,8 +5,6 @@ from pathlib import Path
 
 import typer
 
-from granheat.units import to_si
-
 app = typer.Typer(help="DEM on LAMMPS: recipes, runs with checkpoints, resume, export.",
                   no_args_is_help=True)
 
@@ -14,6 +12,7 @@ app = typer.Typer(help="DEM on LAMMPS: recipes, runs with checkpoints, resume, e
 def _recipe(source: str, velocity: str | None):
     from granheat.dem.presets import PRESETS, preset
     from granheat.dem.recipe import load_recipe
+    from granheat.units import to_si
 
     if source in PRESETS:
         u = to_si(velocity, "m/s", "--velocity") if velocity else None
@@ -77,6 +76,7 @@ def stop_command(
     Shuts the outlet at FLOWING's last checkpoint, lets the bed come to rest and samples it:
     a stationary bed with the flow's packing history."""
     from granheat.dem.run import fork_stopped, resume_run
+    from granheat.units import to_si
 
     sampling = {}
     if frames is not None:

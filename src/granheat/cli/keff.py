@@ -4,8 +4,6 @@ from pathlib import Path
 
 import typer
 
-from granheat.units import to_si
-
 
 def keff(
     packings: list[Path] = typer.Argument(..., help="Packing files (.csv or .npz)."),
@@ -32,6 +30,7 @@ def keff(
     )
     from granheat.outputs import save_figure, write_text
     from granheat.packing import read_packing
+    from granheat.units import to_si
 
     temps = [to_si(t, "K", "--temperature") for t in temperature.split(",") if t.strip()]
     samples = {}
@@ -89,6 +88,7 @@ def wall_gap(
     from granheat.errors import ConfigError
     from granheat.outputs import write_text
     from granheat.packing import read_packing
+    from granheat.units import to_si
 
     if not (interior >= 0.0):
         raise ConfigError(f"--interior {interior!r}: expected a number of diameters >= 0")

@@ -2,8 +2,6 @@
 
 import typer
 
-from granheat.units import to_si
-
 
 def materials(
     names: list[str] = typer.Argument(None, help="Materials by name, or material .toml files "
@@ -19,6 +17,7 @@ def materials(
     (docs/materials.md, docs/reproduce.md "Your own particles")."""
     from granheat.materials import available, material, user_material_dirs
     from granheat.study.config import PARTICLE_PROPERTIES
+    from granheat.units import to_si
 
     if not names:
         typer.echo("built-in: " + ", ".join(available()))

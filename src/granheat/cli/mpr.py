@@ -5,8 +5,6 @@ from pathlib import Path
 
 import typer
 
-from granheat.units import to_si
-
 app = typer.Typer(help="MPR measurement model: simulate, fit, calibrate, sensitivity.",
                   no_args_is_help=True)
 
@@ -20,6 +18,7 @@ def case_command(
     """Write the paper's case for PRESET as an editable case file to stdout."""
     from granheat.mpr.case import case_to_toml
     from granheat.mpr.presets import paper_case
+    from granheat.units import to_si
 
     t = to_si(temperature, "K", "--temperature")
     u = to_si(velocity, "m/s", "--velocity")
@@ -45,6 +44,7 @@ def simulate_command(
     from granheat.mpr.case import read_case
     from granheat.mpr.forward import sweep
     from granheat.mpr.presets import paper_case
+    from granheat.units import to_si
 
     if (case_file is None) == (preset is None):
         raise ConfigError("give a CASE file or --preset"

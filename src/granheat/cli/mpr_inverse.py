@@ -15,11 +15,12 @@ from typing import Annotated
 import typer
 
 from granheat.errors import ConfigError
-from granheat.units import to_si
 
 
 def _pairs(text: str | None, where: str, unit_of=None) -> dict:
     """Parse ``name=value,name=value`` (values numbers or strings with units)."""
+    from granheat.units import to_si
+
     out = {}
     if not text:
         return out
@@ -135,6 +136,7 @@ def calibrate_command(
     from granheat.mpr.case import case_to_toml, read_case
     from granheat.mpr.sweep_data import read_sweep
     from granheat.outputs import write_text
+    from granheat.units import to_si
 
     if method not in ("slope", "full", "both"):
         raise ConfigError(f"--method: expected slope, full or both, got {method!r}")

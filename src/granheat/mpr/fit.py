@@ -565,9 +565,13 @@ def _covariance(problem: _Problem, x, jac, scaled: bool, chi2: float, dof: int):
 
 
 def _quantile(scaled: bool, dof: int) -> float:
-    from scipy import stats
+    """The two-sided 95 % quantile: Student's t with ``dof`` degrees of freedom when the
+    covariance is scaled, else the normal one. ``scipy.special`` holds the same functions
+    that ``scipy.stats.t.ppf`` and ``norm.ppf`` call, without the 0.3 s import of
+    ``scipy.stats``."""
+    from scipy.special import ndtri, stdtrit
 
-    return float(stats.t.ppf(0.975, dof) if scaled and dof > 0 else stats.norm.ppf(0.975))
+    return float(stdtrit(dof, 0.975) if scaled and dof > 0 else ndtri(0.975))
 
 
 def _interval(p: Parameter, value: float, sx: float, s_value: float, q: float):
@@ -670,9 +674,9 @@ def solve(problem: _Problem, *, method="least_squares", covariance="auto", optio
         warnings.append(f"ill-conditioned Jacobian (condition number {cond:.3g} > "
                         f"{CONDITION_LIMIT:g} in log-scaled coordinates)")
     if not scaled and dof > 0:
-        from scipy import stats
+        from scipy.special import chdtrc  # = scipy.stats.chi2.sf, without importing stats
 
-        p_value = float(stats.chi2.sf(chi2, dof))
+        p_value = float(chdtrc(dof, chi2))
         if p_value < 1e-3 or p_value > 1 - 1e-3:
             warnings.append(f"reduced chi2 = {chi2 / dof:.3g} is implausible for the stated "
                             f"sigmas (p = {p_value:.2g}): check the noise model or the model")
