@@ -7,6 +7,8 @@ import sys
 import tomllib
 from pathlib import Path
 
+import pytest
+
 import granheat
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,3 +55,20 @@ def test_version_option_prints_the_packages_version():
     out = subprocess.run([sys.executable, "-m", "granheat", "--version"], check=True,
                          capture_output=True, text=True).stdout
     assert out.strip() == f"granheat {granheat.__version__}"
+
+
+def test_units_build_the_registry_on_the_first_string():
+    code = ("import json, sys; from granheat.units import to_si; "
+            "a = 'pint' in sys.modules; x = to_si(0.5, 'm', 'x'); b = 'pint' in sys.modules; "
+            "y = to_si('300 degC', 'K', 'y'); c = 'pint' in sys.modules; "
+            "print(json.dumps([a, b, c, x, y]))")
+    out = json.loads(subprocess.run([sys.executable, "-c", code], check=True,
+                                    capture_output=True, text=True).stdout)
+    assert out == [False, False, True, 0.5, 573.15]
+
+
+def test_units_ureg_is_the_one_registry():
+    from granheat import units
+
+    assert units.ureg is units.registry()
+    assert units.ureg.Quantity("10 um").to("m").magnitude == pytest.approx(1e-5)

@@ -2,21 +2,37 @@
 
 Config values may be plain numbers (taken as SI) or strings with a unit ("10 um", "300 degC",
 "5 mm/s"). :func:`to_si` converts either to a float in the requested SI unit.
+
+pint is imported, and its registry built (about 0.25 s of CPU together), on the first string
+that needs it: a number passes through without them, so a command whose inputs are plain SI
+numbers never loads pint. ``granheat.units.ureg`` is the registry, built on first access.
 """
 
 import math
 from functools import lru_cache
 
-import pint
-
 from granheat.errors import ConfigError
 
-ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+@lru_cache(maxsize=1)
+def registry():
+    """The one pint registry (offset units such as degC convert to their base unit), built
+    on the first call."""
+    import pint
+
+    return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+
+def __getattr__(name: str):
+    # `granheat.units.ureg` builds the registry where it is first used (PEP 562)
+    if name == "ureg":
+        return registry()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @lru_cache(maxsize=256)
 def _unit(unit: str):
-    return ureg.Unit(unit)
+    return registry().Unit(unit)
 
 
 def to_si(value, unit: str, where: str) -> float:
@@ -30,6 +46,9 @@ def to_si(value, unit: str, where: str) -> float:
     if isinstance(value, (int, float)):
         result = float(value)
     elif isinstance(value, str):
+        import pint
+
+        ureg = registry()
         text = value.strip()
         try:
             quantity = ureg.Quantity(text)
