@@ -257,3 +257,40 @@ def test_cut_offs_must_be_positive(option):
 
     with pytest.raises(ConfigError, match=f"{option} -0.5 must be positive"):
         pair_network(two_spheres(R, 2e-6), bed_properties(573.15), **{option: -0.5})
+
+
+def jittered_fcc(cells: int = 6, seed: int = 3) -> tuple:
+    """Centres, radii, lo, hi of an FCC array of 4 cells^3 spheres of radius R (+- 2 %),
+    nearest neighbours 1.01 diameters apart, each centre moved by up to 2 % of a diameter
+    per axis: a fixed packing built without iteration, so the same on every machine to the
+    last bit or two, with contacts and near gaps mixed (1.7 contacts, 6 pairs per sphere)."""
+    rng = np.random.default_rng(seed)
+    a = 2.0 * math.sqrt(2.0) * R * 1.01
+    corners = np.stack(np.meshgrid(*[np.arange(cells)] * 3, indexing="ij"), -1).reshape(-1, 1, 3)
+    basis = np.array([[0, 0, 0], [0, 0.5, 0.5], [0.5, 0, 0.5], [0.5, 0.5, 0]]) + 0.25
+    centres = ((corners + basis) * a).reshape(-1, 3)
+    centres = centres + rng.uniform(-0.02, 0.02, centres.shape) * 2 * R
+    radii = R * (1.0 + rng.uniform(-0.02, 0.02, len(centres)))
+    return centres, radii, np.zeros(3), np.full(3, cells * a)
+
+
+# k_eff [W/m/K] of jittered_fcc() at 300 degC before issue 27 (direct LU at its 864
+# particles, 876905a); the network now solves it with AMG-CG and blocked gas quadrature
+KEFF_BEFORE = {"periodic": 0.7379208700312938, "faces": 0.7869074216179457,
+               "walls": 0.780921969394385}
+
+
+@pytest.mark.parametrize("boundary", sorted(KEFF_BEFORE))
+def test_keff_of_a_fixed_packing_is_unchanged_by_the_speed_work(boundary):
+    from granheat.packing import Wall
+
+    centres, radii, lo, hi = jittered_fcc()
+    periodic = (True, boundary == "periodic", True)
+    walls = (Wall(1, 0.0, 1), Wall(1, hi[1], -1)) if boundary == "walls" else ()
+    packing = Packing(centres, radii, lo, hi, periodic, walls)
+    props = bed_properties(573.15)
+    auto = ThermalNetwork(props).compute(packing, "y").result
+    direct = ThermalNetwork(props, solver="direct").compute(packing, "y").result
+    assert auto.details["solver"] == "amg-cg"
+    assert auto.value == pytest.approx(KEFF_BEFORE[boundary], rel=1e-10, abs=0.0)
+    assert direct.value == pytest.approx(KEFF_BEFORE[boundary], rel=1e-12, abs=0.0)

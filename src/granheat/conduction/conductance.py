@@ -99,7 +99,23 @@ def gas_gap_conductance(r1, r2, distance, facet_radius, k_solid, k_gas, jump_len
     r1, r2, d, rf, ks, kg, l, wall = _arrays(r1, r2, distance, facet_radius, k_solid, k_gas,
                                              jump_length, plane_surface)
     shape = r1.shape
-    r1, r2, d, rf, ks, kg, l, wall = (v.ravel() for v in (r1, r2, d, rf, ks, kg, l, wall))
+    flat = [v.ravel() for v in (r1, r2, d, rf, ks, kg, l, wall)]
+    total = np.empty(flat[0].size)
+    # the quadrature holds 24 values per pair in each of a dozen temporaries: a block of
+    # pairs at a time keeps them in the cache (about 0.3 kB per pair instead of 3 kB per
+    # pair for the whole set at once)
+    for start in range(0, total.size, _BLOCK):
+        block = slice(start, start + _BLOCK)
+        total[block] = _gas_gap_block(*(v[block] for v in flat), spreading)
+    return total.reshape(shape)
+
+
+# pairs per block of :func:`gas_gap_conductance` (its temporaries: 24 x 2048 x 8 B = 0.4 MB)
+_BLOCK = 2048
+
+
+def _gas_gap_block(r1, r2, d, rf, ks, kg, l, wall, spreading):
+    """:func:`gas_gap_conductance` of 1-D arrays of pairs [W/K]."""
     plane = np.isinf(r2)
     rc = overlap_circle_radius(r1, r2, d)
     rmin = np.where(plane, r1, np.minimum(r1, r2))
@@ -124,8 +140,9 @@ def gas_gap_conductance(r1, r2, distance, facet_radius, k_solid, k_gas, jump_len
     surfaces = (r < r1).astype(float) + np.where(plane, wall, r < r2)
     resistance = solid / ks + (gas + (0.5 * l) * surfaces) / kg
     integrand = (2.0 * np.pi * width) * r * grow / resistance
-    total = 0.5 * top * (_GAUSS_W @ integrand)
-    return np.where(span > 0.0, total, 0.0).reshape(shape)
+    # einsum, not BLAS: a threaded BLAS call waits for a busy core on a loaded machine
+    total = 0.5 * top * np.einsum("k,km->m", _GAUSS_W, integrand)
+    return np.where(span > 0.0, total, 0.0)
 
 
 def body_resistance(r1, r2, k_solid, coefficient=0.22, neighbours1=6, neighbours2=6):

@@ -19,8 +19,18 @@ the conductance of :mod:`granheat.conduction.conductance`. The graph Laplacian
 
 Before solving, the graph is checked: conductances must be finite and non-negative, and
 nodes in clusters that reach no held node are reported as isolated and left out.
-Direct sparse LU (``scipy.sparse.linalg.spsolve``) below 20,000 unknowns, otherwise
-conjugate gradients preconditioned with aggregation AMG (``pyamg``, unsmoothed).
+The solver is chosen by its measured cost: direct sparse LU
+(``scipy.sparse.linalg.spsolve``) up to :data:`NETWORK_DIRECT_LIMIT` unknowns, otherwise
+conjugate gradients preconditioned with aggregation AMG (``pyamg``, unsmoothed), both with
+BLAS on one thread. On random packings of HSP at 300 degC (CPU time, 2-core machine under
+load) the LU costs 0.8 x AMG-CG at 100-300 particles, 1.2-1.8 x at 1,000, 4-10 x at 5,000
+and 15-45 x at 13,600: its fill grows faster than N in a 3D graph, AMG-CG's work as N.
+AMG-CG stops at a relative residual of 1e-12 (``tolerance``), where k_eff between fixed faces
+agrees with the LU's to 2e-12 at 13,600 and 45,900 particles (at 1e-9, the tolerance before,
+to 7e-9 and 1.5e-8; at 1e-11 to 3.7e-11 at 45,900) for 2-4 more iterations than at 1e-11;
+the periodic k_eff agrees to round-off at any of them (it is stationary in theta).
+Memory is about 1.6 kB per particle at 45,900 particles (the pairs, their conductances, the
+Laplacian and the AMG hierarchy); time is linear in N (docs/performance.md).
 """
 
 import math
@@ -40,7 +50,11 @@ from granheat.conduction.properties import BedProperties
 from granheat.errors import ConfigError, DataError
 from granheat.packing import Packing, Wall
 
+#: the most unknowns :func:`solve_fixed` and :func:`solve_periodic` solve with the direct LU
+#: when ``solver`` is "auto" (voxel grids; their own measurement)
 DIRECT_LIMIT = 20_000
+#: the same for particle networks (:class:`ThermalNetwork`): measured crossover 300-1,000
+NETWORK_DIRECT_LIMIT = 500
 _AXES = {"x": 0, "y": 1, "z": 2, 0: 0, 1: 1, 2: 2}
 
 
@@ -101,14 +115,37 @@ class Solution:
     residual: float
 
 
-def _solve(matrix, rhs, solver: str, tolerance: float, smoothed: bool = False):
+def _one_blas_thread():
+    """A context in which BLAS runs on one thread (``threadpoolctl``; nothing without it).
+
+    The iterative solve's inner products and norms are BLAS calls on vectors of one value
+    per node; a threaded BLAS splits each one across the cores and waits for all of them,
+    which on a machine whose other cores are busy (a DEM run beside the solve) costs
+    milliseconds per call: 3-4 x the CPU time of the whole solve at 45,900 particles."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - threadpoolctl is a dependency
+        from contextlib import nullcontext
+
+        return nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
+def _solve(matrix, rhs, solver: str, tolerance: float, smoothed: bool = False,
+           direct_limit: int = DIRECT_LIMIT):
     """Solve the SPD system; returns (x, name, iterations, relative residual).
-    ``smoothed``: smoothed aggregation (fewer iterations; worth its set-up on grids)."""
+    ``smoothed``: smoothed aggregation (fewer iterations; worth its set-up on grids);
+    ``direct_limit``: the most unknowns that "auto" solves with the direct LU."""
+    with _one_blas_thread():
+        return _solve_here(matrix, rhs, solver, tolerance, smoothed, direct_limit)
+
+
+def _solve_here(matrix, rhs, solver, tolerance, smoothed, direct_limit):
     import scipy.sparse.linalg as spla
 
     n = matrix.shape[0]
     if solver == "auto":
-        solver = "direct" if n <= DIRECT_LIMIT else "amg-cg"
+        solver = "direct" if n <= direct_limit else "amg-cg"
     if solver == "direct":
         x = spla.spsolve(matrix.tocsc(), rhs)
         iterations = 0
@@ -132,8 +169,8 @@ def _solve(matrix, rhs, solver: str, tolerance: float, smoothed: bool = False):
 
 
 def solve_fixed(graph: Graph, hot: np.ndarray, cold: np.ndarray, delta_t: float = 1.0, *,
-                solver: str = "auto", tolerance: float = 1e-10, smoothed: bool = False
-                ) -> Solution:
+                solver: str = "auto", tolerance: float = 1e-10, smoothed: bool = False,
+                direct_limit: int = DIRECT_LIMIT) -> Solution:
     """Hold nodes ``hot`` at ``delta_t`` [K] and ``cold`` at 0 and solve the network.
 
     ``heat`` [W] is the mean of the heat leaving the hot nodes and reaching the cold ones.
@@ -169,7 +206,7 @@ def solve_fixed(graph: Graph, hot: np.ndarray, cold: np.ndarray, delta_t: float 
     if free.size:
         rhs = -(L[free][:, held] @ value[held])
         x, name, iterations, residual = _solve(L[free][:, free], rhs, solver, tolerance,
-                                               smoothed)
+                                               smoothed, direct_limit)
         value[free] = x
     flux = graph.conductance * (value[graph.i] - value[graph.j])
     is_hot = np.zeros(graph.n, bool)
@@ -190,7 +227,8 @@ def solve_fixed(graph: Graph, hot: np.ndarray, cold: np.ndarray, delta_t: float 
 
 
 def solve_periodic(graph: Graph, length: float, gradient: float = 1.0, *, solver: str = "auto",
-                   tolerance: float = 1e-10, smoothed: bool = False) -> Solution:
+                   tolerance: float = 1e-10, smoothed: bool = False,
+                   direct_limit: int = DIRECT_LIMIT) -> Solution:
     """Solve for theta with T = -gradient z + theta periodic (``length`` [m]: the period
     along the direction, ``gradient`` [K/m]). ``heat`` [W m] is sum_edges F_e dz_e (divide
     by the volume and the gradient for k_eff); ``temperatures`` are theta [K]."""
@@ -213,7 +251,7 @@ def solve_periodic(graph: Graph, length: float, gradient: float = 1.0, *, solver
     free = np.flatnonzero(~pinned)
     theta = np.zeros(graph.n)
     x, name, iterations, residual = _solve(L[free][:, free], rhs[free], solver, tolerance,
-                                           smoothed)
+                                           smoothed, direct_limit)
     theta[free] = x
     flux = g * (theta[graph.i] - theta[graph.j] + gradient * graph.dz)
     moment = float(np.sum(flux * graph.dz))
@@ -420,8 +458,9 @@ class ThermalNetwork:
     :func:`~granheat.conduction.conductance.gas_gap_conductance`, the ``body`` coefficient
     of :func:`~granheat.conduction.conductance.body_resistance`, the ``contact`` radius
     model ("hertz" or "geometric", see :func:`pair_network`), ``solver`` ("auto",
-    "direct", "amg-cg") and ``tolerance``; then ``compute(packing, direction)`` returns
-    self, with :attr:`result` (a :class:`~granheat.conduction.result.KeffResult`).
+    "direct", "amg-cg") and ``tolerance`` (relative residual of AMG-CG [-]); then
+    ``compute(packing, direction)`` returns self, with :attr:`result` (a
+    :class:`~granheat.conduction.result.KeffResult`).
     With ``wall_boundary`` (default) a wall at a fixed face is the isothermal face itself,
     so the value includes the particle-wall gap; otherwise that face is a cut through the
     bed, as a face without a wall is (module docstring). Walls parallel to the heat flow
@@ -430,7 +469,7 @@ class ThermalNetwork:
 
     def __init__(self, properties: BedProperties, *, cutoff: float = 0.5,
                  wall_cutoff: float = 1.0, spreading: float = 1.0, body: float = 0.22,
-                 contact: str = "hertz", solver: str = "auto", tolerance: float = 1e-9,
+                 contact: str = "hertz", solver: str = "auto", tolerance: float = 1e-12,
                  wall_boundary: bool = True):
         self.properties = properties
         self.body = body
@@ -496,7 +535,7 @@ class ThermalNetwork:
         area = float(np.prod(np.delete(size, axis)))
         if packing.periodic[axis]:
             sol = solve_periodic(graph, float(size[axis]), solver=self.solver,
-                                 tolerance=self.tolerance)
+                                 tolerance=self.tolerance, direct_limit=NETWORK_DIRECT_LIMIT)
             value = sol.heat / packing.volume
             boundary, length = "periodic", float(size[axis])
         else:
@@ -506,7 +545,8 @@ class ThermalNetwork:
             (cold_k, cold_wall), = [(k, w) for k, w in enumerate(walls) if w.normal == -1]
             hot = np.append(np.flatnonzero(x <= hot_wall.position), n + hot_k)
             cold = np.append(np.flatnonzero(x >= cold_wall.position), n + cold_k)
-            sol = solve_fixed(graph, hot, cold, solver=self.solver, tolerance=self.tolerance)
+            sol = solve_fixed(graph, hot, cold, solver=self.solver, tolerance=self.tolerance,
+                              direct_limit=NETWORK_DIRECT_LIMIT)
             length = cold_wall.position - hot_wall.position
             if not (length > 0.0):
                 raise DataError("network: the held planes do not enclose any sample length")
