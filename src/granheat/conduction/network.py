@@ -25,10 +25,12 @@ conjugate gradients preconditioned with aggregation AMG (``pyamg``, unsmoothed),
 BLAS on one thread. On random packings of HSP at 300 degC (CPU time, 2-core machine under
 load) the LU costs 0.8 x AMG-CG at 100-300 particles, 1.2-1.8 x at 1,000, 4-10 x at 5,000
 and 15-45 x at 13,600: its fill grows faster than N in a 3D graph, AMG-CG's work as N.
-AMG-CG stops at a relative residual of 1e-12 (``tolerance``), where k_eff between fixed faces
-agrees with the LU's to 2e-12 at 13,600 and 45,900 particles (at 1e-9, the tolerance before,
-to 7e-9 and 1.5e-8; at 1e-11 to 3.7e-11 at 45,900) for 2-4 more iterations than at 1e-11;
-the periodic k_eff agrees to round-off at any of them (it is stationary in theta).
+AMG-CG stops at a relative residual of 1e-9 (``tolerance``). Both forms of k_eff are
+stationary in the free temperatures (fixed faces: the heat is the dissipation, see
+:func:`solve_fixed`), so the solver's error enters k_eff squared: at 13,600 and 45,900
+particles between fixed faces k_eff moves by less than 2e-13 from tolerance 1e-8 to 1e-12
+and agrees with the LU's to 2e-15 at 1e-9 (5,000 to 45,900 particles), where the heat
+leaving the hot face (the form used before) differed from it by 7e-9 and 1.5e-8.
 Memory is about 1.6 kB per particle at 45,900 particles (the pairs, their conductances, the
 Laplacian and the AMG hierarchy); time is linear in N (docs/performance.md).
 """
@@ -173,7 +175,10 @@ def solve_fixed(graph: Graph, hot: np.ndarray, cold: np.ndarray, delta_t: float 
                 direct_limit: int = DIRECT_LIMIT) -> Solution:
     """Hold nodes ``hot`` at ``delta_t`` [K] and ``cold`` at 0 and solve the network.
 
-    ``heat`` [W] is the mean of the heat leaving the hot nodes and reaching the cold ones.
+    ``heat`` [W] is the dissipation sum_e G_e (T_i - T_j)^2 over ``delta_t``: at the exact
+    solution the heat that leaves the hot nodes and reaches the cold ones, and stationary in
+    the free temperatures (an iterative solve's error enters it squared; in the heat leaving
+    the hot nodes, to the first power). ``heat_balance_error`` compares those two heats.
     """
     import scipy.sparse as sp
     from scipy.sparse.csgraph import connected_components
@@ -208,7 +213,8 @@ def solve_fixed(graph: Graph, hot: np.ndarray, cold: np.ndarray, delta_t: float 
         x, name, iterations, residual = _solve(L[free][:, free], rhs, solver, tolerance,
                                                smoothed, direct_limit)
         value[free] = x
-    flux = graph.conductance * (value[graph.i] - value[graph.j])
+    drop = value[graph.i] - value[graph.j]
+    flux = graph.conductance * drop
     is_hot = np.zeros(graph.n, bool)
     is_hot[hot] = True
     is_cold = np.zeros(graph.n, bool)
@@ -221,7 +227,10 @@ def solve_fixed(graph: Graph, hot: np.ndarray, cold: np.ndarray, delta_t: float 
 
     q_in = leaving(is_hot)
     q_out = -leaving(is_cold)
-    heat = 0.5 * (q_in + q_out)
+    # the dissipation sum_e G_e dT_e^2 = Q delta_t at the exact solution; an error e in the
+    # free temperatures adds only e^T L e to it (they minimise it), where q_in and q_out
+    # change by the first power of e
+    heat = float(np.nansum(flux * drop)) / delta_t
     error = abs(q_in - q_out) / abs(heat) if heat != 0.0 else math.inf
     return Solution(value, heat, error, int(np.sum(~anchored)), name, iterations, residual)
 
@@ -469,7 +478,7 @@ class ThermalNetwork:
 
     def __init__(self, properties: BedProperties, *, cutoff: float = 0.5,
                  wall_cutoff: float = 1.0, spreading: float = 1.0, body: float = 0.22,
-                 contact: str = "hertz", solver: str = "auto", tolerance: float = 1e-12,
+                 contact: str = "hertz", solver: str = "auto", tolerance: float = 1e-9,
                  wall_boundary: bool = True):
         self.properties = properties
         self.body = body
