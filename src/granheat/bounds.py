@@ -12,10 +12,8 @@ table; tests/test_bounds.py keeps it equal to this module.
 
 from dataclasses import dataclass
 
-import pint
-
 from granheat.errors import ConfigError
-from granheat.units import _unit, echo, to_si, ureg
+from granheat.units import _unit, echo, registry, to_si
 
 
 @dataclass(frozen=True)
@@ -32,7 +30,8 @@ class Bound:
         :class:`ConfigError` naming ``where`` otherwise."""
         size = abs(value)
         if unit is not None and unit != self.unit:
-            size = abs(float(ureg.Quantity(value, _unit(unit)).to(_unit(self.unit)).magnitude))
+            quantity = registry().Quantity(value, _unit(unit))
+            size = abs(float(quantity.to(_unit(self.unit)).magnitude))
         if size != 0 and not self.low <= size <= self.high:
             shown = echo(raw) if isinstance(raw, str) else f"{value:g}"
             raise ConfigError(f"{where}: {shown} is outside the physical bounds of "
@@ -87,6 +86,8 @@ def for_unit(unit: str) -> Bound | None:
     same dimension (``"mm"`` -> the length bound), or None for a dimension it has none for."""
     if unit in BY_UNIT:
         return BY_UNIT[unit]
+    import pint
+
     try:
         dims = _unit(unit).dimensionality
     except (ValueError, pint.errors.PintError, AttributeError, TypeError):

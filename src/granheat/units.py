@@ -9,17 +9,17 @@ pint. Powers may be written ``m**3``, ``m^3`` or ``m3`` ("kg/m^3", "kg m^-3", "k
 "kg/m**3" are one unit); exponents are numbers up to 99 and are not stacked (``m**2**3``),
 so no string makes pint compute a huge power. Error messages echo at most
 :data:`ECHO_LENGTH` characters of the string.
+
+pint is imported, and its registry built (about 0.25 s of CPU together), on the first string
+that needs it: a number passes through without them, so a command whose inputs are plain SI
+numbers never loads pint. ``granheat.units.ureg`` is the registry, built on first access.
 """
 
 import math
 import re
 from functools import lru_cache
 
-import pint
-
 from granheat.errors import ConfigError
-
-ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
 #: the longest string :func:`to_si` reads [characters]
 MAX_LENGTH = 100
@@ -30,6 +30,22 @@ _NUMBER = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)")
 _BARE_POWER = re.compile(r"(?<=[A-Za-z])(\d+)")  # m3 -> m**3
 _POWER = re.compile(r"\*\*\s*\(?\s*[+-]?\s*([\d.]+)")
 _STACKED_POWER = re.compile(r"\*\*\s*\(?\s*[+-]?\s*[\d.]+\s*\)?\s*\*\*")
+
+
+@lru_cache(maxsize=1)
+def registry():
+    """The one pint registry (offset units such as degC convert to their base unit), built
+    on the first call."""
+    import pint
+
+    return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+
+def __getattr__(name: str):
+    # `granheat.units.ureg` builds the registry where it is first used (PEP 562)
+    if name == "ureg":
+        return registry()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def echo(text: str) -> str:
@@ -53,18 +69,21 @@ def _unit(unit: str):
     if _STACKED_POWER.search(text) or any(len(p) > 6 or float(p) > 99
                                           for p in _POWER.findall(text)):
         raise ValueError("exponents must be numbers up to 99, not stacked")
+    ureg = registry()
     return ureg.Unit(text) if text else ureg.dimensionless
 
 
 def _parse(text: str, unit: str, where: str) -> float:
     """The quantity in ``text`` ("3480 kg/m^3", "300 degC", "0.5") in ``unit``."""
+    import pint
+
     match = _NUMBER.match(text)
     magnitude = float(match.group(1)) if match else 1.0
     rest = text[match.end():] if match else text
     if rest.lstrip().startswith("/"):  # "2/s": the number is the numerator
         rest = "1" + rest.lstrip()
     try:
-        quantity = ureg.Quantity(magnitude, _unit(rest))
+        quantity = registry().Quantity(magnitude, _unit(rest))
     except Exception as exc:  # pint raises several unrelated types on bad text
         raise ConfigError(f"{where}: cannot read {echo(text)} as a quantity in {unit}") from exc
     try:

@@ -12,7 +12,6 @@ import typer
 
 from granheat.bounds import GAP_TOLERANCE, argument
 from granheat.errors import ConfigError
-from granheat.units import to_si
 
 HELP = {
     'runs': 'granheat runs (frames.h5 or its folder) or LAMMPS/LIGGGHTS dump custom files.',
@@ -58,6 +57,8 @@ def _si(value, unit, where):
 
 
 def _walls(specs):
+    from granheat.units import to_si
+
     walls = []
     for spec in specs:
         position, sep, normal = spec.rpartition(":")
@@ -69,6 +70,7 @@ def _walls(specs):
 
 def _windows(specs):
     from granheat.micromechanics.wall_frame import axis_index
+    from granheat.units import to_si
 
     window = {}
     for spec in specs:

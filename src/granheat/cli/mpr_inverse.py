@@ -22,6 +22,7 @@ from granheat.units import to_si
 
 def _pairs(text: str | None, where: str, unit_of=None) -> dict:
     """Parse ``name=value,name=value`` (values numbers or strings with units)."""
+
     out = {}
     if not text:
         return out
