@@ -47,21 +47,20 @@ def test_fill_has_no_overlaps_and_stays_inside(fill, spanwise):
 
 
 def test_random_fill_leaves_no_period_across_the_channel():
-    """The distance from the wall of the fill's centres, folded on the fill spacing a: the
-    lattice puts every centre at one phase; the random fill shifts each layer by a uniform
-    fraction of a (and jitters each sphere), so the layers' phases are independent and
-    uniform. Measured by the mean resultant length R = |<exp(2 pi i x / a)>| (1: one phase).
-    For L independent uniform phases P(R > r) ~ exp(-L r^2) (Rayleigh); the bed of 40 D_p
-    has L >= 30 layers, so R > 0.4 has a chance below 1 % (the jitter only lowers R). The
-    lattice's R = 1 shows that the measure can fail."""
+    """The distance from the wall of the fill's centres, folded on the lattice spacing a:
+    the lattice puts every centre at one phase; the random fill draws every centre
+    independently and uniformly (up to the exclusion, which only evens the phases out).
+    Measured by the mean resultant length R = |<exp(2 pi i x / a)>| (1: one phase). For N
+    independent uniform phases P(R > r) = exp(-N r^2) (Rayleigh); with N > 1,000 spheres,
+    R > 0.1 has a chance below 5e-5. The lattice's R = 1 shows that the measure can fail."""
     def resultant(xyz, a):
         return abs(np.mean(np.exp(2j * np.pi * xyz[:, 0] / a)))
 
     _, pl, lattice = _fill("lattice", height_dp=40)
     assert resultant(lattice, pl.lattice) == pytest.approx(1.0)
     _, pl, rand = _fill("random", height_dp=40)
-    assert pl.fill_layers >= 30 and np.exp(-pl.fill_layers * 0.4**2) < 0.01
-    assert resultant(rand, pl.lattice) < 0.4
+    assert len(rand) > 1000 and np.exp(-len(rand) * 0.1**2) < 5e-5
+    assert resultant(rand, pl.lattice) < 0.1
     # seeded: the same recipe gives the same fill, another seed another
     np.testing.assert_array_equal(rand, _fill("random", height_dp=40)[2])
     assert not np.array_equal(rand, _fill("random", seed=8, height_dp=40)[2])

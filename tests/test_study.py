@@ -327,11 +327,13 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     expected = ("does not hold" if "does not hold" in outcomes else
                 "inconclusive" if "inconclusive" in outcomes else "holds")
     assert shown["keff_reduction"][0] == expected
-    # what the quick study (one particle type, 10 frames 20 ms apart) cannot test, it says
+    # what the quick study (one particle type) cannot test, it says; its frames, 20 ms
+    # apart, reach D_p/U = 40 ms, so the MSD claim is decided
     untestable = {k for k, (v, _) in shown.items() if v == claims_mod.NOT_TESTABLE}
-    assert untestable == {"cross_particle", "ld_msd_vs_dair"}
+    assert untestable == {"cross_particle"}
     assert "two particle types" in recomputed["cross_particle"].found
-    assert "MSD" in recomputed["ld_msd_vs_dair"].found
+    assert shown["ld_msd_vs_dair"][0] in (claims_mod.HOLDS, claims_mod.FAILS,
+                                          claims_mod.INCONCLUSIVE)
     page = (folder / "report.html").read_text()
     assert "What this study shows" in page and "Pipeline checks" in page
 

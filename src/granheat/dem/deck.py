@@ -66,7 +66,6 @@ class Plan:
     hertz_time: float  # [s]
     timestep: float  # [s]
     lattice: float  # spacing of the fill lattice [m]
-    fill_layers: int  # layers of the fill lattice
     n_particles: int  # particles created
     outlet_top: float  # top of the removal layer [m]
     particle_mass: float  # mass of a particle of the mean volume [kg]
@@ -115,8 +114,8 @@ def plan(recipe: Recipe) -> Plan:
     dt = min(s.rayleigh_fraction * t_r, t_c / s.hertz_steps)
     a = LATTICE_SPACING * dmax
     n_target = PACKING_GUESS * width * depth * height / p.mean_volume
-    layers = len(_fill_layers(recipe, width, depth, a, n_target))
-    fill_top = (layers + 1) * a
+    fill = fill_positions(recipe, width, depth, a, n_target)
+    fill_top = float(fill[:, 2].max()) + a
     outlet_top = recipe.flow.outlet_dp * d if recipe.flow else 0.0
     feed_top = height / PACKING_GUESS * 0.7 + (recipe.flow.feed_dp + 3) * d if recipe.flow \
         else 0.0
@@ -124,8 +123,7 @@ def plan(recipe: Recipe) -> Plan:
     return Plan(diameter=d, max_diameter=dmax, width=width, depth=depth, bed_height=height,
                 box_top=box_top, youngs_modulus=e_p, wall_modulus=e_w, pair_law=pair_law,
                 wall_law=wall_law, typical_overlap=overlap, rayleigh_time=t_r, hertz_time=t_c,
-                timestep=dt, lattice=a, fill_layers=layers,
-                n_particles=len(fill_positions(recipe, width, depth, a, n_target)),
+                timestep=dt, lattice=a, n_particles=len(fill),
                 outlet_top=outlet_top,
                 particle_mass=p.density * p.mean_volume)
 
@@ -177,65 +175,88 @@ def interaction_commands(recipe: Recipe, pl: Plan) -> list[str]:
     return cmds
 
 
-FILL_JITTER = 0.45  # random fill: jitter of each particle, in (spacing - largest D)/2 [-]
+#: random fill: the solid fraction of the loose fill, counted with the largest diameter [-];
+#: random sequential addition jams near 0.38, so 0.3 takes few rejected draws, and the fill
+#: stands about as tall as the lattice's (0.39)
+FILL_FRACTION = 0.3
 
 
-def _axis_sites(length: float, periodic: bool, spacing: float, margin: float,
-                shift: float) -> np.ndarray:
+def _axis_sites(length: float, periodic: bool, spacing: float, margin: float) -> np.ndarray:
     """Sites [m] of one row of the fill lattice along an axis of ``length`` [m]: on a
-    periodic axis ``floor(length / spacing)`` sites from ``shift`` [m] (0 <= shift <
-    spacing), so that the gap across the boundary is at least one spacing; between walls
-    the sites from ``margin + shift`` to at most ``length - margin`` [m]."""
+    periodic axis ``floor(length / spacing)`` sites from 0, so that the gap across the
+    boundary is at least one spacing; between walls the sites from ``margin`` to at most
+    ``length - margin`` [m]."""
     if periodic:
-        return shift + spacing * np.arange(int(math.floor(length / spacing)))
-    return margin + shift + spacing * np.arange(
-        max(0, int(math.floor((length - 2.0 * margin - shift) / spacing)) + 1))
+        return spacing * np.arange(int(math.floor(length / spacing)))
+    return margin + spacing * np.arange(
+        max(0, int(math.floor((length - 2.0 * margin) / spacing)) + 1))
 
 
-def _fill_layers(recipe: Recipe, width: float, depth: float, spacing: float,
-                 n_target: float) -> list[np.ndarray]:
-    """The fill's layers, bottom first, each the (n, 2) sites [m] across the channel; as many
-    layers as it takes to hold ``n_target`` particles. ``fill = "lattice"``: every layer the
-    same simple cubic rows; ``"random"``: each layer shifted across the channel by a
-    uniform random fraction of the spacing along x and y (seeded by the recipe), so that
-    over the layers every position across the channel is equally likely and the poured bed
-    keeps no trace of the lattice's period (tests/test_dem_fill.py)."""
+def _lattice_fill(recipe: Recipe, width: float, depth: float, spacing: float,
+                  n_target: float) -> np.ndarray:
+    """Simple cubic layers ``spacing`` [m] apart from z = ``spacing``, as many as it takes
+    to hold ``n_target`` particles -> (N, 3) [m]."""
     dmax = recipe.particles.max_diameter
-    jitter = FILL_JITTER * (spacing - dmax) / 2 if recipe.fill == "random" else 0.0
-    margin = 0.5 * dmax + jitter + 0.05 * dmax
-    periodic_y = recipe.geometry.spanwise == "periodic"
+    margin = 0.55 * dmax
+    xs = _axis_sites(width, False, spacing, margin)
+    ys = _axis_sites(depth, recipe.geometry.spanwise == "periodic", spacing, margin)
+    if len(xs) == 0 or len(ys) == 0:
+        raise ConfigError("geometry: the channel is too narrow for one particle per layer")
+    layer = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
+    n_layers = int(math.ceil(n_target / len(layer)))
+    z = np.repeat(spacing * np.arange(1, n_layers + 1), len(layer))
+    return np.column_stack([np.tile(layer, (n_layers, 1)), z])
+
+
+def _random_fill(recipe: Recipe, width: float, depth: float, spacing: float,
+                 n_target: float) -> np.ndarray:
+    """``ceil(n_target)`` centres (N, 3) [m] by random sequential addition: uniform draws in
+    a box above z = ``spacing`` [m] tall enough for a solid fraction :data:`FILL_FRACTION`,
+    each kept if it is at least the largest diameter from every centre kept before
+    (across the periodic y boundary too) and clear of the walls. Draws come in batches of
+    at least N/2 (seeded by the recipe); within a batch the later of two clashing draws is
+    dropped, and the first N kept are the fill."""
+    from scipy.spatial import cKDTree
+
+    dmax = recipe.particles.max_diameter
+    periodic = recipe.geometry.spanwise == "periodic"
+    margin = 0.55 * dmax
+    lo = np.array([margin, 0.0 if periodic else margin, spacing])
+    hi = np.array([width - margin, depth if periodic else depth - margin, 0.0])
+    if np.any(hi[:2] <= lo[:2]):
+        raise ConfigError("geometry: the channel is too narrow for one particle")
+    n = int(math.ceil(n_target))
+    area = (hi[0] - lo[0]) * (hi[1] - lo[1])
+    hi[2] = spacing + n * math.pi / 6 * dmax ** 3 / (FILL_FRACTION * area)
     rng = np.random.default_rng([recipe.seed, 1])
-    layers, total = [], 0
-    while total < n_target:
-        sx, sy = rng.uniform(0.0, spacing, 2) if recipe.fill == "random" else (0.0, 0.0)
-        xs = _axis_sites(width, False, spacing, margin, sx)
-        ys = _axis_sites(depth, periodic_y, spacing, margin, sy)
-        if len(xs) == 0 or len(ys) == 0:
-            raise ConfigError("geometry: the channel is too narrow for one particle per layer")
-        layer = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
-        layers.append(layer)
-        total += len(layer)
-    return layers
+    shifts = [0.0, depth, -depth] if periodic else [0.0]
+
+    def images(xyz):
+        return np.concatenate([xyz + [0.0, dy, 0.0] for dy in shifts])
+
+    kept = np.empty((0, 3))
+    while len(kept) < n:
+        draw = rng.uniform(lo, hi, (max(2 * (n - len(kept)), n // 2) + 16, 3))
+        if len(kept):
+            clear = np.isinf(cKDTree(images(kept)).query(draw, distance_upper_bound=dmax)[0])
+            draw = draw[clear]
+        pairs = cKDTree(images(draw)).query_pairs(dmax, output_type="ndarray") % len(draw)
+        clash = np.zeros(len(draw), bool)
+        clash[np.max(pairs[pairs[:, 0] != pairs[:, 1]], axis=1)] = True
+        kept = np.concatenate([kept, draw[~clash]])
+    kept = kept[:n]
+    return kept[np.argsort(kept[:, 2], kind="stable")]
 
 
 def fill_positions(recipe: Recipe, width: float, depth: float, spacing: float,
                    n_target: float) -> np.ndarray:
-    """Centres (N, 3) [m] of the particles before they are poured: the layers of
-    :func:`_fill_layers` ``spacing`` [m] apart from z = ``spacing``, and, with ``fill =
-    "random"``, every centre moved by a random amount of at most ``FILL_JITTER`` (spacing -
-    largest D) / 2 along each axis, which leaves every pair at least the largest diameter
-    apart and every sphere clear of the walls and the floor."""
-    layers = _fill_layers(recipe, width, depth, spacing, n_target)
-    z = np.concatenate([np.full(len(layer), (k + 1) * spacing)
-                        for k, layer in enumerate(layers)])
-    xyz = np.column_stack([np.concatenate(layers), z])
-    if recipe.fill == "random":
-        jitter = FILL_JITTER * (spacing - recipe.particles.max_diameter) / 2
-        rng = np.random.default_rng([recipe.seed, 2])
-        xyz = xyz + rng.uniform(-jitter, jitter, xyz.shape)
-        if recipe.geometry.spanwise == "periodic":
-            xyz[:, 1] = np.mod(xyz[:, 1], depth)
-    return xyz
+    """Centres (N, 3) [m] of the particles before they are poured: with ``fill =
+    "lattice"`` simple cubic layers ``spacing`` [m] apart (:func:`_lattice_fill`), with
+    ``"random"`` a random loose fill (:func:`_random_fill`), which leaves the settled bed
+    no period to remember (tests/test_dem_fill.py). Every pair is at least the largest
+    diameter apart and every sphere clear of the walls and the floor."""
+    fill = _random_fill if recipe.fill == "random" else _lattice_fill
+    return fill(recipe, width, depth, spacing, n_target)
 
 
 def fill_data_text(recipe: Recipe, pl: Plan) -> str:
