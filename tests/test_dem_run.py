@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -55,13 +56,42 @@ def test_bed_run_writes_the_trajectory_contract(reference):
     assert 2 * len(f.contact_overlap) / f.n > 2.0
 
 
+def test_run_folder_holds_lammps_log_input_deck_citations_and_versions(reference):
+    """A LAMMPS user finds in the run folder LAMMPS's own log and every command granheat
+    sent, in input-script form: each later LAMMPS instance (one per checkpoint) starts with
+    ``clear`` and reads the restart file the checkpoint wrote."""
+    import granheat
+    from granheat.dem.run import citation_reminder
+
+    deck = (reference / "in.lammps").read_text().splitlines()
+    commands = [line for line in deck if not line.startswith("#")]
+    assert commands[0] == f"log {reference.resolve() / 'log.lammps'} append"
+    assert "boundary f p f" in commands and any(c.startswith("read_data") for c in commands)
+    restarts = [c for c in commands if c.startswith("read_restart")]
+    assert len(restarts) == commands.count("clear") >= 2
+    written = [c.split()[1] for c in commands if c.startswith("write_restart")]
+    assert len(written) == len(restarts) + 1  # the last checkpoint is not read again
+    moved = [line for line in deck if line.startswith("# granheat: shell mv")]
+    assert [line.split()[-2] for line in moved] == [Path(w).name for w in written]
+    log = (reference / "log.lammps").read_text()
+    assert log.count("Loop time of") >= 4 and "read_restart" in log
+    meta = read_metadata(reference / "frames.h5")
+    assert meta["granheat_version"] == granheat.__version__
+    assert (reference / "citations.lammps").is_file()
+    assert "Comput. Phys. Commun. 271" in citation_reminder(reference)
+
+
 def test_interrupted_run_resumes_without_lost_or_duplicated_frames(reference, tmp_path):
     folder = prepare_run(recipe_from_dict(TINY_BED), tmp_path / "run")
     # stop after the 3rd frame: frames 1-2 were checkpointed, frame 3 was only buffered
     with pytest.raises(KeyboardInterrupt):
         DemRun(folder, progress=False, stop_after_frames=3).run()
     assert json.loads((folder / "state.json").read_text())["frames"] == 2
+    deck, log = (folder / "in.lammps").read_text(), (folder / "log.lammps").read_text()
     resume_run(folder, progress=False)
+    # the resume appends to the input deck and to LAMMPS's log, and marks its new instance
+    assert (folder / "in.lammps").read_text().startswith(deck + "# granheat: a new LAMMPS")
+    assert (folder / "log.lammps").read_text().startswith(log)
     a, b = _frames(reference), _frames(folder)
     assert [f.step for f in b] == [f.step for f in a]  # same steps, none lost or repeated
     # the same trajectory to the last bit, before and after the restart: an uninterrupted
@@ -330,3 +360,59 @@ def test_engine_failure_stops_with_a_clear_error_and_an_intact_checkpoint(tmp_pa
     monkeypatch.setattr(run_module.DemRun, "_frame", original)
     resume_run(folder, progress=False)
     assert len(_frames(folder)) == 4
+
+
+def test_export_reads_back_in_granheat_without_a_wall_axis_and_in_meshio(reference, tmp_path,
+                                                                         cli):
+    """``granheat dem export``: the dump reads back through granheat's own reader with
+    every column (positions, velocities, angular velocities, radii, box, time) and the walls
+    found from the box flags alone; the contacts file has each frame's pairs and forces; the
+    VTK frames read back through meshio and the .pvd lists them at their times."""
+    import xml.etree.ElementTree as ET
+
+    meshio = pytest.importorskip("meshio")
+    from granheat.micromechanics import AnalysisOptions, open_trajectory, read_dump
+    from granheat.micromechanics.lammps_dump import dump_walls
+
+    dump, contacts, pvd = tmp_path / "bed.dump", tmp_path / "bed.contacts", tmp_path / "bed.pvd"
+    code, out, err = cli("dem", "export", reference, "--out", dump, "--contacts", contacts)
+    assert code == 0, err
+    frames = _frames(reference)
+    back = list(read_dump(dump))
+    assert len(back) == len(frames)
+    for f, g in zip(frames, back, strict=True):
+        assert g.step == f.step and g.time == f.time
+        for name in ("ids", "types", "positions", "velocities", "angular_velocities", "radii",
+                     "box", "periodic"):
+            assert np.array_equal(getattr(g, name), getattr(f, name)), name
+    assert dump_walls(dump) == (0, ((0.0, 1), (pytest.approx(4 * 404e-6), -1)))
+    assert open_trajectory(dump, AnalysisOptions()).geometry.axis == 0
+    # contacts: a dump local block per frame (OVITO's bonds), ids and forces as stored
+    text = contacts.read_text().split("ITEM: TIME\n")[1:]
+    assert len(text) == len(frames)
+    for f, block in zip(frames, text, strict=True):
+        lines = block.splitlines()
+        assert lines[4] == str(len(f.contact_pairs)) and "NUMBER OF BONDS" in lines[3]
+        assert lines[9].split()[2:4] == ["ParticleIdentifiers.A", "ParticleIdentifiers.B"]
+        table = np.loadtxt(lines[10:], ndmin=2)
+        assert np.array_equal(table[:, :2].astype(np.int64), f.contact_pairs)
+        assert np.array_equal(table[:, 2], f.contact_overlap)
+        assert np.array_equal(table[:, 3:], f.contact_force)
+    # VTK for ParaView
+    code, out, err = cli("dem", "export", reference, "--out", pvd)
+    assert code == 0, err
+    entries = ET.parse(pvd).getroot().find("Collection").findall("DataSet")
+    assert [float(e.get("timestep")) for e in entries] == [f.time for f in frames]
+    for f, entry in zip(frames, entries, strict=True):
+        mesh = meshio.read(tmp_path / entry.get("file"))
+        assert np.array_equal(mesh.points, f.positions)
+        data = mesh.point_data
+        assert np.array_equal(data["id"], f.ids) and np.array_equal(data["type"], f.types)
+        assert np.array_equal(data["radius"], f.radii)
+        assert np.array_equal(data["velocity"], f.velocities)
+        assert np.array_equal(data["omega"], f.angular_velocities)
+    # a VTK export must be a .pvd; an unknown format is refused; neither writes anything
+    assert cli("dem", "export", reference, "--out", tmp_path / "x.vtu",
+               "--format", "vtk")[0] == 2
+    assert cli("dem", "export", reference, "--out", tmp_path / "x.xyz", "--format", "xyz")[0] == 2
+    assert not list(tmp_path.glob("x*"))

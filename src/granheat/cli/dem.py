@@ -28,6 +28,14 @@ def _recipe(source: str, velocity: str | None):
     return load_recipe(source)
 
 
+def _finished(folder: Path) -> None:
+    """Print the trajectory's path, and LAMMPS's citation reminder on stderr."""
+    from granheat.dem.run import citation_reminder
+
+    typer.echo(citation_reminder(folder), err=True)
+    typer.echo(str(folder / "frames.h5"))
+
+
 @app.command("run")
 def run_command(
     recipe: str = typer.Argument(..., help="Recipe TOML file or preset name (demo, "
@@ -50,7 +58,7 @@ def run_command(
     typer.echo(f"granheat dem: {r.name}: estimated run time {estimate / 3600:.2f} h "
                f"on {np_ranks} rank(s)", err=True)
     folder = run_recipe(r, out, np=np_ranks, progress=not quiet)
-    typer.echo(str(folder / "frames.h5"))
+    _finished(folder)
 
 
 @app.command("resume")
@@ -65,7 +73,7 @@ def resume_command(
     from granheat.dem.run import resume_run
 
     folder = resume_run(run_dir, np=np_ranks, progress=not quiet)
-    typer.echo(str(folder / "frames.h5"))
+    _finished(folder)
 
 
 @app.command("stop")
@@ -97,7 +105,7 @@ def stop_command(
                                         bound=DEM_TIME)
     folder = fork_stopped(flowing, out, sampling)
     resume_run(folder, np=np_ranks, progress=not quiet)
-    typer.echo(str(folder / "frames.h5"))
+    _finished(folder)
 
 
 @app.command("status")
@@ -125,18 +133,48 @@ def preset_command(name: str = typer.Argument(..., help="Preset name.")):
     sys.stdout.write(tomli_w.dumps(recipe_to_data(preset(name))))
 
 
+EXPORT_FORMATS = ("dump", "vtk")
+
+
 @app.command("export")
 def export_command(
     run_dir: Path = typer.Argument(..., help="Run folder (or a frames.h5 file)."),
-    out: Path = typer.Option(..., "--out", help="LAMMPS text dump file to write."),
+    out: Path = typer.Option(..., "--out", help="File to write: a LAMMPS text dump, or with "
+                                                "--format vtk a ParaView collection (.pvd) "
+                                                "whose .vtu frames go to a folder beside "
+                                                "it named after it."),
+    fmt: str = typer.Option(None, "--format", help="dump (LAMMPS text dump: OVITO, VMD, "
+                                                   "granheat analyze) or vtk (ParaView); "
+                                                   "default: vtk for a .pvd OUT, else "
+                                                   "dump."),
+    contacts: Path = typer.Option(None, "--contacts",
+                                  help="Also write the contacts of each frame as a LAMMPS "
+                                       "'dump local' file (ids, overlap, force; OVITO: "
+                                       "Load trajectory)."),
 ):
-    """Export the frames as a LAMMPS text dump (opens in OVITO and ParaView)."""
-    from granheat.dem.export import write_lammps_dump
-    from granheat.outputs import check_file
+    """Export the frames as a LAMMPS text dump (OVITO) or VTK files (ParaView), SI units."""
+    from granheat.dem.export import vtk_paths, write_contacts_dump, write_lammps_dump, write_vtk
+    from granheat.errors import ConfigError
+    from granheat.outputs import transaction
+    from granheat.trajectory import count_frames
 
-    check_file(out)
+    fmt = fmt or ("vtk" if out.suffix.lower() == ".pvd" else "dump")
+    if fmt not in EXPORT_FORMATS:
+        raise ConfigError(f"--format: expected one of {', '.join(EXPORT_FORMATS)}, got "
+                          f"{fmt!r}")
+    if fmt == "vtk" and out.suffix.lower() != ".pvd":
+        raise ConfigError(f"--out {out}: a VTK export is a ParaView collection; name it .pvd")
     source = run_dir / "frames.h5" if run_dir.is_dir() else run_dir
-    typer.echo(str(write_lammps_dump(source, out)))
+    planned = [out] + (vtk_paths(out, count_frames(source)) if fmt == "vtk" else [])
+    with transaction(files=planned + [contacts]):
+        if fmt == "vtk":
+            written = write_vtk(source, out)
+            lines = [f"{out} ({len(written) - 1} .vtu frames in {out.with_suffix('')})"]
+        else:
+            lines = [str(write_lammps_dump(source, out))]
+        if contacts is not None:
+            lines.append(str(write_contacts_dump(source, contacts)))
+    typer.echo("\n".join(lines))
 
 
 @app.command("demo")

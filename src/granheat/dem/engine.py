@@ -98,9 +98,16 @@ class Session:
     same full arrays on every rank.
     """
 
-    def __init__(self, log: str | None = None, screen: bool = False):
+    def __init__(self, log=None, screen: bool = False, *, deck=None, cite=None):
+        """``log``: LAMMPS's own log file, appended to (``log FILE append``; None: no
+        log); ``deck``: a file every command is appended to as it is issued (rank 0), the
+        input deck of the run; ``cite``: the file LAMMPS writes the citations of the styles
+        used to (``-cite FILE``, rewritten by each instance; None: no citation output).
+        Paths must pass :func:`granheat.dem.deck.safe_path`."""
+        from granheat.dem.deck import safe_path
+
         lammps = lammps_class()
-        args = ["-nocite", "-log", str(log) if log else "none"]
+        args = ["-log", "none"] + (["-cite", safe_path(cite)] if cite else ["-nocite"])
         if not screen:
             args += ["-screen", "none"]
         try:
@@ -114,6 +121,16 @@ class Session:
                               " (granheat needs the GRANULAR package; "
                               'pip install "lammps[mpi]")')
         self.last_command = ""
+        self._deck = None
+        if deck is not None and self.rank == 0:
+            try:
+                self._deck = open(deck, "a", buffering=1)  # noqa: SIM115 (closed in close)
+            except OSError as exc:
+                self.lmp.close()
+                raise EngineError(f"{deck}: cannot write the input deck "
+                                  f"({exc.strerror or exc})") from exc
+        if log is not None:
+            self.command(f"log {safe_path(log)} append")
 
     def __enter__(self):
         return self
@@ -127,6 +144,9 @@ class Session:
         LAMMPS instance can be made after that). Each rank of an ``mpirun`` job must do so
         last: MPI_Finalize waits for every rank, whereas a rank that just exits makes
         MPICH's launcher kill the others silently, with exit code 0, even mid-write."""
+        if self._deck is not None:
+            self._deck.close()
+            self._deck = None
         if self.lmp is not None:
             if finalize_mpi:
                 self.lmp.finalize()
@@ -149,12 +169,20 @@ class Session:
     def command(self, line: str) -> "Session":
         """Run one command; a LAMMPS error becomes :class:`EngineError` naming it."""
         self.last_command = line
+        if self._deck is not None:
+            self._deck.write(line + "\n")
         try:
             self.lmp.command(line)
         except Exception as exc:
             message = str(exc).strip().replace("\n", " ")
             raise EngineError(f"LAMMPS: {message} (in command: {line.split()[0:3]})") from exc
         return self
+
+    def note(self, text: str) -> None:
+        """Write ``text`` into the input deck (rank 0) as LAMMPS comment lines: what granheat
+        did between commands (a new instance, a renamed restart file)."""
+        if self._deck is not None:
+            self._deck.write("".join(f"# {line}\n" for line in text.splitlines()))
 
     def run(self, commands) -> "Session":
         """Run a list of command strings in order."""

@@ -11,6 +11,11 @@ A run lives in a folder::
     RUN/checkpoint-<step>.restart   the LAMMPS restart file named in state.json
     RUN/frames.h5          the trajectory (:mod:`granheat.trajectory`)
     RUN/fill.data          the particles before they were poured (LAMMPS data file)
+    RUN/log.lammps         LAMMPS's own log, appended to by every LAMMPS instance of the run
+    RUN/in.lammps          every command granheat sent to LAMMPS, appended as it is issued
+                           (``clear`` where a new instance starts, ``#`` notes for what
+                           granheat did between commands)
+    RUN/citations.lammps   the citations LAMMPS asks for the styles the run used
 
 Crash safety: frames are buffered between checkpoints; a checkpoint writes a new restart file,
 then the trajectory (copied, appended, renamed), then ``state.json`` (renamed), and only then
@@ -35,19 +40,23 @@ from pathlib import Path
 
 import numpy as np
 
+from granheat import __version__
 from granheat.dem import deck
 from granheat.dem.engine import EngineError, Session, library_path
 from granheat.dem.recipe import Recipe, load_recipe, recipe_from_dict, recipe_to_data
 from granheat.dem.state import read_state
 from granheat.errors import ConfigError
 from granheat.micromechanics.profiles import transit_velocity
-from granheat.outputs import atomic_path, write_text
+from granheat.outputs import atomic_path, file_mode, write_text
 from granheat.trajectory import Frame, count_frames, write_frames
 
 STATE = "state.json"
 RECIPE = "recipe.toml"
 FRAMES = "frames.h5"
 FILL = "fill.data"  # the particles before they are poured (LAMMPS data file)
+LOG = "log.lammps"  # LAMMPS's log
+DECK = "in.lammps"  # the commands sent to LAMMPS
+CITATIONS = "citations.lammps"  # LAMMPS's citation reminder for the styles used
 MAX_OVERLAP = 0.05  # largest overlap tolerated, in D_p [-]: beyond it the contacts blew up
 
 
@@ -225,6 +234,7 @@ class DemRun:
                 "floor": {"axis": 2, "position": 0.0, "normal": 1},
                 "flow_axis": 2, "wall_axis": 0, "gravity": [0.0, 0.0, -9.81],
                 "engine": "LAMMPS", "lammps_version": self.session.version,
+                "granheat_version": __version__,
                 "seed": r.seed, "timestep": pl.timestep, "mpi_ranks": self.session.size,
                 "youngs_modulus_used": pl.youngs_modulus,
                 "wall_modulus_used": pl.wall_modulus,
@@ -290,6 +300,7 @@ class DemRun:
         self.session.command(f"write_restart {deck.safe_path(tmp)}")
         if self.rank == 0:
             os.replace(tmp, target)
+            self.session.note(f"granheat: shell mv {tmp.name} {name}")
             frames_path = self.folder / FRAMES
             if self.buffer:
                 with atomic_path(frames_path) as tmp_frames:
@@ -324,11 +335,34 @@ class DemRun:
         instance reads the restart file and re-issues the interactions and the flow fixes
         (re-seeded from the step). An uninterrupted run therefore follows the same trajectory
         as one killed at any moment and resumed (1 rank; see docs/dem.md)."""
-        self.session.close()
-        self.session = Session()
+        self._close_session()
+        self._open_session()
         self._molecules = False
         self._reload = False
         self._start()
+
+    def _open_session(self) -> None:
+        """A new LAMMPS instance that appends to the run's log and input deck. Where the
+        deck already holds commands (a resume, or the restart from a checkpoint) it first
+        runs ``clear``, a no-op in a new instance, so that the deck reads as one input
+        script in which ``clear`` marks where an instance ended."""
+        deck_path = self.folder / DECK
+        continued = deck_path.exists() and deck_path.stat().st_size > 0
+        self.session = Session(deck=deck_path, cite=self.folder / f".{CITATIONS}.tmp")
+        if continued:
+            self.session.note(f"granheat: a new LAMMPS instance, from "
+                              f"{self.state['restart'] or 'the start'}")
+            self.session.command("clear")
+        self.session.command(f"log {deck.safe_path(self.folder / LOG)} append")
+
+    def _close_session(self, finalize_mpi: bool = False) -> None:
+        """Close the LAMMPS instance; rank 0 moves the citations it wrote into place."""
+        self.session.close(finalize_mpi)
+        self.session = None
+        cite = self.folder / f".{CITATIONS}.tmp"
+        if self.rank == 0 and cite.exists():
+            os.chmod(cite, file_mode())
+            os.replace(cite, self.folder / CITATIONS)
 
     def _drop_after_checkpoint(self) -> None:
         """Drop what was written after the checkpoint named in state.json (rank 0): frames
@@ -560,7 +594,7 @@ class DemRun:
         ``mpirun`` rank needs it, or rank 0 is killed while it writes the last checkpoint."""
         if self.state["phase"] == "done":
             return self
-        self.session = Session()
+        self._open_session()
         try:
             self.rank = self.session.rank
             self._drop_after_checkpoint()
@@ -576,8 +610,7 @@ class DemRun:
                 if self.state["phase"] == "sample":
                     self._sample(bar)
         finally:
-            self.session.close(finalize_mpi)
-            self.session = None
+            self._close_session(finalize_mpi)
         return self
 
 
@@ -699,6 +732,25 @@ def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     forked.pop("recent_steps_per_second", None)
     write_text(folder / STATE, json.dumps(forked, indent=1))
     return folder
+
+
+#: What LAMMPS's documentation asks every publication that uses it to cite.
+LAMMPS_CITATION = ("A. P. Thompson et al., LAMMPS - a flexible simulation tool for "
+                   "particle-based materials modeling at the atomic, meso, and continuum "
+                   "scales, Comput. Phys. Commun. 271 (2022) 108171")
+
+
+def citation_reminder(folder) -> str:
+    """The citation reminder of the run in ``folder``: the LAMMPS paper, and the code
+    contributions LAMMPS listed in its ``citations.lammps`` (BibTeX entries after its
+    first line) where there are any."""
+    path = Path(folder) / CITATIONS
+    text = path.read_text() if path.is_file() else ""
+    entries = text.count("@")
+    listed = (f"; LAMMPS lists {entries} code contribution(s) this run used in {path}"
+              if entries else f"; LAMMPS names no other contribution for the styles used "
+                              f"({path})")
+    return f"LAMMPS: please cite {LAMMPS_CITATION}{listed}"
 
 
 def run_recipe(recipe, out, *, np: int = 1, progress: bool = True) -> Path:

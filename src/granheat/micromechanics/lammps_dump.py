@@ -228,8 +228,9 @@ def _vector(data, col, names, scale, path, lineno):
 def write_dump(path, frames, units: DumpUnits = DumpUnits(), *, walls_axis: int | None = None,
                with_time: bool = True):
     """Write SI ``frames`` as a ``dump custom`` text file in ``units`` (for exchange and
-    tests): columns id type x y z radius, plus vx vy vz and omegax omegay omegaz when present.
-    Periodic axes are written ``pp``, ``walls_axis`` ``ff``, the others ``fm``."""
+    tests, and ``granheat dem export``): columns id type x y z, vx vy vz and omegax omegay
+    omegaz where present, radius. Periodic axes are written ``pp``, ``walls_axis`` ``ff``,
+    the others ``fm``."""
     from granheat.outputs import atomic_path
 
     ell, tau = units.length, units.time
@@ -237,14 +238,16 @@ def write_dump(path, frames, units: DumpUnits = DumpUnits(), *, walls_axis: int 
         for f in frames:
             flags = ["pp" if p else ("ff" if k == walls_axis else "fm")
                      for k, p in enumerate(f.periodic)]
-            cols = ["id", "type", "x", "y", "z", "radius"]
-            data = [f.ids, f.types, *(np.asarray(f.positions).T / ell), np.asarray(f.radii) / ell]
+            cols = ["id", "type", "x", "y", "z"]
+            data = [f.ids, f.types, *(np.asarray(f.positions).T / ell)]
             if f.velocities is not None:
                 cols += ["vx", "vy", "vz"]
                 data += list(np.asarray(f.velocities).T / (ell / tau))
             if f.angular_velocities is not None:
                 cols += ["omegax", "omegay", "omegaz"]
                 data += list(np.asarray(f.angular_velocities).T * tau)
+            cols.append("radius")
+            data.append(np.asarray(f.radii) / ell)
             if with_time:   # LAMMPS order: TIME before TIMESTEP
                 out.write(f"ITEM: TIME\n{float(f.time) / tau!r}\n")
             out.write(f"ITEM: TIMESTEP\n{int(f.step)}\n")
