@@ -227,6 +227,24 @@ def test_channel_flow_reaches_the_target_velocity(channel):
     assert default.velocity == explicit.velocity != everything.velocity
 
 
+def test_analyze_cuts_samples_sized_to_a_small_channel(channel, tmp_path, cli):
+    """The documented route analyze -> keff / wall-gap on a channel 5 D_p across (periodic
+    spanwise): the samples fit its period and its measurement section."""
+    from granheat.packing import read_packing
+
+    d = 404e-6
+    section = read_metadata(channel / "frames.h5")["measurement_section"]["limits"]
+    code, out, err = cli("analyze", channel, "--out", tmp_path / "p.csv", "--msd-lag", "0",
+                         "--samples", tmp_path / "samples")
+    assert code == 0, err
+    assert "reduced to fit: slab flow " in out and "slab lateral 5 D_p (the period along y)" in out
+    slab = read_packing(tmp_path / "samples" / "channel_near_wall_slab.npz")
+    assert slab.size[1] == pytest.approx(5 * d) and slab.size[0] == pytest.approx(1.3 * d)
+    assert section[0] - 1e-12 <= slab.lo[2] < slab.hi[2] <= section[1] + 1e-12
+    across = read_packing(tmp_path / "samples" / "channel_wall_to_wall_slab.npz")
+    assert len(across.walls) == 2 and across.n > slab.n
+
+
 def test_interrupted_channel_resumes_on_the_same_trajectory(channel, tmp_path):
     """The feed and the outflow draw random numbers; they are re-seeded from the step at
     every checkpoint in an uninterrupted run as in a resumed one, so a channel stopped in

@@ -320,3 +320,66 @@ def test_diffusion_length_from_the_msd_of_a_random_walk(tmp_path):
     assert L == pytest.approx(math.sqrt(D * 2 * R / U), rel=0.05)
     summary = a.summary()
     assert (summary["L_D_msd_m"], summary["first_layer_D_yy_msd"]) == (L, d_msd)
+
+
+def test_samples_are_sized_to_a_small_periodic_box_or_refused_before_any_output(tmp_path,
+                                                                             capsys):
+    """The demo channel's cross-section is 6 D_p: the paper's 8 D_p wide slab does not fit
+    its periodic lateral axis. By default each edge is reduced to what fits (the slab spans
+    the whole period); a size given explicitly that does not fit is refused in one line,
+    exit 2, before the analysis and with nothing written."""
+    from granheat.micromechanics.samples import near_wall_slab
+    from granheat.micromechanics.wall_frame import WallGeometry
+
+    p, h5, _ = _run(tmp_path, n_frames=2, cells=(4, 4, 8))  # 5.7 (periodic) x 5.3 x 11.3 D_p
+    d_p = 2 * R
+    lateral = p.size[0] / d_p
+    out, samples = tmp_path / "p.csv", tmp_path / "samples"
+    main(["analyze", str(h5), "--out", str(out), "--msd-lag", "0", "--gap-tolerance",
+          "1e-12 m", "--samples", str(samples)])
+    text = capsys.readouterr().out
+    assert "reduced to fit: slab lateral 5.66 D_p (the period along x)" in text
+    slab = read_packing(samples / "run_near_wall_slab.npz")
+    np.testing.assert_allclose(slab.size[[2, 0, 1]] / d_p, [10, lateral, 1.3], rtol=1e-12)
+    # a slab across the whole period holds every sphere of the wall layer in its flow range
+    frame = next(iter(lattice_flow(p, 1, dt=2e-4)))
+    in_range = (np.abs(frame.positions[:, 2] - p.size[2] / 2) < 5 * d_p) & (
+        frame.positions[:, 1] < 1.3 * d_p)
+    assert slab.n == int(in_range.sum())
+    # pairs that touch only through the periodic boundary are not contacts of the sample
+    i, j = slab.contact_pairs.T
+    assert np.all(np.abs(slab.centres[i, 0] - slab.centres[j, 0]) < 0.5 * p.size[0])
+    np.testing.assert_allclose(np.linalg.norm(slab.centres[i] - slab.centres[j], axis=1),
+                               2 * R, rtol=1e-9)
+    cube = read_packing(samples / "run_bulk_cube.npz")
+    np.testing.assert_allclose(cube.size / d_p, 5, rtol=1e-12)
+    # a slab across the periodic boundary takes the periodic images: at x = 0 it holds what
+    # the same slab half a period away holds (the lattice repeats every cell)
+    g = WallGeometry(1, tuple((w.position, w.normal) for w in p.walls), 2)
+    middle = near_wall_slab(frame, g, size_dp=(4, 3, 1.3), contacts=None)
+    edge = near_wall_slab(frame, g, size_dp=(4, 3, 1.3), contacts=None,
+                          centre=np.array([0.0, 0.0, p.size[2] / 2]))
+    assert edge.n == middle.n and edge.centres[:, 0].min() < 0 < edge.centres[:, 0].max()
+    np.testing.assert_allclose(np.sort(edge.centres[:, 0] % p.size[0]),
+                               np.sort((middle.centres[:, 0] + p.size[0] / 2) % p.size[0]),
+                               atol=1e-12)
+    # explicit sizes that do not fit: one line, exit 2, before the analysis, nothing written
+    for option, value, words in (("--slab-size", "10x8x1.3", "5.657 D_p"),
+                                 ("--cube-edge", "6", "the period along x")):
+        fresh = tmp_path / option.strip("-")
+        with pytest.raises(SystemExit) as stop:
+            main(["analyze", str(h5), "--out", str(fresh / "p.csv"), "--msd-lag", "0",
+                  "--samples", str(fresh / "samples"), option, value])
+        assert stop.value.code == 2
+        captured = capsys.readouterr()
+        err = captured.err.strip().splitlines()
+        assert len(err) == 1 and option in err[0] and words in err[0], err
+        assert "U =" not in captured.out and not fresh.exists()
+    for argv in (["--slab-size", "10x8"], ["--cube-edge", "0"], ["--cube-edge", "five"]):
+        with pytest.raises(SystemExit) as stop:
+            main(["analyze", str(h5), "--out", str(tmp_path / "q.csv"), "--samples",
+                  str(tmp_path / "q"), *argv])
+        assert stop.value.code == 2
+    with pytest.raises(SystemExit) as stop:  # sizes without --samples size nothing
+        main(["analyze", str(h5), "--out", str(tmp_path / "q.csv"), "--cube-edge", "3"])
+    assert stop.value.code == 2 and not (tmp_path / "q.csv").exists()

@@ -19,7 +19,12 @@ HELP = {
     'summary': 'Summary CSV (first layer, L_D, D_air, coordination); default: <out>_summary.csv.',
     'plot': 'Folder for the figures (Figs. 3d-e, 4, 5, S5, S11).',
     'samples': 'Folder for the near-wall slab and bulk cube of Fig. 3a and, with two walls, '
-               'the wall-to-wall slab for `granheat wall-gap` (last frame, .npz).',
+               'the wall-to-wall slab for `granheat wall-gap` (last frame, .npz), sized to '
+               'the box (periodic axes wrapped).',
+    'slab_size': "Near-wall slab 'FLOWxLATERALxNORMAL' in D_p (default: the paper's 10x8x1.3, "
+                 "each edge reduced to what fits); refused if it does not fit.",
+    'cube_edge': 'Bulk cube edge in D_p (default: 5, reduced to what fits); refused if it '
+                 'does not fit.',
     'wall_axis': "Wall-normal axis x|y|z (default: metadata or the dump's single 'ff' axis).",
     'flow_axis': 'Flow axis x|y|z (default: metadata, else z).',
     'wall': "A wall 'POSITION:NORMAL' (normal +1|-1 into the bed); repeat for two; "
@@ -82,12 +87,34 @@ def _windows(specs):
     return window
 
 
+#: largest sample edge [D_p] the options take
+MAX_SAMPLE_DP = 1000.0
+
+
+def _sample_dp(text, where: str, count: int):
+    """``count`` sample edges [D_p] from 'AxBxC' (or one number), each in (0, 1000]."""
+    if text is None:
+        return None
+    parts = text.lower().replace(",", "x").split("x")
+    try:
+        values = [float(v) for v in parts]
+    except ValueError:
+        values = []
+    if len(values) != count or not all(0 < v <= MAX_SAMPLE_DP for v in values):
+        form = "x".join(["N"] * count)
+        raise ConfigError(f"{where} {text!r}: expected {form} in D_p, each above 0 and at most "
+                          f"{MAX_SAMPLE_DP:g}")
+    return tuple(values) if count > 1 else values[0]
+
+
 def analyze(
     runs: Annotated[list[Path], typer.Argument(help=HELP['runs'])],
     out: Annotated[Path, typer.Option("--out", help=HELP['out'])],
     summary: Annotated[Path | None, typer.Option(help=HELP['summary'])] = None,
     plot: Annotated[Path | None, typer.Option(help=HELP['plot'])] = None,
     samples: Annotated[Path | None, typer.Option(help=HELP['samples'])] = None,
+    slab_size: Annotated[str | None, typer.Option(help=HELP['slab_size'])] = None,
+    cube_edge: Annotated[str | None, typer.Option(help=HELP['cube_edge'])] = None,
     wall_axis: Annotated[str | None, typer.Option(help=HELP['wall_axis'])] = None,
     flow_axis: Annotated[str | None, typer.Option(help=HELP['flow_axis'])] = None,
     wall: Annotated[list[str], typer.Option(help=HELP['wall'])] = (),
@@ -125,8 +152,11 @@ def analyze(
     from granheat.outputs import transaction
 
     summary = summary or out.with_name(f"{out.stem}_summary.csv")
+    sizes = (_sample_dp(slab_size, "--slab-size", 3), _sample_dp(cube_edge, "--cube-edge", 1))
+    if samples is None and sizes != (None, None):
+        raise ConfigError("--slab-size and --cube-edge size the samples: give --samples DIR")
     with transaction(files=[out, summary], folders=[plot, samples]):
-        _analyze(runs, out, summary, plot, samples, AnalysisOptions(
+        _analyze(runs, out, summary, plot, samples, sizes, AnalysisOptions(
             wall_axis=wall_axis, flow_axis=flow_axis, walls=_walls(wall) if wall else None,
             fold=fold, bin_width=_si(bin_width, "m", "--bin-width"),
             y_max=_si(y_max, "m", "--y-max"), diameter=_si(diameter, "m", "--diameter"),
@@ -143,14 +173,29 @@ def analyze(
             d_air_stationary_err=argument(d_air0_err, "m", "--d-air0-err", nonnegative=True)))
 
 
-def _analyze(runs, out: Path, summary: Path, plot, samples, options) -> None:
+def _cut(runs, sizes, options) -> list:
+    """[(samples, the edges reduced to fit)] of each run, cut before any analysis or output
+    so that a size that does not fit is refused first."""
+    from granheat.micromechanics.pipeline import frame_samples, sample_frame
+    from granheat.micromechanics.samples import fit_sample_sizes
+
+    cuts = []
+    for run in runs:
+        traj, frame = sample_frame(run, options)
+        fitted = fit_sample_sizes(frame, traj.geometry, slab_dp=sizes[0], cube_dp=sizes[1],
+                                  diameter=options.diameter, window=traj.options.window)
+        cuts.append((frame_samples(frame, traj, fitted), fitted))
+    return cuts
+
+
+def _analyze(runs, out: Path, summary: Path, plot, samples, sizes, options) -> None:
     from granheat.micromechanics import (
         analyze_run,
-        cut_samples,
         write_profiles_csv,
         write_summary_csv,
     )
 
+    cuts = _cut(runs, sizes, options) if samples is not None else []
     analyses = [analyze_run(run, options, progress=True) for run in runs]
     write_profiles_csv(out, analyses)
     write_summary_csv(summary, analyses)
@@ -182,9 +227,12 @@ def _analyze(runs, out: Path, summary: Path, plot, samples, options) -> None:
     if samples is not None:
         from granheat.packing import write_packing
 
-        for run, a in zip(runs, analyses, strict=True):
-            cut = cut_samples(run, options)
+        for a, (cut, fitted) in zip(analyses, cuts, strict=True):
             for name, packing in cut.items():
                 write_packing(samples / f"{a.label}_{name}.npz", packing)
+            size = "x".join(f"{v:.3g}" for v in fitted.slab)
             typer.echo(f"{a.label}: " + ", ".join(f"{name.replace('_', ' ')} {p.n} spheres"
-                                                 for name, p in cut.items()) + f" -> {samples}")
+                                                 for name, p in cut.items()) +
+                       f" (slab {size} D_p, cube {fitted.cube:.3g} D_p" +
+                       (f"; reduced to fit: {', '.join(fitted.reduced)}" if fitted.reduced
+                        else "") + f") -> {samples}")

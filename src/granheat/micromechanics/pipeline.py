@@ -428,27 +428,69 @@ def write_summary_csv(path, analyses) -> Path:
     return Path(path)
 
 
-def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: int = -1,
-                wall: int = 0):
-    """The near-wall slab and bulk cube of Fig. 3a from frame number ``frame`` (of the
-    selected frames; -1 the last) of a run, as :class:`granheat.packing.Packing` objects
-    (contacts under ``options.contacts``), and in a channel with two walls the wall-to-wall
-    slab of the wall resistance (beyond the paper): returns {"near_wall_slab": ...,
-    "bulk_cube": ..., "wall_to_wall_slab": ...} (the last only with two walls)."""
-    from granheat.micromechanics.samples import bulk_cube, near_wall_slab, wall_to_wall_slab
-
+def sample_frame(path, options: AnalysisOptions = AnalysisOptions(), frame: int = -1):
+    """(the opened :class:`Trajectory`, its frame number ``frame`` among the selected frames,
+    -1 the last), reading only that frame."""
     traj = open_trajectory(path, options)
     index = frame if frame >= 0 else traj.n_frames + frame
     if not 0 <= index < traj.n_frames:
         raise ConfigError(f"frame {frame} out of range: {traj.n_frames} frames selected")
-    chosen = None
-    for k, f in enumerate(traj.frames()):
-        if k == index:
-            chosen = f
-            break
-    g, kw = traj.geometry, {"diameter": options.diameter, "contacts": options.contacts}
-    out = {"near_wall_slab": near_wall_slab(chosen, g, wall=wall, **kw),
-           "bulk_cube": bulk_cube(chosen, g, **kw)}
+    if traj.kind == "hdf5":
+        from granheat.trajectory import count_frames
+
+        total = count_frames(traj.path)
+    else:
+        total = count_dump_frames(traj.path)
+    o = traj.options
+    absolute = range(total)[o.start:o.stop:o.step][index]
+    one = replace(traj, options=replace(o, start=absolute, stop=absolute + 1, step=1))
+    return traj, next(iter(one.frames()))
+
+
+def frame_samples(frame, traj: Trajectory, sizes, *, wall: int = 0) -> dict:
+    """The samples of ``frame`` (of ``traj``) at ``sizes``
+    (:func:`~granheat.micromechanics.samples.fit_sample_sizes`): the near-wall slab against
+    wall number ``wall`` and the bulk cube, centred across the channel and in the middle of
+    the flow range (:func:`~granheat.micromechanics.samples.flow_range`), the cube midway
+    between the walls, and with two walls the wall-to-wall slab of the slab's face, with
+    the contact pairs under ``traj.options.contacts``."""
+    from granheat.micromechanics.samples import (
+        bulk_cube,
+        flow_range,
+        near_wall_slab,
+        wall_to_wall_slab,
+    )
+
+    g, o = traj.geometry, traj.options
+    centre = np.asarray(frame.box, float).mean(axis=0)
+    lo, hi, _ = flow_range(frame, g, o.window)
+    centre[g.flow_axis] = 0.5 * (lo + hi)
+    middle = centre.copy()
+    middle[g.axis] = 0.5 * (g.walls[0][0] + g.walls[-1][0]) if len(g.walls) == 2 \
+        else centre[g.axis]
+    kw = {"diameter": o.diameter, "contacts": o.contacts}
+    out = {"near_wall_slab": near_wall_slab(frame, g, wall=wall, size_dp=sizes.slab,
+                                            centre=centre, **kw),
+           "bulk_cube": bulk_cube(frame, g, edge_dp=sizes.cube, centre=middle, **kw)}
     if len(g.walls) == 2:
-        out["wall_to_wall_slab"] = wall_to_wall_slab(chosen, g, **kw)
+        out["wall_to_wall_slab"] = wall_to_wall_slab(frame, g, size_dp=sizes.slab[:2],
+                                                     centre=centre, **kw)
     return out
+
+
+def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: int = -1,
+                wall: int = 0, slab_dp=None, cube_dp=None):
+    """The near-wall slab and bulk cube of Fig. 3a from frame number ``frame`` (of the
+    selected frames; -1 the last) of a run, as :class:`granheat.packing.Packing` objects
+    (contacts under ``options.contacts``), and in a channel with two walls the wall-to-wall
+    slab of the wall resistance (beyond the paper): returns {"near_wall_slab": ...,
+    "bulk_cube": ..., "wall_to_wall_slab": ...} (the last only with two walls). Sizes
+    ``slab_dp`` (flow, lateral, wall-normal) and ``cube_dp`` [D_p] as in
+    :func:`~granheat.micromechanics.samples.fit_sample_sizes` (default: the paper's,
+    reduced to what fits the run)."""
+    from granheat.micromechanics.samples import fit_sample_sizes
+
+    traj, chosen = sample_frame(path, options, frame)
+    sizes = fit_sample_sizes(chosen, traj.geometry, slab_dp=slab_dp, cube_dp=cube_dp,
+                             diameter=options.diameter, window=traj.options.window)
+    return frame_samples(chosen, traj, sizes, wall=wall)

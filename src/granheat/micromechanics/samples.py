@@ -7,7 +7,16 @@ Spheres are kept when their centres lie in the sample box (:meth:`Packing.crop`)
 cut by the sample faces are kept whole, as the conduction solver clips them to its box. The
 slab's 10 D_p runs along the flow axis, its 8 D_p across the flow, its 1.3 D_p from the wall
 into the bed; it carries the channel wall, its other faces are open (not periodic).
+
+Along a periodic axis of the run a sample may cross the boundary and be as long as the
+period: the particles are taken at their periodic images inside the sample, and contact
+pairs that only touch through the boundary (across the sample's open faces) are dropped.
+:func:`fit_sample_sizes` sizes the samples to a run's box: the paper's sizes where they fit,
+each edge reduced to what fits otherwise, or a :class:`ConfigError` for an explicit size
+that does not fit.
 """
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -100,15 +109,123 @@ def bulk_cube(frame, geometry: WallGeometry, *, edge_dp: float = CUBE_EDGE_DP,
 
 
 def _cut(frame, geometry, lo, hi, walls, contacts):
+    """The spheres of ``frame`` with centres in [lo, hi) [m] as a packing with ``walls``;
+    along periodic axes the sample may cross the boundary (up to one period long)."""
     box = np.asarray(frame.box, float)
-    if np.any(lo < box[0] - 1e-12 * np.abs(box[0])) or np.any(hi > box[1] + 1e-12 * np.abs(box[1])):
+    periodic = np.asarray(frame.periodic, bool)
+    period = box[1] - box[0]
+    slack = 1e-12 * np.maximum(np.abs(box[0]), np.abs(box[1]))
+    outside = ((lo < box[0] - slack) | (hi > box[1] + slack)) & ~periodic
+    too_long = periodic & (hi - lo > period * (1 + 1e-12))
+    if np.any(outside | too_long):
         raise DataError(f"sample box {lo.tolist()} .. {hi.tolist()} m leaves the simulation "
-                        f"box {box[0].tolist()} .. {box[1].tolist()} m")
+                        f"box {box[0].tolist()} .. {box[1].tolist()} m (periodic "
+                        f"{periodic.tolist()})")
     whole = frame_to_packing(frame, geometry, contacts)
-    sample = whole.crop(lo, hi, periodic=(False, False, False), walls=walls)
-    if sample.n == 0:
+    centres = np.array(whole.centres)
+    for axis in np.flatnonzero(periodic):
+        # the image in [lo, lo + period): unchanged for every centre already there
+        centres[:, axis] -= np.floor((centres[:, axis] - lo[axis]) / period[axis]) * period[axis]
+    inside = np.all((centres >= lo) & (centres < hi), axis=1)
+    if not inside.any():
         raise DataError("sample holds no sphere centres")
-    return sample
+    pairs = None
+    if whole.contact_pairs is not None:
+        new = np.full(whole.n, -1, np.int64)
+        new[inside] = np.arange(int(inside.sum()))
+        mapped = new[whole.contact_pairs]
+        kept = whole.contact_pairs[np.all(mapped >= 0, axis=1)]
+        apart = np.abs(centres[kept[:, 1]] - centres[kept[:, 0]])
+        through = np.any(periodic & (apart > 0.5 * period), axis=1)
+        pairs = new[kept[~through]]
+    return Packing(centres[inside], whole.radii[inside], lo, hi, (False, False, False), walls,
+                   None if whole.ids is None else whole.ids[inside], pairs)
+
+
+class SampleSizes(NamedTuple):
+    """Sizes of the samples of one frame [D_p]: the near-wall slab (flow, lateral,
+    wall-normal), the bulk cube's edge, and the edges that were reduced to fit the box
+    (empty where every size is the paper's or the one asked for)."""
+
+    slab: tuple
+    cube: float
+    reduced: tuple
+
+
+def flow_range(frame, geometry: WallGeometry, window=None) -> tuple[float, float, str]:
+    """Where samples may lie along the flow axis: (lo [m], hi [m], what that is): the
+    period of a periodic flow axis, else ``window``'s limits on that axis where given (a
+    run's measurement section), else the middle 90 % of the particle centres (a bed in a
+    box taller than it)."""
+    axis = geometry.flow_axis
+    box = np.asarray(frame.box, float)
+    name = "xyz"[axis]
+    if frame.periodic[axis]:
+        return float(box[0, axis]), float(box[1, axis]), f"the period along {name}"
+    if window and axis in window:
+        lo, hi = window[axis]
+        return float(lo), float(hi), f"the measurement section along {name}"
+    lo, hi = np.quantile(np.asarray(frame.positions)[:, axis], (0.05, 0.95))
+    return float(lo), float(hi), f"the middle 90 % of the particles along {name}"
+
+
+def _limits(frame, geometry: WallGeometry, d_p: float, window=None) -> dict:
+    """{edge: (largest size [D_p], what limits it)} for the flow (:func:`flow_range`),
+    lateral (its period, or the box) and wall-normal edges (the gap between two walls, or
+    the box with one)."""
+    box = np.asarray(frame.box, float)
+    lo, hi, why = flow_range(frame, geometry, window)
+    lateral = geometry.lateral_axis
+    extent = (box[1] - box[0]) / d_p
+    a = geometry.axis
+    if len(geometry.walls) == 2:
+        normal = ((geometry.walls[1][0] - geometry.walls[0][0]) / d_p,
+                  f"the gap between the walls along {'xyz'[a]}")
+    else:
+        normal = (extent[a], f"the box along {'xyz'[a]}")
+    return {"flow": ((hi - lo) / d_p, why),
+            "lateral": (extent[lateral], f"the {'period' if frame.periodic[lateral] else 'box'}"
+                                         f" along {'xyz'[lateral]}"),
+            "normal": normal}
+
+
+def fit_sample_sizes(frame, geometry: WallGeometry, *, slab_dp=None, cube_dp=None,
+                     diameter: float | None = None, window=None) -> SampleSizes:
+    """The sizes [D_p] of the near-wall slab (flow, lateral, wall-normal) and the bulk
+    cube's edge that fit ``frame`` (:func:`_limits`; ``window`` as in :func:`flow_range`).
+    ``slab_dp`` and ``cube_dp`` given: checked, a one-line :class:`ConfigError` if they do
+    not fit; None: the paper's :data:`SLAB_SIZE_DP` and :data:`CUBE_EDGE_DP`, each edge
+    reduced to what fits (named in ``reduced``)."""
+    d_p = _diameter(frame, diameter)
+    limits = _limits(frame, geometry, d_p, window)
+    edges = ("flow", "lateral", "normal")
+    asked = [("--slab-size", dict(zip(edges, slab_dp, strict=True)))] if slab_dp else []
+    if cube_dp:
+        asked.append(("--cube-edge", dict.fromkeys(edges, cube_dp)))
+    for what, sizes in asked:
+        misfits = [(limits[e][0], e) for e in edges if sizes[e] > limits[e][0] * (1 + 1e-9)]
+        if misfits:
+            limit, edge = min(misfits)
+            raise ConfigError(f"{what}: {sizes[edge]:.4g} D_p does not fit the {edge} edge: "
+                              f"{limits[edge][1]} is {limit:.4g} D_p (leave the option out "
+                              "to size the samples to the box)")
+    reduced = []
+    if slab_dp:
+        slab = tuple(float(v) for v in slab_dp)
+    else:
+        slab = tuple(min(default, limits[edge][0])
+                     for edge, default in zip(edges, SLAB_SIZE_DP, strict=True))
+        reduced += [f"slab {edge} {limits[edge][0]:.3g} D_p ({limits[edge][1]})"
+                    for edge, default in zip(edges, SLAB_SIZE_DP, strict=True)
+                    if limits[edge][0] < default]
+    if cube_dp:
+        cube = float(cube_dp)
+    else:
+        limit, edge = min((limits[e][0], e) for e in edges)
+        cube = min(CUBE_EDGE_DP, limit)
+        if limit < CUBE_EDGE_DP:
+            reduced.append(f"cube {limit:.3g} D_p ({limits[edge][1]})")
+    return SampleSizes(slab, cube, tuple(reduced))
 
 
 def wall_to_wall_slab(frame, geometry: WallGeometry, *, size_dp=SLAB_SIZE_DP[:2],
