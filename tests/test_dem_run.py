@@ -62,6 +62,7 @@ def test_run_folder_holds_lammps_log_input_deck_citations_and_versions(reference
     ``clear`` and reads the restart file the checkpoint wrote."""
     import granheat
     from granheat.dem.run import citation_reminder
+    from granheat.outputs import file_mode
 
     deck = (reference / "in.lammps").read_text().splitlines()
     commands = [line for line in deck if not line.startswith("#")]
@@ -77,8 +78,23 @@ def test_run_folder_holds_lammps_log_input_deck_citations_and_versions(reference
     assert log.count("Loop time of") >= 4 and "read_restart" in log
     meta = read_metadata(reference / "frames.h5")
     assert meta["granheat_version"] == granheat.__version__
+    for name in ("log.lammps", "in.lammps", "citations.lammps"):  # the umask's permissions
+        assert (reference / name).stat().st_mode & 0o777 == file_mode(), name
     assert (reference / "citations.lammps").is_file()
     assert "Comput. Phys. Commun. 271" in citation_reminder(reference)
+
+
+def test_lammps_files_of_a_run_take_the_umask(tmp_path):
+    """LAMMPS's log, the input deck and the citations are created under the process's
+    umask, as every output of granheat (src/granheat/outputs.py)."""
+    old = os.umask(0o027)
+    try:
+        folder = run_recipe(recipe_from_dict(dict(TINY_BED, sampling=dict(
+            TINY_BED["sampling"], frames=1))), tmp_path / "run", progress=False)
+    finally:
+        os.umask(old)
+    for name in ("log.lammps", "in.lammps", "citations.lammps", "frames.h5"):
+        assert (folder / name).stat().st_mode & 0o777 == 0o640, name
 
 
 def test_interrupted_run_resumes_without_lost_or_duplicated_frames(reference, tmp_path):
@@ -308,6 +324,9 @@ def test_a_stopped_channel_forks_from_the_end_of_a_flowing_run(channel, tmp_path
     resume_run(folder, progress=False)
     state = json.loads((folder / "state.json").read_text())
     assert state["forked_from"]["step"] == source["step"]
+    # its input deck says where the commands before its restart file are
+    assert (folder / "in.lammps").read_text().startswith(
+        f"# granheat: forked from {channel.resolve()} at step {source['step']}")
     assert state["stopped_step"] == source["step"] and state["phase"] == "done"
     assert state["blocks"] == source["blocks"]  # the flow history comes along
     meta = read_metadata(folder / "frames.h5")

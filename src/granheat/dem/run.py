@@ -353,6 +353,10 @@ class DemRun:
             self.session.note(f"granheat: a new LAMMPS instance, from "
                               f"{self.state['restart'] or 'the start'}")
             self.session.command("clear")
+        elif self.state.get("forked_from"):
+            source = self.state["forked_from"]
+            self.session.note(f"granheat: forked from {source['run']} at step "
+                              f"{source['step']} (its in.lammps has the commands before)")
         self.session.command(f"log {deck.safe_path(self.folder / LOG)} append")
 
     def _close_session(self, finalize_mpi: bool = False) -> None:
