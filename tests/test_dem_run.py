@@ -442,6 +442,7 @@ def test_export_reads_back_in_granheat_without_a_wall_axis_and_in_meshio(referen
     assert [float(e.get("timestep")) for e in entries] == [f.time for f in frames]
     for f, entry in zip(frames, entries, strict=True):
         mesh = meshio.read(tmp_path / entry.get("file"))
+        assert mesh.cells[0].type == "vertex" and len(mesh.cells[0].data) == f.n
         assert np.array_equal(mesh.points, f.positions)
         data = mesh.point_data
         assert np.array_equal(data["id"], f.ids) and np.array_equal(data["type"], f.types)

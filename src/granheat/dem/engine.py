@@ -124,7 +124,7 @@ class Session:
         self._deck = None
         if deck is not None and self.rank == 0:
             try:
-                self._deck = open(deck, "a", buffering=1)  # noqa: SIM115 (closed in close)
+                self._deck = open(deck, "a", buffering=1)  # closed in close()
             except OSError as exc:
                 self.lmp.close()
                 raise EngineError(f"{deck}: cannot write the input deck "

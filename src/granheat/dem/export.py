@@ -91,9 +91,10 @@ def write_vtk(trajectory, target, start: int = 0, stop: int | None = None) -> li
     """Write frames ``start`` to ``stop`` of ``trajectory`` as VTK unstructured grids of
     vertices (one ``.vtu`` per frame, :func:`vtk_paths`) and the ParaView collection
     ``target`` (``.pvd``) listing them at their times [s]. Point data: ``id``, ``type``,
-    ``radius`` [m], ``velocity`` [m/s], ``omega`` [rad/s] (the last two where stored); field
-    data: ``box`` (2,3) [m] (lo, hi), ``time`` [s], ``step``. Returns the files written,
-    the ``.pvd`` first; all of them appear together or none (a transaction)."""
+    ``radius`` [m], ``velocity`` [m/s], ``omega`` [rad/s] (the last two where stored); the
+    times are in the ``.pvd`` (meshio writes no field data to ``.vtu``, so the box is not in
+    these files). Returns the files written, the ``.pvd`` first; all of them appear together
+    or none (a transaction)."""
     import meshio
 
     target = Path(target)
@@ -111,10 +112,7 @@ def write_vtk(trajectory, target, start: int = 0, stop: int | None = None) -> li
                 data["omega"] = np.asarray(frame.angular_velocities, float)
             mesh = meshio.Mesh(np.asarray(frame.positions, float),
                                [("vertex", np.arange(frame.n).reshape(-1, 1))],
-                               point_data=data,
-                               field_data={"box": np.asarray(frame.box, float),
-                                           "time": np.array([float(frame.time)]),
-                                           "step": np.array([int(frame.step)])})
+                               point_data=data)
             with atomic_path(path) as tmp:
                 meshio.write(tmp, mesh, file_format="vtu")
             entries.append(f'    <DataSet timestep="{float(frame.time)!r}" part="0" '

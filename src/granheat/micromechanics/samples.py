@@ -16,6 +16,7 @@ each edge reduced to what fits otherwise, or a :class:`ConfigError` for an expli
 that does not fit.
 """
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -126,20 +127,16 @@ def _cut(frame, geometry, lo, hi, walls, contacts):
     for axis in np.flatnonzero(periodic):
         # the image in [lo, lo + period): unchanged for every centre already there
         centres[:, axis] -= np.floor((centres[:, axis] - lo[axis]) / period[axis]) * period[axis]
-    inside = np.all((centres >= lo) & (centres < hi), axis=1)
-    if not inside.any():
+    sample = replace(whole, centres=centres).crop(lo, hi, periodic=(False, False, False),
+                                                  walls=walls)
+    if sample.n == 0:
         raise DataError("sample holds no sphere centres")
-    pairs = None
-    if whole.contact_pairs is not None:
-        new = np.full(whole.n, -1, np.int64)
-        new[inside] = np.arange(int(inside.sum()))
-        mapped = new[whole.contact_pairs]
-        kept = whole.contact_pairs[np.all(mapped >= 0, axis=1)]
-        apart = np.abs(centres[kept[:, 1]] - centres[kept[:, 0]])
+    if sample.contact_pairs is not None and periodic.any():
+        i, j = sample.contact_pairs.T
+        apart = np.abs(sample.centres[j] - sample.centres[i])
         through = np.any(periodic & (apart > 0.5 * period), axis=1)
-        pairs = new[kept[~through]]
-    return Packing(centres[inside], whole.radii[inside], lo, hi, (False, False, False), walls,
-                   None if whole.ids is None else whole.ids[inside], pairs)
+        sample = replace(sample, contact_pairs=sample.contact_pairs[~through])
+    return sample
 
 
 class SampleSizes(NamedTuple):
@@ -164,7 +161,7 @@ def flow_range(frame, geometry: WallGeometry, window=None) -> tuple[float, float
         return float(box[0, axis]), float(box[1, axis]), f"the period along {name}"
     if window and axis in window:
         lo, hi = window[axis]
-        return float(lo), float(hi), f"the measurement section along {name}"
+        return float(lo), float(hi), f"the window (measurement section) along {name}"
     lo, hi = np.quantile(np.asarray(frame.positions)[:, axis], (0.05, 0.95))
     return float(lo), float(hi), f"the middle 90 % of the particles along {name}"
 
@@ -199,9 +196,10 @@ def fit_sample_sizes(frame, geometry: WallGeometry, *, slab_dp=None, cube_dp=Non
     d_p = _diameter(frame, diameter)
     limits = _limits(frame, geometry, d_p, window)
     edges = ("flow", "lateral", "normal")
-    asked = [("--slab-size", dict(zip(edges, slab_dp, strict=True)))] if slab_dp else []
+    asked = ([("slab size (--slab-size)", dict(zip(edges, slab_dp, strict=True)))]
+             if slab_dp else [])
     if cube_dp:
-        asked.append(("--cube-edge", dict.fromkeys(edges, cube_dp)))
+        asked.append(("cube edge (--cube-edge)", dict.fromkeys(edges, cube_dp)))
     for what, sizes in asked:
         misfits = [(limits[e][0], e) for e in edges if sizes[e] > limits[e][0] * (1 + 1e-9)]
         if misfits:
