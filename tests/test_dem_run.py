@@ -66,10 +66,10 @@ def test_run_folder_holds_lammps_log_input_deck_citations_and_versions(reference
 
     deck = (reference / "in.lammps").read_text().splitlines()
     commands = [line for line in deck if not line.startswith("#")]
-    assert commands[0] == f"log {reference.resolve() / 'log.lammps'} append"
+    assert commands[:2] == ["clear", f"log {reference.resolve() / 'log.lammps'} append"]
     assert "boundary f p f" in commands and any(c.startswith("read_data") for c in commands)
     restarts = [c for c in commands if c.startswith("read_restart")]
-    assert len(restarts) == commands.count("clear") >= 2
+    assert len(restarts) == commands.count("clear") - 1 >= 2
     written = [c.split()[1] for c in commands if c.startswith("write_restart")]
     assert len(written) == len(restarts) + 1  # the last checkpoint is not read again
     moved = [line for line in deck if line.startswith("# granheat: shell mv")]
@@ -172,6 +172,10 @@ def test_killed_process_resumes(tmp_path):
 def test_two_ranks_give_the_statistics_of_one(reference, tmp_path):
     folder = run_recipe(recipe_from_dict(TINY_BED), tmp_path / "mpi", np=2, progress=False)
     assert read_metadata(folder / "frames.h5")["mpi_ranks"] == 2
+    # one input deck, written by rank 0 only: every rank issued the same commands
+    deck = (folder / "in.lammps").read_text().splitlines()
+    assert sum(line.startswith("read_data") for line in deck) == 1
+    assert deck.count("clear") == sum(line.startswith("read_restart") for line in deck) + 1
     # the settled bed fills the lower part of its box, so equal sub-domains would give one
     # rank most of it (1.70 here); the deck's fix balance evens the counts out to its
     # threshold of 1.05 (docs/dem.md)

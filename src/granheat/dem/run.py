@@ -342,21 +342,22 @@ class DemRun:
         self._start()
 
     def _open_session(self) -> None:
-        """A new LAMMPS instance that appends to the run's log and input deck. Where the
-        deck already holds commands (a resume, or the restart from a checkpoint) it first
-        runs ``clear``, a no-op in a new instance, so that the deck reads as one input
-        script in which ``clear`` marks where an instance ended."""
+        """A new LAMMPS instance that appends to the run's log and input deck. It starts
+        with ``clear``, a no-op in a new instance that every MPI rank issues alike, so that
+        the deck reads as one input script in which each ``clear`` marks where an instance
+        began (rank 0 notes from which restart file, where the deck already held
+        commands)."""
         deck_path = self.folder / DECK
         continued = deck_path.exists() and deck_path.stat().st_size > 0
         self.session = Session(deck=deck_path, cite=self.folder / f".{CITATIONS}.tmp")
         if continued:
             self.session.note(f"granheat: a new LAMMPS instance, from "
                               f"{self.state['restart'] or 'the start'}")
-            self.session.command("clear")
         elif self.state.get("forked_from"):
             source = self.state["forked_from"]
             self.session.note(f"granheat: forked from {source['run']} at step "
                               f"{source['step']} (its in.lammps has the commands before)")
+        self.session.command("clear")
         self.session.command(f"log {deck.safe_path(self.folder / LOG)} append")
 
     def _close_session(self, finalize_mpi: bool = False) -> None:
