@@ -458,3 +458,19 @@ def test_export_reads_back_in_granheat_without_a_wall_axis_and_in_meshio(referen
                "--format", "vtk")[0] == 2
     assert cli("dem", "export", reference, "--out", tmp_path / "x.xyz", "--format", "xyz")[0] == 2
     assert not list(tmp_path.glob("x*"))
+
+
+def test_the_wheels_mpirun_comes_before_another_on_path(tmp_path, monkeypatch):
+    """A system mpirun first on PATH (e.g. OpenMPI, which refuses root and cannot start
+    mpich ranks) must not be taken when the mpich wheel's launcher sits beside Python."""
+    from granheat.dem.run import mpirun_path
+
+    other = tmp_path / "mpirun"
+    other.write_text("#!/bin/sh\nexit 1\n")
+    other.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{tmp_path}:{os.environ.get('PATH', '')}")
+    wheel = Path(sys.executable).parent / "mpirun"
+    if wheel.exists():
+        assert mpirun_path() == wheel
+    else:
+        assert mpirun_path() == other

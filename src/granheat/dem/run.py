@@ -683,10 +683,22 @@ def prepare_run(recipe: Recipe, out) -> Path:
     return out
 
 
-def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
-    mpirun = shutil.which("mpirun") or str(Path(sys.executable).parent / "mpirun")
-    if not Path(mpirun).exists():
+def mpirun_path() -> Path:
+    """The MPI launcher: the mpich wheel's ``mpirun`` beside this Python (the one the
+    ``lammps[mpi]`` wheel is built against), else the first ``mpirun`` on PATH. A system
+    MPI found first on PATH may be another implementation (OpenMPI refuses to run as
+    root, and cannot start mpich ranks)."""
+    wheel = Path(sys.executable).parent / "mpirun"
+    if wheel.exists():
+        return wheel
+    found = shutil.which("mpirun")
+    if found is None:
         raise EngineError("mpirun not found (it comes with the mpich wheel of lammps[mpi])")
+    return Path(found)
+
+
+def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
+    mpirun = str(mpirun_path())
     env = dict(os.environ, LD_LIBRARY_PATH=library_path())
     cmd = [mpirun, "-np", str(int(np_ranks)), sys.executable, "-m", "granheat.dem.run",
            str(folder)] + ([] if progress else ["--quiet"])
