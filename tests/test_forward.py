@@ -250,3 +250,56 @@ def test_cached_rules_give_the_same_result_as_a_cold_start():
     forward._axis_breaks.cache_clear()
     cold = sweep(other, FREQS).phasor
     np.testing.assert_array_equal(warm, cold)
+
+
+def _direct(case, omegas, n, level):
+    """theta_s on the forward model's own rules with H evaluated node by node for each sign
+    of xi and each frequency (the kernel as it was before the even layers were shared)."""
+    import granheat.mpr.forward as forward
+
+    s, d = case.source, case.detector
+    out = []
+    for w in omegas:
+        (plus, minus), = forward._branches(case, forward._x_breaks(case, [w], level), n)
+        if s.beam_length is None:
+            total = sum(np.dot(ax.weights, surface_response(case, w, sign * ax.nodes))
+                        for sign, ax in ((1.0, plus), (-1.0, minus)))
+            out.append(total / (2 * math.pi))
+            continue
+        breaks = [forward._axis_breaks(s.beam_length, s.shape, 0.0, d.width, (), level,
+                                       forward._k_max(case))]
+        across = forward._axes(s.beam_length, s.shape, 0.0, d.width, 1.0, breaks, n)[0]
+        total = sum(ax.weights @ surface_response(case, w, sign * ax.nodes[:, None],
+                                                  across.nodes[None, :]) @ across.weights
+                    for sign, ax in ((1.0, plus), (-1.0, minus)))
+        out.append(2 * total / (4 * math.pi**2))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("variant", ["flowing", "stationary", "moving layer", "spot"])
+def test_shared_even_layers_and_cached_factors_change_nothing_but_round_off(variant):
+    """The kernel shares a stationary layer's quadrupole factors between +xi and -xi (its
+    beta is even in xi), caches them across calls, and evaluates the spot for several
+    frequencies at once. That is algebra, not approximation: on the same rules the sums
+    agree with H evaluated node by node to round-off (1e-12, far below the rtol 1e-3..1e-4
+    of a sweep), also after a fit-like change of k_eff and D_air reuses the cached factors."""
+    import granheat.mpr.forward as forward
+
+    case = paper_case("hsp-40-70", 573.15, 0.010)
+    if variant == "stationary":
+        case = replace(case, bed=replace(case.bed, velocity=0.0))
+    elif variant == "moving layer":
+        case = case.with_layer("air_gap", velocity=0.01)
+    elif variant == "spot":
+        case = replace(case, source=replace(case.source, beam_length=case.source.beam_width))
+    omegas = 2 * math.pi * (FREQS[:2] if variant == "spot" else FREQS)
+    for step in range(2):
+        changed = replace(case.with_layer("air_gap", thickness=31e-6 * (1 + 0.01 * step)),
+                          bed=replace(case.bed, conductivity=0.26 * (1 + 0.01 * step)))
+        for n, level in ((8, 0), (6, 1)):
+            if variant == "spot":
+                ours = forward._spot_values(changed, omegas, n, level)
+            else:
+                breaks = forward._x_breaks(changed, omegas, level)
+                ours = forward._strip_values(changed, omegas, n, breaks)
+            np.testing.assert_allclose(ours, _direct(changed, omegas, n, level), rtol=1e-12)

@@ -33,7 +33,7 @@ from scipy.special import spherical_jn
 
 from granheat.errors import ConfigError
 from granheat.mpr.case import Case, validate
-from granheat.mpr.impedance import surface_response
+from granheat.mpr.impedance import apply_layer, bed_impedance, layer_factors, surface_response
 
 _GL = {n: np.polynomial.legendre.leggauss(n) for n in (6, 8)}
 _MAX_LEVELS = 5
@@ -181,13 +181,17 @@ _RULES: dict = {}
 _RULES_MAX = 64
 
 
+def _breaks_key(breaks) -> bytes:
+    """The (near, far) breakpoint pairs of :func:`_axis_breaks` as one hashable key."""
+    return b"".join(b[0].tobytes() + b"|" + b[1].tobytes() + b"/" for b in breaks)
+
+
 def _axes(size, shape, offset, width, heat_flux, breaks, n):
     """One quadrature rule per (near, far) breakpoint pair along an axis, with the source and
     detector spectra folded into the weights; the panels of all pairs are built in a batch.
     The rules depend only on the geometry and the panels, so they are cached: a fit that
     changes k_eff or D_air reuses them."""
-    key = (size, shape, offset, width, heat_flux, n,
-           b"".join(b[0].tobytes() + b"|" + b[1].tobytes() + b"/" for b in breaks))
+    key = (size, shape, offset, width, heat_flux, n, _breaks_key(breaks))
     if key not in _RULES:
         if len(_RULES) >= _RULES_MAX:
             _RULES.pop(next(iter(_RULES)))
@@ -239,11 +243,12 @@ def _flow_features(case: Case, omega: float):
 
 def _branches(case: Case, breaks, n: int):
     """x-axis rules for the two signs of xi (the detector offset enters as e^{+-i xi x0}),
-    for each set of breakpoints: a list of [(+1, axis), (-1, axis)]."""
+    for each set of breakpoints: a list of (axis for +xi, axis for -xi). The two axes of a
+    pair have the same nodes (xi >= 0); only their weights differ."""
     s, d = case.source, case.detector
     per_sign = [_axes(s.beam_width, s.shape, sign * d.position, d.width, s.heat_flux,
                       breaks, n) for sign in (1.0, -1.0)]
-    return [[(1.0, plus), (-1.0, minus)] for plus, minus in zip(*per_sign, strict=True)]
+    return list(zip(*per_sign, strict=True))
 
 
 def _x_breaks(case: Case, omegas, level: int):
@@ -253,29 +258,90 @@ def _x_breaks(case: Case, omegas, level: int):
                          tuple(_flow_features(case, w)), level, _k_max(case)) for w in omegas]
 
 
-def _spot_value(case, omega, n, level):
+_FACTORS: dict = {}
+_FACTORS_MAX = 32
+
+
+def _responses(case: Case, om, xi, eta=0.0, key=None):
+    """H(+xi, eta) and H(-xi, eta) [K m2/W] (:func:`~granheat.mpr.impedance.surface_response`)
+    at nodes xi >= 0, omega ``om`` [rad/s].
+
+    In a stationary layer beta^2 = xi^2 + eta^2 + i omega rho c / k is even in xi, so its
+    quadrupole factors serve both signs; only the moving bodies are evaluated twice. With a
+    ``key`` naming the nodes, a stationary layer's factors are cached under (layer, key):
+    a fit, which changes k_eff and D_air, recomputes only the air gap and the bed."""
+    bed = case.bed
+    z_plus = bed_impedance(bed, om, xi, eta)
+    z_minus = bed_impedance(bed, om, -xi, eta) if bed.velocity != 0.0 else z_plus
+    for layer in reversed(case.layers):
+        if layer.velocity != 0.0:
+            z_plus, z_minus = (apply_layer(layer_factors(layer, om, xi, eta), z_plus),
+                               apply_layer(layer_factors(layer, om, -xi, eta), z_minus))
+            continue
+        factors = _FACTORS.get((layer, key)) if key is not None else None
+        if factors is None:
+            factors = layer_factors(layer, om, xi, eta)
+            if key is not None:
+                if len(_FACTORS) >= _FACTORS_MAX:
+                    _FACTORS.pop(next(iter(_FACTORS)))
+                _FACTORS[(layer, key)] = factors
+        even = z_minus is z_plus
+        z_plus = apply_layer(factors, z_plus)
+        z_minus = z_plus if even else apply_layer(factors, z_minus)
+    h = case.surface.loss_coefficient
+    h_plus = z_plus / (1.0 + h * z_plus)
+    return h_plus, (h_plus if z_minus is z_plus else z_minus / (1.0 + h * z_minus))
+
+
+def _spot_values(case: Case, omegas: np.ndarray, n: int, level: int) -> np.ndarray:
+    """theta_s at each omega for the 3D spot, the kernel evaluated on the (xi, eta) grid of
+    several frequencies at once (in chunks of at most _SPOT_CHUNK grid points)."""
     s, d = case.source, case.detector
     across_breaks = [_axis_breaks(s.beam_length, s.shape, 0.0, d.width, (), level, _k_max(case))]
     across = _axes(s.beam_length, s.shape, 0.0, d.width, 1.0, across_breaks, n)[0]
-    total = 0j
-    for sign, ax in _branches(case, _x_breaks(case, [omega], level), n)[0]:
-        h = surface_response(case, omega, sign * ax.nodes[:, None], across.nodes[None, :])
-        total += ax.weights @ h @ across.weights
-    return 2.0 * total / (4.0 * math.pi**2)  # eta folded onto eta >= 0
+    pairs = _branches(case, _x_breaks(case, omegas, level), n)
+    out = np.empty(len(omegas), complex)
+    i = 0
+    while i < len(omegas):
+        j, size = i, 0
+        while j < len(omegas) and (j == i or size + len(pairs[j][0].nodes) * len(across.nodes)
+                                   <= _SPOT_CHUNK):
+            size += len(pairs[j][0].nodes) * len(across.nodes)
+            j += 1
+        xi = np.concatenate([plus.nodes for plus, _ in pairs[i:j]])
+        om = np.concatenate([np.full(len(plus.nodes), omegas[m])
+                             for m, (plus, _) in enumerate(pairs[i:j], i)])
+        h_plus, h_minus = _responses(case, om[:, None], xi[:, None], across.nodes[None, :])
+        # the sums over eta with einsum's own loops: a threaded BLAS's matrix-vector
+        # product waiting for a busy core cost up to 300 times its work (2 cores, load 5)
+        h_plus = np.einsum("ij,j->i", h_plus, across.weights)
+        h_minus = np.einsum("ij,j->i", h_minus, across.weights)
+        pos = 0
+        for m, (plus, minus) in enumerate(pairs[i:j], i):
+            seg = slice(pos, pos + len(plus.nodes))
+            out[m] = np.dot(plus.weights, h_plus[seg]) + np.dot(minus.weights, h_minus[seg])
+            pos = seg.stop
+        i = j
+    return 2.0 * out / (4.0 * math.pi**2)  # eta folded onto eta >= 0
+
+
+_SPOT_CHUNK = 100_000
 
 
 def _strip_values(case: Case, omegas: np.ndarray, n: int, breaks) -> np.ndarray:
     """theta_s at each omega for the 2D strip, one vectorised kernel evaluation for all."""
-    rules = [(i, sign, ax) for i, pair in enumerate(_branches(case, breaks, n))
-             for sign, ax in pair]
-    xi = np.concatenate([sign * ax.nodes for _, sign, ax in rules])
-    om = np.concatenate([np.full(len(ax.nodes), omegas[i]) for i, _, ax in rules])
-    h = surface_response(case, om, xi)
-    out = np.zeros(len(omegas), complex)
+    pairs = _branches(case, breaks, n)
+    xi = np.concatenate([plus.nodes for plus, _ in pairs])
+    om = np.concatenate([np.full(len(plus.nodes), w) for w, (plus, _) in zip(omegas, pairs,
+                                                                             strict=True)])
+    key = (n, omegas.tobytes(), _breaks_key(breaks))
+    h_plus, h_minus = _responses(case, om, xi, key=key)
+    out = np.empty(len(omegas), complex)
     pos = 0
-    for i, _, ax in rules:
-        out[i] += np.dot(ax.weights, h[pos:pos + len(ax.nodes)])
-        pos += len(ax.nodes)
+    for i, (plus, minus) in enumerate(pairs):
+        seg = slice(pos, pos + len(plus.nodes))
+        out[i] = np.dot(plus.weights, h_plus[seg]) + np.dot(minus.weights, h_minus[seg])
+        pos = seg.stop
     return out / (2.0 * math.pi)
 
 
@@ -290,8 +356,8 @@ def _integrate(case: Case, omegas: np.ndarray, rtol: float):
             fine = _strip_values(case, omegas[pending], 8, breaks)
             coarse = _strip_values(case, omegas[pending], 6, breaks)
         else:
-            fine = np.array([_spot_value(case, w, 8, level) for w in omegas[pending]])
-            coarse = np.array([_spot_value(case, w, 6, level) for w in omegas[pending]])
+            fine = _spot_values(case, omegas[pending], 8, level)
+            coarse = _spot_values(case, omegas[pending], 6, level)
         results[pending], errors[pending] = fine, np.abs(fine - coarse)
         pending = pending[errors[pending] > rtol * np.abs(results[pending])]
         if not len(pending):

@@ -50,12 +50,25 @@ def bed_impedance(bed: Bed, omega, xi, eta=0.0):
     return t / kb
 
 
-def layer_transfer(layer: Layer, z_below, omega, xi, eta=0.0):
-    """Impedance [K m2/W] on top of ``layer`` given ``z_below`` at its bottom face."""
+def layer_factors(layer: Layer, omega, xi, eta=0.0):
+    """The layer's quadrupole in its tanh form: (tanh(beta L)/(k beta) [K m2/W],
+    k beta tanh(beta L) [W/m2/K]), so that Z_top = (Z_bottom + a)/(1 + c Z_bottom)."""
     b = beta(layer.conductivity, layer.volumetric_heat_capacity, layer.velocity, omega, xi, eta)
     kb = layer.conductivity * b
     t = np.tanh(b * layer.thickness)
-    return (z_below + t / kb) / (1.0 + kb * z_below * t)
+    return t / kb, kb * t
+
+
+def apply_layer(factors, z_below):
+    """Impedance [K m2/W] on top of a layer of quadrupole ``factors`` (:func:`layer_factors`)
+    given ``z_below`` at its bottom face: (Z_bottom + a)/(1 + c Z_bottom)."""
+    a, c = factors
+    return (z_below + a) / (1.0 + c * z_below)
+
+
+def layer_transfer(layer: Layer, z_below, omega, xi, eta=0.0):
+    """Impedance [K m2/W] on top of ``layer`` given ``z_below`` at its bottom face."""
+    return apply_layer(layer_factors(layer, omega, xi, eta), z_below)
 
 
 def stack_impedance(case: Case, omega, xi, eta=0.0):
