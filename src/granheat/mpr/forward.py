@@ -278,13 +278,14 @@ def _responses(case: Case, om, xi, eta=0.0, key=None):
             z_plus, z_minus = (apply_layer(layer_factors(layer, om, xi, eta), z_plus),
                                apply_layer(layer_factors(layer, om, -xi, eta), z_minus))
             continue
-        factors = _FACTORS.get((layer, key)) if key is not None else None
+        # least recently used first out: the air gap of every trial D_air is a new entry
+        factors = _FACTORS.pop((layer, key), None) if key is not None else None
         if factors is None:
             factors = layer_factors(layer, om, xi, eta)
-            if key is not None:
-                if len(_FACTORS) >= _FACTORS_MAX:
-                    _FACTORS.pop(next(iter(_FACTORS)))
-                _FACTORS[(layer, key)] = factors
+            if key is not None and len(_FACTORS) >= _FACTORS_MAX:
+                _FACTORS.pop(next(iter(_FACTORS)))
+        if key is not None:
+            _FACTORS[(layer, key)] = factors
         even = z_minus is z_plus
         z_plus = apply_layer(factors, z_plus)
         z_minus = z_plus if even else apply_layer(factors, z_minus)
