@@ -2,7 +2,7 @@
 
     python benchmarks/bench_dem.py [--steps 3000] [--ranks 1 2]
 
-A settled bed (10 x 10 D_p, ~1900 soft HSP 40/70 spheres, Table I contact model at
+A settled bed (10 x 10 D_p, 1,386 soft HSP 40/70 spheres, Table I contact model at
 E = 2.4 MPa) is written to a restart file once. Then the same interaction commands and the
 same number of steps run (a) in ``lmp -in bench.in`` (the wheel's executable; its own
 "Loop time" is the baseline) and (b) through granheat's Session in chunks of 1/10 of the
@@ -12,7 +12,9 @@ ranks, best of ``--repeat`` alternating runs.
 """
 
 import argparse
+import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -62,19 +64,25 @@ def plain(restart: Path, steps: int, ranks: int, folder: Path, replicate: int = 
     infile.write_text("\n".join(input_lines(restart, steps, replicate)) + "\n")
     cmd = [str(lmp_executable()), "-in", str(infile), "-log", "none", "-nocite"]
     if ranks > 1:
-        cmd = ["mpirun", "-np", str(ranks)] + cmd
+        cmd = [_mpirun(), "-np", str(ranks)] + cmd
     out = subprocess.run(cmd, capture_output=True, text=True, check=True,
-                         env={"LD_LIBRARY_PATH": library_path(), "PATH": _path()}).stdout
+                         env=_env()).stdout
     match = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+)",
                       out)
     loop, _, nsteps, natoms = match.groups()
     return int(natoms) * int(nsteps) / float(loop)
 
 
-def _path() -> str:
-    import os
+def _mpirun() -> str:
+    """The mpirun granheat's runs use (:func:`granheat.dem.run._mpirun`): the first on PATH,
+    else the one of the mpich wheel next to this Python."""
+    return shutil.which("mpirun") or str(Path(sys.executable).parent / "mpirun")
 
-    return os.environ.get("PATH", "")
+
+def _env() -> dict:
+    """This process's environment (its PYTHONPATH included: the worker must import the same
+    granheat) with the MPI library's folder on LD_LIBRARY_PATH."""
+    return {**os.environ, "LD_LIBRARY_PATH": library_path()}
 
 
 def driven(restart: Path, steps: int, replicate: int = 1) -> float:
@@ -126,9 +134,9 @@ def main() -> None:
 
 def _driven_ranks(restart: Path, steps: int, ranks: int, replicate: int = 1) -> float:
     out = subprocess.run(
-        ["mpirun", "-np", str(ranks), sys.executable, __file__, "--driven-worker",
+        [_mpirun(), "-np", str(ranks), sys.executable, __file__, "--driven-worker",
          str(restart), str(steps), "--replicate", str(replicate)], capture_output=True, text=True,
-        check=True, env={"LD_LIBRARY_PATH": library_path(), "PATH": _path()}).stdout
+        check=True, env=_env()).stdout
     return float(re.search(r"RATE ([0-9.eE+-]+)", out).group(1))
 
 

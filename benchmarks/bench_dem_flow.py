@@ -164,8 +164,7 @@ def main() -> None:
             subprocess.run([mpirun, "-np", str(args.ranks), sys.executable, __file__,
                             "--balance-worker", str(copy), "--steps", str(args.steps),
                             "--repeat", str(args.repeat)], check=True,
-                           env={"LD_LIBRARY_PATH": library_path(),
-                                "PATH": os.environ.get("PATH", "")})
+                           env={**os.environ, "LD_LIBRARY_PATH": library_path()})
 
 
 if __name__ == "__main__":
