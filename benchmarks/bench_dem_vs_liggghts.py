@@ -37,7 +37,10 @@ def lammps_lines(data: Path, steps: int, variant: str = "deck") -> list[str]:
     """granheat's deck (box settings and interactions) started from ``data``. ``variant``:
     "deck" as it is; "skin" a neighbour skin of 0.1 D_p instead of 0.5 D_p with the deck's
     bins kept (0.5 x (D_max + 0.5 D_p)); "no rolling" without the rolling resistance (not
-    the paper's law: it shows what the rolling model costs)."""
+    the paper's law: it shows what the rolling model costs); "specialised" LAMMPS's
+    ``gran/hertz/history``, a pair style written for one law (Hertz with history, no
+    rolling resistance, its own damping: not the paper's law either), to show what
+    ``pair granular``'s general model classes cost against a specialised loop."""
     recipe = recipe_from_dict(BED)
     pl = deck.plan(recipe)
     law = pl.pair_law.lammps_args()
@@ -47,6 +50,13 @@ def lammps_lines(data: Path, steps: int, variant: str = "deck") -> list[str]:
                   f"neigh_modify binsize {deck.num(0.5 * (pl.max_diameter + 0.5 * pl.diameter))}"]
     elif variant == "no rolling":
         lines = [line.replace(law, law.split(" rolling ")[0]) for line in lines]
+    elif variant == "specialised":
+        # Hertz stiffness 4/3 E*, LAMMPS's default k_t = 2/7 k_n and a damping chosen only to
+        # keep the bed at rest: what the pair loop of a specialised style costs
+        estar = pl.pair_law.youngs_modulus / (2.0 * (1.0 - pl.pair_law.poisson_ratio**2))
+        lines = [f"pair_style gran/hertz/history {4.0 / 3.0 * estar:.10g} NULL 1000 NULL "
+                 f"{pl.pair_law.friction:.10g} 1" if line.startswith("pair_style") else
+                 "pair_coeff * *" if line.startswith("pair_coeff") else line for line in lines]
     return (deck.box_commands(recipe, pl)[:6] + [f"read_data {data}"] + lines
             + [f"run {steps}"])
 
@@ -139,6 +149,8 @@ def tables(steps: int = 4000, repeat: int = 3) -> list[Table]:
                 lmp, lambda n: lammps_lines(data, n, "skin")),
             "tried: the deck without rolling resistance (not the paper's law)": (
                 lmp, lambda n: lammps_lines(data, n, "no rolling")),
+            "tried: `gran/hertz/history`, a specialised style (no rolling; not the paper's law)": (
+                lmp, lambda n: lammps_lines(data, n, "specialised")),
         }
         best = dict.fromkeys(engines, 0.0)
         for _ in range(repeat):
