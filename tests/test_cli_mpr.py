@@ -151,5 +151,8 @@ def test_exit_codes_of_commands_reach_the_shell(capsys):
     def probe():
         raise typer.Exit(3)
 
-    code, _, _ = run(["zz-exit-code-probe"], capsys)
+    try:
+        code, _, _ = run(["zz-exit-code-probe"], capsys)
+    finally:  # the app is shared: leave no probe for the tests after this one
+        app.registered_commands.pop()
     assert code == 3
