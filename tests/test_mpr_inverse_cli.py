@@ -115,3 +115,31 @@ def test_detector_lockin_and_sensitivity_commands(files, capsys):
                 "--design", "4", "--plot", str(tmp / "s.png")]) == 0
     out = capsys.readouterr().out
     assert "optimal" in out and (tmp / "s.png").exists()
+
+
+def test_fit_reads_a_lockin_log_through_a_column_map_and_detector_calibration(files, capsys):
+    """A rig with a hardware lock-in: a semicolon log with decimal commas, R in uV rms,
+    its own column names, and the detector calibration of calibrate-detector."""
+    tmp, case = files
+    gain, offset = 2.0e5, 0.002                         # K/V, K
+    v_true = np.linspace(1e-6, 2e-5, 6)
+    pairs = "detector_V_rms,pyrometer_K\n" + "".join(
+        f"{float(v)!r},{float(gain * v + offset)!r}\n" for v in v_true)
+    (tmp / "pairs.csv").write_text(pairs)
+    assert run(["mpr", "calibrate-detector", str(tmp / "pairs.csv"),
+                "--out", str(tmp / "det.json")]) == 0
+    theta = np.abs(model_phasor(case, F, 1e-6))
+    rng = np.random.default_rng(3)
+    amp = theta * (1 + 0.01 * rng.standard_normal(len(F)))
+    rows = "".join(f"{f};{(a - offset) / gain * 1e6:.8f};{0.01 * t / gain * 1e6:.8f}\n"
+                   .replace(".", ",") for f, a, t in zip(F, amp, theta, strict=True))
+    (tmp / "log.txt").write_text("Freq;Lockin R [uV];Rsd [uV]\n" + rows)
+    argv = ["mpr", "fit", str(tmp / "log.txt"), "--case", str(tmp / "case.toml"),
+            "--initial", "k_eff=0.8,d_air=10 um", "--out", str(tmp / "r.json"),
+            "--columns", "frequency=Freq (Hz),amplitude=Lockin R,amplitude_std=Rsd"]
+    assert run(argv) == 2  # volts without the calibration
+    err = capsys.readouterr().err.strip()
+    assert "log.txt: amplitude, amplitude_std in volts" in err and len(err.splitlines()) == 1
+    assert run(argv + ["--detector-calibration", str(tmp / "det.json")]) == 0
+    k = json.loads((tmp / "r.json").read_text())["parameters"]["k_eff"]
+    assert abs(k["value"] - case.bed.conductivity) < 3 * k["stderr"]

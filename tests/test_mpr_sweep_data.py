@@ -97,6 +97,8 @@ def test_bad_rows_name_file_and_line(tmp_path, body, words):
 
 def test_bad_columns_and_metadata(tmp_path):
     with pytest.raises(DataError, match="missing column 'amplitude_K'"):
+        read_sweep(write(tmp_path, "frequency_Hz,phase_deg\n1,2\n"))
+    with pytest.raises(DataError, match="column 'amp' .amplitude. has no unit"):
         read_sweep(write(tmp_path, "frequency_Hz,amp\n1,2\n"))
     with pytest.raises(DataError, match="unknown column 'foo'"):
         read_sweep(write(tmp_path, "frequency_Hz,amplitude_K,foo\n1,2,3\n"))

@@ -38,6 +38,18 @@ def _pairs(text: str | None, where: str, unit_of=None) -> dict:
     return out
 
 
+COLUMNS_HELP = ("Column map, e.g. 'frequency=Freq (Hz),amplitude=R [uV],phase=Theta' "
+                "(quantities: frequency, amplitude, amplitude_std, phase, phase_std, x, y).")
+DETECTOR_HELP = ("JSON from calibrate-detector: amplitudes in volts (V rms) become "
+                 "|theta_s| in K.")
+
+
+def _detector(path: str | None):
+    from granheat.mpr.calibration import read_detector_calibration
+
+    return None if path is None else read_detector_calibration(path)
+
+
 def _names(text: str) -> tuple[str, ...]:
     names = tuple(s.strip() for s in text.split(",") if s.strip())
     if not names:
@@ -53,8 +65,13 @@ def _si_unit(name: str) -> str:
 
 
 def fit_command(
-    data: str = typer.Argument(..., help="Sweep CSV (frequency_Hz, amplitude_K, ...)."),
+    data: str = typer.Argument(..., help="Sweep file: CSV (frequency_Hz, amplitude_K, ... or "
+                                         "'Frequency (Hz)', 'R [uV]'...), LabOne CSV/HDF5, "
+                                         "TDMS."),
     case: str = typer.Option(..., "--case", help="Case TOML with every fixed input."),
+    columns: str = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    detector_calibration: str = typer.Option(None, "--detector-calibration",
+                                              help=DETECTOR_HELP),
     fit: str = typer.Option("k_eff,d_air", "--fit",
                             help="Parameters to fit: aliases or dotted case paths."),
     out: str = typer.Option(None, "--out", help="Write the result JSON here."),
@@ -83,7 +100,9 @@ def fit_command(
     from granheat.outputs import save_figure
 
     with transaction(files=[out], figures=[plot]):
-        sweep = read_sweep(data, combine="keep" if keep_replicates else "mean")
+        sweep = read_sweep(data, combine="keep" if keep_replicates else "mean",
+                           columns=columns,
+                           detector_calibration=_detector(detector_calibration))
         model = read_case(case)
         budget_arg = None
         if budget:
@@ -118,7 +137,10 @@ def fit_command(
 
 
 def calibrate_command(
-    reference_data: str = typer.Argument(..., help="Sweep CSV measured on the reference."),
+    reference_data: str = typer.Argument(..., help="Sweep file measured on the reference."),
+    columns: str = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    detector_calibration: str = typer.Option(None, "--detector-calibration",
+                                              help=DETECTOR_HELP),
     reference: str = typer.Option("borosilicate", "--reference",
                                   help="Reference material name or material TOML."),
     effusivity: str = typer.Option(None, "--effusivity",
@@ -159,7 +181,8 @@ def calibrate_command(
     thickness = argument(coating_thickness, "m", "--coating-thickness", nonnegative=True)
     t_ref = argument(temperature, "K", "--temperature", positive=True)
     with transaction(files=[out, write_case]):
-        data = read_sweep(reference_data)
+        data = read_sweep(reference_data, columns=columns,
+                          detector_calibration=_detector(detector_calibration))
         data = data.select((data.frequency >= fmin) & (data.frequency <= fmax))
         glass, u_e = cal.reference_properties(reference, e, u_e_given)
         results = []
@@ -224,23 +247,13 @@ def lockin_command(
     """Digital lock-in of raw detector records into a sweep CSV (amplitude, phase, errors)."""
     import numpy as np
 
-    from granheat.inputs import read_text
-    from granheat.mpr.calibration import DetectorCalibration
+    from granheat.mpr.calibration import read_detector_calibration
     from granheat.mpr.lockin import lockin, read_time_series
     from granheat.mpr.sweep_data import SweepData, write_sweep
     from granheat.outputs import check_file
 
     check_file(out)
-    cal = None
-    if detector_calibration:
-        try:
-            d = json.loads(read_text(detector_calibration, ConfigError))
-            cal = DetectorCalibration(d["gain_K_per_V"], d["offset_K"],
-                                      np.array(d["covariance"]), d["residual_std_K"],
-                                      d["n_points"], "scaled" in d["noise_model"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"{detector_calibration}: not a detector calibration JSON "
-                              f"({exc})") from exc
+    cal = read_detector_calibration(detector_calibration) if detector_calibration else None
     rows = []
     for path in records:
         t, v, ref, f = read_time_series(path)

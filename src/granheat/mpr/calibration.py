@@ -110,6 +110,25 @@ def calibrate_detector(v_rms, theta, theta_std=None, *, through_origin: bool = F
                                float(np.sqrt(raw @ raw / dof)), len(v), scaled)
 
 
+def read_detector_calibration(path) -> DetectorCalibration:
+    """Read the JSON that ``granheat mpr calibrate-detector --out`` writes
+    (:meth:`DetectorCalibration.as_dict`); :class:`ConfigError` naming the file otherwise."""
+    import json
+
+    text = read_text(path, ConfigError)
+    try:
+        d = json.loads(text)
+        cal = DetectorCalibration(float(d["gain_K_per_V"]), float(d["offset_K"]),
+                                  np.array(d["covariance"], float).reshape(2, 2),
+                                  float(d["residual_std_K"]), int(d["n_points"]),
+                                  "scaled" in d["noise_model"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: not a detector calibration JSON ({exc})") from exc
+    if not (math.isfinite(cal.gain) and cal.gain > 0 and math.isfinite(cal.offset)):
+        raise ConfigError(f"{path}: gain_K_per_V must be positive and offset_K finite")
+    return cal
+
+
 def read_detector_pairs(path):
     """Read a detector-calibration CSV: ``detector_V_rms, pyrometer_K`` and optionally
     ``pyrometer_std_K`` (Fig. S3b). Returns (V_rms [V], |theta| [K], std [K] or None)."""

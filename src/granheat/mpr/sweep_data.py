@@ -20,8 +20,8 @@ mean, or keeps them, by option. Inside, phases are in radians and everything is 
 """
 
 import csv
-import io
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -32,6 +32,7 @@ from granheat.errors import ConfigError, DataError
 from granheat.inputs import read_text
 from granheat.outputs import write_text
 from granheat.tomlconfig import Table
+from granheat.units import to_si
 
 REQUIRED = ("frequency_Hz", "amplitude_K")
 OPTIONAL = ("amplitude_std_K", "phase_deg", "phase_std_deg")
@@ -113,6 +114,223 @@ def sweep_from_phasor(frequency, phasor, *, amplitude_std=None, phase_std=None,
 
 # --------------------------------------------------------------------------- reading
 
+#: the quantities a sweep column can hold; ``x``/``y`` are a lock-in's in-phase and
+#: quadrature outputs (amplitude = hypot(x, y), phase = atan2(y, x) when no R/theta)
+QUANTITIES = ("frequency", "amplitude", "amplitude_std", "phase", "phase_std", "x", "y")
+#: column names (lower case, spaces and hyphens as ``_``) of each quantity: granheat's own,
+#: SRS SR830/SR86x outputs (X, Y, R, theta, F) and Zurich Instruments LabOne fields
+NAMES = {
+    "frequency": ("frequency", "freq", "f", "ref_freq", "reference_frequency"),
+    "amplitude": ("amplitude", "amp", "r", "magnitude", "mag", "theta_s"),
+    "amplitude_std": ("amplitude_std", "amp_std", "r_std", "rstddev", "sigma_amplitude"),
+    "phase": ("phase", "theta", "phi"),
+    "phase_std": ("phase_std", "theta_std", "phasestddev", "sigma_phase"),
+    "x": ("x",),
+    "y": ("y",),
+}
+#: the unit a column has when its header names none: lock-in outputs are V rms, the SR830's
+#: theta is in degrees (SR830 manual, OUTP?/SNAP?); LabOne's fields are SI (Hz, V, rad)
+VENDOR_UNITS = {"r": "V", "x": "V", "y": "V", "rstddev": "V", "theta": "deg", "f": "Hz",
+                "freq": "Hz", "ref_freq": "Hz"}
+LABONE_UNITS = {"frequency": "Hz", "r": "V", "rstddev": "V", "x": "V", "y": "V",
+                "phase": "rad", "phasestddev": "rad"}
+#: the SI unit of each quantity (amplitudes: K, or V rms for a detector reading)
+SI = {"frequency": "Hz", "amplitude": "K", "amplitude_std": "K", "phase": "rad",
+      "phase_std": "rad", "x": "K", "y": "K"}
+_LEGACY = re.compile(r"^(frequency|amplitude|amplitude_std|phase|phase_std)_(Hz|K|deg)$")
+_WITH_UNIT = re.compile(r"^(.*?)\s*[\(\[]\s*([^\)\]]*?)\s*[\)\]]\s*$")
+_DECIMAL_COMMA = re.compile(r"^\s*[+-]?\d*,\d+(?:[eE][+-]?\d+)?\s*$")
+
+
+def split_header(text: str) -> tuple[str, str | None]:
+    """A column header as (normalised name, unit or None): ``Amplitude (mK)`` ->
+    ("amplitude", "mK"), ``R [uV]`` -> ("r", "uV"), ``frequency_Hz`` -> ("frequency", "Hz"),
+    ``θ`` -> ("theta", None)."""
+    text = text.strip()
+    legacy = _LEGACY.match(text)
+    if legacy:
+        return legacy.group(1), legacy.group(2)
+    match = _WITH_UNIT.match(text)
+    name, unit = (match.group(1), match.group(2)) if match else (text, None)
+    name = re.sub(r"[\s\-.]+", "_", name.strip().lower()).replace("θ", "theta")
+    name = name.replace("φ", "phi")
+    unit = None if unit is None or not unit.strip() else unit.replace("μ", "u").replace("µ", "u")
+    return name, unit
+
+
+def parse_columns(text, where: str) -> dict[str, str]:
+    """A column map ``frequency=Freq (Hz),amplitude=R [uV],phase=Theta`` (or a dict) as
+    {quantity: column}; each column is matched against the file's headers by its whole text
+    or its name, and may carry the unit the header lacks."""
+    if text is None:
+        return {}
+    if isinstance(text, dict):
+        items = list(text.items())
+    else:
+        items = []
+        for item in str(text).split(","):
+            if not item.strip():
+                continue
+            if "=" not in item:
+                raise ConfigError(f"{where}: expected quantity=column, got {item.strip()!r}")
+            items.append(tuple(s.strip() for s in item.split("=", 1)))
+    out = {}
+    for key, value in items:
+        if key not in QUANTITIES:
+            raise ConfigError(f"{where}: unknown quantity {key!r} (known: "
+                              f"{', '.join(QUANTITIES)})")
+        if not isinstance(value, str) or not value.strip():
+            raise ConfigError(f"{where}: {key} must name a column")
+        out[key] = value.strip()
+    return out
+
+
+def _unit_scale(unit: str, si: str, where: str) -> float:
+    """The factor from ``unit`` to ``si`` for a difference (an amplitude in mK or degC is a
+    difference: its offset does not apply)."""
+    return to_si(f"1 {unit}", si, where) - to_si(f"0 {unit}", si, where)
+
+
+@dataclass
+class Column:
+    """A column of a sweep table: its header text, the unit from the header or the file
+    (``None`` when neither gives one), its values and how to name row ``i`` in a message."""
+
+    header: str
+    unit: str | None
+    values: np.ndarray | list
+    row: object  # callable: index -> "line 12", "value 3"
+
+
+def _choose(columns: list[Column], mapping: dict, where: str, vendor: dict) -> dict:
+    """{quantity: (column, unit)} for the columns of a table: by the map first, then by the
+    known names; ``vendor`` gives units for headers without one."""
+    found = {}
+    used = set()
+    for quantity, spec in mapping.items():
+        spec_name, spec_unit = split_header(spec)
+        hits = [c for c in columns if c.header.strip() == spec.strip()] or \
+               [c for c in columns if split_header(c.header)[0] == spec_name]
+        if not hits:
+            raise DataError(f"{where}: no column {spec!r} for {quantity} (columns: "
+                            f"{', '.join(c.header for c in columns)})")
+        if len(hits) > 1:
+            raise DataError(f"{where}: {len(hits)} columns match {spec!r}; name one exactly")
+        col = hits[0]
+        unit = col.unit or split_header(col.header)[1]
+        if spec_unit and unit and spec_unit != unit:
+            raise DataError(f"{where}: column {col.header!r} is in {unit}, the map says "
+                            f"{spec_unit}")
+        found[quantity] = (col, unit or spec_unit)
+        used.add(id(col))
+    for col in columns:
+        if id(col) in used:
+            continue
+        name, unit = split_header(col.header)
+        quantity = next((q for q, names in NAMES.items() if name in names), None)
+        if quantity is None or quantity in found:
+            if mapping or vendor is LABONE_UNITS:
+                continue  # a map, or a vendor file: other columns are ignored
+            if quantity is None:
+                raise DataError(f"{where}: unknown column {col.header!r} (known: "
+                                f"{', '.join(REQUIRED + OPTIONAL)}, a name such as "
+                                "'Amplitude (mK)', or give a column map)")
+            raise DataError(f"{where}: two columns for {quantity} ({found[quantity][0].header!r}"
+                            f" and {col.header!r}); give a column map")
+        found[quantity] = (col, col.unit or unit or vendor.get(name) or VENDOR_UNITS.get(name))
+    for quantity, (col, unit) in found.items():
+        if unit is None:
+            raise DataError(f"{where}: column {col.header!r} ({quantity}) has no unit: write "
+                            f"it in the header, e.g. '{col.header} ({_example(quantity)})', or "
+                            f"give it in the column map ({quantity}={col.header} "
+                            f"[{_example(quantity)}])")
+    if "frequency" not in found:
+        raise DataError(f"{where}: missing column 'frequency_Hz' (or 'Frequency (Hz)', "
+                        f"'F'...; columns: {', '.join(c.header for c in columns)})")
+    if "amplitude" not in found and not {"x", "y"} <= set(found):
+        raise DataError(f"{where}: missing column 'amplitude_K' (or 'Amplitude (mK)', "
+                        f"'R [uV]', or X and Y; columns: "
+                        f"{', '.join(c.header for c in columns)})")
+    if "phase_std" in found and "phase" not in found:
+        raise DataError(f"{where}: {found['phase_std'][0].header} without a phase column")
+    return found
+
+
+def _example(quantity: str) -> str:
+    return {"frequency": "Hz", "phase": "deg", "phase_std": "deg"}.get(quantity, "K")
+
+
+def _convert(found: dict, where: str, detector_calibration) -> dict:
+    """{quantity: SI array} from the chosen columns, checking every value (finite; frequency,
+    amplitude and standard deviations positive) and converting volts through the detector
+    calibration."""
+    out = {}
+    volts = []
+    for quantity, (col, unit) in found.items():
+        si = SI[quantity]
+        here = f"{where}: column {col.header!r}"
+        try:
+            scale = _unit_scale(unit, si, here)
+        except ConfigError:
+            if si != "K":
+                raise DataError(f"{here}: unit {unit!r} is not a {si} unit") from None
+            try:
+                scale = _unit_scale(unit, "V", here)
+            except ConfigError:
+                raise DataError(f"{here}: unit {unit!r} is neither a temperature nor a "
+                                "voltage") from None
+            volts.append(quantity)
+        values = np.empty(len(col.values))
+        for i, cell in enumerate(col.values):
+            try:
+                value = float(cell)
+            except (TypeError, ValueError):
+                raise DataError(f"{where}: {col.row(i)}: {col.header} = {str(cell).strip()!r} "
+                                "is not a number") from None
+            if not math.isfinite(value):
+                raise DataError(f"{where}: {col.row(i)}: {col.header} is {str(cell).strip()} "
+                                "(NaN or infinite)")
+            positive = quantity in ("frequency", "amplitude") or quantity.endswith("_std")
+            if positive and value <= 0:
+                raise DataError(f"{where}: {col.row(i)}: {col.header} must be positive, got "
+                                f"{value:g}")
+            values[i] = value * scale
+        out[quantity] = values
+    if "amplitude" not in out:  # X and Y only
+        x, y = out.pop("x"), out.pop("y")
+        out["amplitude"] = np.hypot(x, y)
+        out.setdefault("phase", np.arctan2(y, x))
+        bad = np.flatnonzero(out["amplitude"] <= 0)
+        if bad.size:
+            raise DataError(f"{where}: {found['x'][0].row(bad[0])}: X = Y = 0 (no signal)")
+        if "x" in volts or "y" in volts:
+            volts.append("amplitude")
+    out.pop("x", None)
+    out.pop("y", None)
+    volts = sorted({q for q in volts if q in out})
+    if volts and detector_calibration is None:
+        raise DataError(f"{where}: {', '.join(volts)} in volts (a detector reading): give the "
+                        "detector calibration (--detector-calibration, the JSON of granheat "
+                        "mpr calibrate-detector)")
+    if detector_calibration is not None:
+        if "amplitude" not in volts:
+            raise DataError(f"{where}: the amplitude is already a temperature; a detector "
+                            "calibration applies to readings in volts")
+        if "amplitude_std" in out and "amplitude_std" not in volts:
+            raise DataError(f"{where}: amplitude in volts but its standard deviation in "
+                            "kelvin; give both in one kind of unit")
+        v = out["amplitude"]
+        out["amplitude"] = detector_calibration.amplitude(v)
+        if "amplitude_std" in out:
+            out["amplitude_std"] = detector_calibration.amplitude_std(v, out["amplitude_std"])
+        bad = np.flatnonzero(out["amplitude"] <= 0)
+        if bad.size:
+            row = found.get("amplitude", found.get("x"))[0].row(bad[0])
+            raise DataError(f"{where}: {row}: the detector calibration gives |theta_s| = "
+                            f"{out['amplitude'][bad[0]]:.4g} K <= 0")
+    return out
+
+
 def _metadata(data: dict, where: str) -> SweepMetadata:
     data = dict(data)
     date = data.pop("date", None)  # a TOML date or a string: kept as text
@@ -143,20 +361,62 @@ def _split_header(text: str) -> tuple[str, list[tuple[int, str]]]:
     return "\n".join(header), rest
 
 
-def read_sweep(path, *, combine: str = "mean") -> SweepData:
-    """Read a sweep CSV file (see the module docstring for the format).
+def _csv_columns(path: Path, lines: list[tuple[int, str]]) -> tuple[list[Column], dict]:
+    """The columns of a delimited text table (delimiter ``,``, ``;`` or tab, read from the
+    header row; decimal commas when the delimiter is not a comma), and the units of the
+    vendor format it is in (LabOne's, when the first column is ``chunk``)."""
+    if not lines:
+        raise DataError(f"{path}: no header row and no data")
+    head_no, head = lines[0]
+    delimiter = "\t" if "\t" in head else ";" if ";" in head else ","
+    headers = [c.strip() for c in next(csv.reader([head], delimiter=delimiter))]
+    while headers and not headers[-1]:
+        headers.pop()  # a trailing delimiter
+    if len(set(headers)) != len(headers):
+        raise DataError(f"{path}: line {head_no}: repeated column name")
+    rows, numbers = [], []
+    for number, line in lines[1:]:
+        cells = next(csv.reader([line], delimiter=delimiter))
+        while len(cells) > len(headers) and not cells[-1].strip():
+            cells.pop()
+        if len(cells) != len(headers):
+            raise DataError(f"{path}: line {number}: expected {len(headers)} values, "
+                            f"got {len(cells)}")
+        rows.append(cells)
+        numbers.append(number)
+    if not rows:
+        raise DataError(f"{path}: no data rows")
+    if delimiter != "," and any(_DECIMAL_COMMA.match(c) for r in rows for c in r):
+        rows = [[c.replace(",", ".") for c in r] for r in rows]
+    columns = [Column(h, None, [r[j] for r in rows], lambda i: f"line {numbers[i]}")
+               for j, h in enumerate(headers)]
+    vendor = LABONE_UNITS if headers and headers[0].lower() == "chunk" else {}
+    return columns, vendor
 
+
+def read_sweep(path, *, combine: str = "mean", columns=None,
+               detector_calibration=None) -> SweepData:
+    """Read a sweep file (see the module docstring and docs/mpr-inverse.md for the formats):
+    a delimited text table (granheat's CSV, an SR830/SR86x log, a LabOne CSV export), an NI
+    TDMS file (``.tdms``) or a LabOne HDF5 file (``.h5``, ``.hdf5``).
+
+    ``columns`` is a column map {quantity: column} or its text ``"frequency=Freq (Hz),
+    amplitude=R [uV]"``; it overrides the map of the file's metadata (key ``columns``).
+    Amplitudes in volts (V rms) are converted to |theta_s| [K] by ``detector_calibration``
+    (a :class:`~granheat.mpr.calibration.DetectorCalibration`), which is required for them.
     ``combine="mean"`` replaces the rows at one frequency by their mean and the standard
     error of the mean (standard deviation of the replicates over sqrt(n); a single row keeps
-    its own ``*_std`` column); ``combine="keep"`` keeps every row. Raises :class:`DataError`
-    naming the file and the row for malformed rows, non-positive frequencies or amplitudes,
-    NaN or infinite values, and unknown columns.
+    its own standard deviation); ``combine="keep"`` keeps every row. Raises
+    :class:`DataError` naming the file and the row or column for malformed rows,
+    non-positive frequencies or amplitudes, NaN or infinite values, unknown columns and
+    columns without a unit.
     """
     if combine not in COMBINE:
         raise ConfigError(f"combine must be one of {COMBINE}, got {combine!r}")
     path = Path(path)
-    text = read_text(path)
-    header_text, lines = _split_header(text)
+    suffix = path.suffix.lower()
+    binary = suffix in (".tdms", ".h5", ".hdf5")
+    header_text, lines = ("", []) if binary else _split_header(read_text(path))
     sidecar = path.with_suffix(".toml")
     meta_dict = {}
     if header_text:
@@ -164,6 +424,7 @@ def read_sweep(path, *, combine: str = "mean") -> SweepData:
             meta_dict = tomllib.loads(header_text)
         except tomllib.TOMLDecodeError as exc:
             raise DataError(f"{path}: header block is not valid TOML ({exc})") from exc
+    where = f"{path} (header)"
     if sidecar.exists():
         if meta_dict:
             raise DataError(f"{path}: metadata both in the header block and in {sidecar}; "
@@ -172,59 +433,35 @@ def read_sweep(path, *, combine: str = "mean") -> SweepData:
             meta_dict = tomllib.loads(read_text(sidecar))
         except tomllib.TOMLDecodeError as exc:
             raise DataError(f"{sidecar}: not valid TOML ({exc})") from exc
-        metadata = _metadata(meta_dict, str(sidecar))
+        where = str(sidecar)
+    mapping = parse_columns(meta_dict.pop("columns", None), f"{where}: columns")
+    mapping.update(parse_columns(columns, "--columns"))
+    metadata = _metadata(meta_dict, where)
+    if suffix == ".tdms":
+        from granheat.mpr.instruments import tdms_columns
+
+        table, vendor = tdms_columns(path), {}
+    elif binary:
+        from granheat.mpr.instruments import labone_h5_columns
+
+        table, vendor = labone_h5_columns(path), LABONE_UNITS
     else:
-        metadata = _metadata(meta_dict, f"{path} (header)")
-    if not lines:
-        raise DataError(f"{path}: no header row and no data")
-    head_no, head = lines[0]
-    columns = [c.strip() for c in next(csv.reader(io.StringIO(head)))]
-    for name in REQUIRED:
-        if name not in columns:
-            raise DataError(f"{path}: line {head_no}: missing column {name!r} "
-                            f"(columns: {', '.join(columns)})")
-    for name in columns:
-        if name not in REQUIRED + OPTIONAL:
-            raise DataError(f"{path}: line {head_no}: unknown column {name!r} (known: "
-                            f"{', '.join(REQUIRED + OPTIONAL)})")
-    if len(set(columns)) != len(columns):
-        raise DataError(f"{path}: line {head_no}: repeated column name")
-    if ("phase_std_deg" in columns) and ("phase_deg" not in columns):
-        raise DataError(f"{path}: line {head_no}: phase_std_deg without phase_deg")
-    rows = []
-    for number, line in lines[1:]:
-        cells = next(csv.reader(io.StringIO(line)))
-        if len(cells) != len(columns):
-            raise DataError(f"{path}: line {number}: expected {len(columns)} values, "
-                            f"got {len(cells)}")
-        row = {}
-        for name, cell in zip(columns, cells, strict=True):
-            try:
-                value = float(cell)
-            except ValueError as exc:
-                raise DataError(f"{path}: line {number}: {name} = {cell.strip()!r} is not a "
-                                "number") from exc
-            if not math.isfinite(value):
-                raise DataError(f"{path}: line {number}: {name} is {cell.strip()} "
-                                "(NaN or infinite)")
-            if name in ("frequency_Hz", "amplitude_K") and value <= 0:
-                raise DataError(f"{path}: line {number}: {name} must be positive, got {value}")
-            if name.endswith("_std_K") or name.endswith("_std_deg"):
-                if value <= 0:
-                    raise DataError(f"{path}: line {number}: {name} must be positive, "
-                                    f"got {value}")
-            row[name] = value
-        rows.append(row)
-    if not rows:
+        table, vendor = _csv_columns(path, lines)
+    found = _choose(table, mapping, str(path), vendor)
+    lengths = {len(col.values) for col, _ in found.values()}
+    if len(lengths) != 1:
+        raise DataError(f"{path}: the columns used have different lengths "
+                        f"({', '.join(f'{c.header} {len(c.values)}' for c, _ in found.values())})")
+    if not lengths.pop():
         raise DataError(f"{path}: no data rows")
-    table = {name: np.array([r[name] for r in rows]) for name in columns}
-    freq = table["frequency_Hz"]
+    si = _convert(found, str(path), detector_calibration)
+    freq = si["frequency"]
     data = SweepData(
         frequency=freq,
-        amplitude=table["amplitude_K"],
-        amplitude_std=table.get("amplitude_std_K"),
-        phase=np.deg2rad(table["phase_deg"]) if "phase_deg" in table else None,
-        phase_std=np.deg2rad(table["phase_std_deg"]) if "phase_std_deg" in table else None,
+        amplitude=si["amplitude"],
+        amplitude_std=si.get("amplitude_std"),
+        phase=si.get("phase"),
+        phase_std=si.get("phase_std"),
         replicates=np.ones(len(freq), int),
         metadata=metadata,
         source=str(path),
