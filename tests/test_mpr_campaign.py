@@ -122,3 +122,21 @@ def test_preset_cases_from_metadata(tmp_path):
     (tmp_path / "m.toml").write_text('[[dataset]]\nfile = "a.csv"\nvelocity = "nan"\n')
     with pytest.raises(ConfigError):
         read_manifest(tmp_path / "m.toml")
+
+
+def test_summary_error_bars_combine_fit_errors_and_replicate_scatter():
+    from granheat.mpr.campaign import summarise
+
+    def row(u, value, stderr, t=573.15):
+        return {"fit": "individual", "material": "m", "temperature_K": t, "velocity_m_s": u,
+                "parameter": "d_air", "value": value, "stderr": stderr, "converged": True}
+
+    rows = [row(0.0, 1.0, 0.01), row(0.0, 1.2, 0.01),        # scatter >> fit errors
+            row(0.01, 1.0, 0.05), row(0.01, 1.001, 0.05),    # fit errors >> scatter
+            row(0.02, 2.0, 0.3)]                              # one replicate
+    s = {r["velocity_m_s"]: r for r in summarise(rows)}
+    assert s[0.0]["stderr_scatter"] == pytest.approx(0.1)          # std 0.1414 / sqrt 2
+    assert s[0.0]["stderr_fit"] == pytest.approx(math.sqrt(2) * 0.01 / 2)
+    assert s[0.0]["stderr"] == pytest.approx(0.1)
+    assert s[0.01]["stderr"] == pytest.approx(0.05 / math.sqrt(2))  # the fits' own errors
+    assert s[0.02]["stderr"] == 0.3 and math.isnan(s[0.02]["stderr_scatter"])

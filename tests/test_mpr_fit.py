@@ -271,3 +271,46 @@ def test_an_uncertainty_is_a_percentage_of_the_value_or_an_si_number():
     for bad in ("-1", "nan", "inf", "two", "x%", None):
         with pytest.raises(ConfigError, match="budget coating.thickness"):
             parse_uncertainty(bad, 1e-5, "budget coating.thickness")
+
+
+def test_default_budget_takes_the_case_uncertainties_and_names_the_dominant_term(case1d):
+    """The case's [uncertainty] entries replace the assumed ones: with the sheet thickness
+    known to 0.1 % (it dominates at the assumed 5 %) and q0 to 10 %, q0 dominates both."""
+    from granheat.mpr.fit import DEFAULT_BUDGET, case_budget
+
+    case = dataclasses.replace(case1d, uncertainty=(("source.heat_flux", "10%"),
+                                                    ("layers.sheet.thickness", "0.1%")))
+    inputs, origin = case_budget(case, ("k_eff", "d_air"))
+    assert inputs["source.heat_flux"] == "10%" and origin["source.heat_flux"] == "case"
+    assert origin["layers.coating.thickness"] == "assumed"
+    assert set(inputs) == set(DEFAULT_BUDGET)
+    assert "source.heat_flux" not in case_budget(case, ("k_eff", "source.heat_flux"))[0]
+    res = fit_sweep(synthetic(case, seed=2, noise=0.002), case, budget="default", rtol=1e-6)
+    assert res.budget["dominant"] == {"k_eff": "source.heat_flux", "d_air": "source.heat_flux"}
+    row = next(r for r in res.budget["inputs"] if r["path"] == "source.heat_flux")
+    assert row["uncertainty"] == pytest.approx(0.1 * case.source.heat_flux)
+    report = res.fit_report()
+    assert "dominant: k_eff: source.heat_flux" in report
+    rows = report.split("[[Uncertainty budget]]")[1].splitlines()[2:8]
+    largest = [max(float(c.rstrip("%")) for c in r.split()[-2:]) for r in rows]
+    assert largest == sorted(largest, reverse=True)  # largest contribution first
+
+
+def test_result_json_round_trip(case1d, tmp_path):
+    from granheat.mpr.fit import FitResult
+
+    res = fit_sweep(synthetic(case1d, seed=4), case1d, budget={"source.heat_flux": "2%"},
+                    intervals="profile", rtol=1e-6)
+    res = dataclasses.replace(res, inputs={"sweep.csv": "ab" * 32})
+    res.to_json(tmp_path / "r.json")
+    d = json.loads((tmp_path / "r.json").read_text())
+    assert d["granheat_version"] and d["inputs"] == {"sweep.csv": "ab" * 32}
+    assert d["cases"][0]["bed"]["conductivity"] == res["k_eff"]
+    back = FitResult.from_json(tmp_path / "r.json")
+    assert json.dumps(back.to_dict(), default=float) == json.dumps(res.to_dict(), default=float)
+    assert back.case == res.case and back["d_air"] == res["d_air"]
+    np.testing.assert_array_equal(back.data[0].amplitude, res.data[0].amplitude)
+    assert back.fit_report() == res.fit_report()
+    (tmp_path / "x.json").write_text('{"parameters": {}}')
+    with pytest.raises(DataError, match="x.json: not a granheat fit result"):
+        FitResult.from_json(tmp_path / "x.json")

@@ -43,9 +43,15 @@ def test_fit_command_writes_json_and_plot(files, capsys):
     tmp, case = files
     code = run(["mpr", "fit", str(tmp / "sweep.csv"), "--case", str(tmp / "case.toml"),
                 "--out", str(tmp / "r.json"), "--plot", str(tmp / "fit.png"),
-                "--initial", "k_eff=0.8,d_air=10 um"])
+                "--initial", "k_eff=0.8,d_air=10 um", "--no-budget"])
     assert code == 0
     res = json.loads((tmp / "r.json").read_text())
+    assert "budget" not in res
+    # traceable: the inputs' hashes, granheat's version, the fitted case
+    import hashlib
+    assert res["inputs"] == {str(tmp / name): hashlib.sha256((tmp / name).read_bytes())
+                             .hexdigest() for name in ("sweep.csv", "case.toml")}
+    assert res["granheat_version"] and "bed" in res["cases"][0]
     assert res["converged"] and res["parameters"]["k_eff"]["unit"] == "W/m/K"
     k = res["parameters"]["k_eff"]
     assert abs(k["value"] - case.bed.conductivity) < 3 * k["stderr"]
@@ -58,8 +64,8 @@ def test_nonconverged_fit_exits_nonzero(files, capsys):
     code = run(["mpr", "fit", str(tmp / "sweep.csv"), "--case", str(tmp / "case.toml"),
                 "--initial", "k_eff=1.0", "--max-nfev", "2", "--out", str(tmp / "r.json")])
     assert code == 1
+    assert "no uncertainty budget: the fit did not converge" in capsys.readouterr().err
     assert json.loads((tmp / "r.json").read_text())["converged"] is False
-    assert "did not converge" in capsys.readouterr().err
 
 
 def test_bad_data_is_one_line_exit_2(files, capsys):
@@ -90,6 +96,18 @@ def test_calibrate_writes_q0_into_case(files, capsys):
     slope, full = cal["calibrations"]
     assert slope["heat_flux_std"] / slope["heat_flux"] == pytest.approx(27 / 1422, rel=0.01)
     assert 0.85 * 27 / 1422 < full["heat_flux_std"] / full["heat_flux"] < 27 / 1422
+    # q0's uncertainty is data in the written case, and the fit's default budget uses it
+    calibrated = read_case(tmp / "cal.toml")
+    assert calibrated.uncertainties == {"source.heat_flux": full["heat_flux_std"]}
+    assert '"source.heat_flux" = ' in (tmp / "cal.toml").read_text()
+    capsys.readouterr()
+    assert run(["mpr", "fit", str(tmp / "sweep.csv"), "--case", str(tmp / "cal.toml"),
+                "--out", str(tmp / "r.json")]) in (0, 1)
+    report = capsys.readouterr().out
+    assert "[[Uncertainty budget]]" in report and "dominant:" in report
+    budget = json.loads((tmp / "r.json").read_text())["budget"]
+    row = next(r for r in budget["inputs"] if r["path"] == "source.heat_flux")
+    assert row["origin"] == "case" and row["uncertainty"] == full["heat_flux_std"]
 
 
 def test_detector_lockin_and_sensitivity_commands(files, capsys):
@@ -136,7 +154,8 @@ def test_fit_reads_a_lockin_log_through_a_column_map_and_detector_calibration(fi
     (tmp / "log.txt").write_text("Freq;Lockin R [uV];Rsd [uV]\n" + rows)
     argv = ["mpr", "fit", str(tmp / "log.txt"), "--case", str(tmp / "case.toml"),
             "--initial", "k_eff=0.8,d_air=10 um", "--out", str(tmp / "r.json"),
-            "--columns", "frequency=Freq (Hz),amplitude=Lockin R,amplitude_std=Rsd"]
+            "--columns", "frequency=Freq (Hz),amplitude=Lockin R,amplitude_std=Rsd",
+            "--no-budget"]
     assert run(argv) == 2  # volts without the calibration
     err = capsys.readouterr().err.strip()
     assert "log.txt: amplitude, amplitude_std in volts" in err and len(err.splitlines()) == 1

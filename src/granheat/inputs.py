@@ -59,3 +59,18 @@ def read_text(path, error=DataError) -> str:
         line = data.count(b"\n", 0, exc.start) + 1
         raise error(f"{path}: line {line}: not UTF-8 text (byte 0x{data[exc.start]:02x})") \
             from exc
+
+
+def sha256(path, error=DataError) -> str:
+    """The SHA-256 hash (hex) of file ``path``'s bytes, to trace a result to its inputs."""
+    import hashlib
+
+    path = readable_file(path, error)
+    digest = hashlib.sha256()
+    try:
+        with path.open("rb") as handle:
+            for block in iter(lambda: handle.read(1 << 20), b""):
+                digest.update(block)
+    except OSError as exc:
+        raise error(f"{path}: cannot read ({exc.strerror or exc})") from exc
+    return digest.hexdigest()

@@ -7,6 +7,7 @@ Thin commands over :mod:`granheat.mpr.fit`, :mod:`~granheat.mpr.calibration`,
 2); a fit that did not converge exits 1 after writing its result.
 """
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -44,6 +45,13 @@ DETECTOR_HELP = ("JSON from calibrate-detector: amplitudes in volts (V rms) beco
                  "|theta_s| in K.")
 
 
+def _hashes(*paths) -> dict:
+    """{file: SHA-256} of the input files that exist (the sweep's sidecar may not)."""
+    from granheat.inputs import sha256
+
+    return {str(p): sha256(p) for p in paths if p is not None and Path(p).is_file()}
+
+
 def _detector(path: str | None):
     from granheat.mpr.calibration import read_detector_calibration
 
@@ -58,10 +66,9 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _si_unit(name: str) -> str:
-    from granheat.mpr.fit import unit_of
+    from granheat.mpr.fit import si_unit
 
-    unit = unit_of(name)
-    return {"1": "dimensionless", "W/m2": "W/m**2", "W/m2/K": "W/m**2/K"}.get(unit, unit)
+    return si_unit(name)
 
 
 def fit_command(
@@ -81,8 +88,12 @@ def fit_command(
                                help="least_squares (default) or paper (Eq. S8)."),
     covariance: str = typer.Option("auto", "--covariance", help="auto, known or scaled."),
     intervals: str = typer.Option(None, "--intervals", help="profile or bootstrap."),
-    budget: str = typer.Option(None, "--budget",
-                               help="'default' or path=u,... (u '2%' or SI number)."),
+    budget: str = typer.Option("default", "--budget",
+                               help="'default' (assumed inputs, the case's [uncertainty] "
+                                    "in their place) or path=u,... (u '2%' or SI number)."),
+    no_budget: bool = typer.Option(False, "--no-budget",
+                                   help="Skip the uncertainty budget (it costs two refits "
+                                        "per input)."),
     initial: str = typer.Option(None, "--initial",
                                 help="Start values, e.g. 'k_eff=0.3,d_air=30 um'."),
     keep_replicates: bool = typer.Option(False, "--keep-replicates",
@@ -105,7 +116,7 @@ def fit_command(
                            detector_calibration=_detector(detector_calibration))
         model = read_case(case)
         budget_arg = None
-        if budget:
+        if budget and not no_budget:
             budget_arg = ("default" if budget.strip() == "default"
                           else _pairs(budget, "--budget"))
         result = fit_sweep(sweep, model, _names(fit), initial=_pairs(initial, "--initial",
@@ -114,6 +125,8 @@ def fit_command(
                            weighted=not unweighted, intervals=intervals, budget=budget_arg,
                            options=None if max_nfev is None else
                            {("max_nfev" if method == "least_squares" else "max_iter"): max_nfev})
+        result = dataclasses.replace(result, inputs=_hashes(
+            data, case, detector_calibration, str(Path(data).with_suffix(".toml"))))
         typer.echo(result.fit_report())
         if out:
             result.to_json(out)
@@ -204,7 +217,8 @@ def calibrate_command(
                                        indent=2) + "\n")
             typer.echo(f"wrote {out}")
         if write_case:
-            new = cal.with_heat_flux(read_case(case), chosen.heat_flux)
+            new = cal.with_heat_flux(read_case(case), chosen.heat_flux,
+                                     chosen.heat_flux_std)
             write_text(write_case, case_to_toml(
                 new, f"{case} with q0 calibrated ({chosen.method}) on {reference_data}: "
                      f"{chosen.heat_flux:.2f} +/- {chosen.heat_flux_std:.2f} W/m2"))

@@ -327,6 +327,11 @@ def calibration_report(results: list[FluxCalibration]) -> str:
     return "\n".join(lines)
 
 
-def with_heat_flux(case: Case, heat_flux: float) -> Case:
-    """A copy of ``case`` with the calibrated absorbed heat-flux amplitude [W/m2]."""
-    return validate(replace(case, source=replace(case.source, heat_flux=float(heat_flux))))
+def with_heat_flux(case: Case, heat_flux: float, heat_flux_std: float | None = None) -> Case:
+    """A copy of ``case`` with the laser flux q0 [W/m2] replaced and, given its standard
+    uncertainty [W/m2], that recorded in ``case.uncertainty`` (for the fit's budget)."""
+    new = replace(case, source=replace(case.source, heat_flux=float(heat_flux)))
+    if heat_flux_std is not None:
+        kept = tuple((k, v) for k, v in case.uncertainty if k != "source.heat_flux")
+        new = replace(new, uncertainty=kept + (("source.heat_flux", float(heat_flux_std)),))
+    return validate(new)

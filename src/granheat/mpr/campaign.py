@@ -286,35 +286,51 @@ def rows_to_csv(rows: list[dict], fields=FIELDS) -> str:
 
 
 def summarise(rows: list[dict]) -> list[dict]:
-    """Mean, sample standard deviation and count over replicates for each (fit kind,
-    material, temperature, velocity, parameter) of converged individual or global fits."""
-    groups: dict[tuple, list[float]] = {}
+    """Mean over replicates for each (fit kind, material, temperature, velocity, parameter)
+    of converged individual or global fits, with the sample standard deviation ``std`` of
+    the replicates, their count ``n`` and the standard error of the mean three ways:
+
+    * ``stderr_fit`` = sqrt(sum s_i^2)/n from each fit's own standard error s_i;
+    * ``stderr_scatter`` = std/sqrt(n) from the replicates' scatter (NaN for n = 1);
+    * ``stderr`` = sqrt(max(mean(s_i^2), std^2)/n), the two combined: each replicate's
+      variance is its fit variance plus a between-replicate variance
+      tau^2 = max(0, std^2 - mean(s_i^2)) (the scatter already holds the fits' own noise,
+      so adding the two in quadrature would count it twice). It is the larger of the first
+      two, and ``stderr_fit`` for a single replicate.
+    """
+    groups: dict[tuple, list[tuple[float, float]]] = {}
     for r in rows:
         if not r["converged"]:
             continue
         kind = "individual" if r["fit"] == "individual" else "global"
         key = (kind, r["material"], r["temperature_K"], r["velocity_m_s"], r["parameter"])
-        groups.setdefault(key, []).append(r["value"])
+        groups.setdefault(key, []).append((r["value"], r["stderr"]))
     out = []
     def order(item):
         kind, mat, t, u, p = item[0]
         return (kind, mat or "", -1.0 if t is None else t, -1.0 if u is None else u, p)
 
-    for (kind, mat, t, u, p), vals in sorted(groups.items(), key=order):
-        v = np.array(vals)
+    for (kind, mat, t, u, p), pairs in sorted(groups.items(), key=order):
+        v, s = np.array(pairs, float).T
+        n = len(v)
+        std = float(v.std(ddof=1)) if n > 1 else math.nan
+        fit = float(math.sqrt(np.sum(s**2)) / n)
+        scatter = std / math.sqrt(n) if n > 1 else math.nan
         out.append({"fit": kind, "material": mat, "temperature_K": t, "velocity_m_s": u,
-                    "parameter": p, "mean": float(v.mean()),
-                    "std": float(v.std(ddof=1)) if len(v) > 1 else math.nan, "n": len(v)})
+                    "parameter": p, "mean": float(v.mean()), "std": std, "n": n,
+                    "stderr_fit": fit, "stderr_scatter": scatter,
+                    "stderr": fit if n == 1 else max(fit, scatter)})
     return out
 
 
 SUMMARY_FIELDS = ("fit", "material", "temperature_K", "velocity_m_s", "parameter", "mean",
-                  "std", "n")
+                  "std", "n", "stderr_fit", "stderr_scatter", "stderr")
 
 
 def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
     """Fig. 2: k_eff [W/m/K] (top) and D_air [um] (bottom) vs velocity [mm/s], one line per
-    temperature (mean +- sample standard deviation over replicates), one column per
+    temperature (mean over replicates +- its combined standard error ``stderr`` of
+    :func:`summarise`: the fits' own errors and the replicates' scatter), one column per
     material. Returns the figure."""
     import matplotlib
 
@@ -341,7 +357,7 @@ def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
                 u = np.array([r["velocity_m_s"] for r in pts]) * 1e3
                 scale = 1e6 if par == "d_air" else 1.0
                 m = np.array([r["mean"] for r in pts]) * scale
-                s = np.array([r["std"] for r in pts]) * scale
+                s = np.array([r["stderr"] for r in pts]) * scale
                 ax.errorbar(u, m, yerr=np.nan_to_num(s), fmt="o-", ms=4, capsize=2,
                             label=f"{t - 273.15:.0f} °C")
             ax.set_xlabel("U [mm/s]")

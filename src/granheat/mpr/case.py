@@ -105,7 +105,10 @@ class Detector:
 
 @dataclass(frozen=True)
 class Case:
-    """A complete MPR forward problem. ``layers`` run from the heated surface inwards."""
+    """A complete MPR forward problem. ``layers`` run from the heated surface inwards.
+    ``uncertainty`` holds the standard uncertainties of inputs as (dotted path, u) pairs,
+    u an SI number or a percentage string ("2%"): ``mpr calibrate`` writes q0's there, and
+    the fit's uncertainty budget reads them (:func:`granheat.mpr.fit.case_budget`)."""
 
     source: Source
     surface: Surface
@@ -113,6 +116,12 @@ class Case:
     bed: Bed
     detector: Detector = field(default_factory=Detector)
     frequencies: tuple[float, ...] = (0.03, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0)
+    uncertainty: tuple[tuple[str, float | str], ...] = ()
+
+    @property
+    def uncertainties(self) -> dict:
+        """{dotted path: standard uncertainty (SI number or "2%")}."""
+        return dict(self.uncertainty)
 
     def layer(self, name: str) -> Layer:
         for lay in self.layers:
@@ -254,8 +263,31 @@ def case_from_table(top: Table) -> Case:
     sw = top.table("sweep", {})
     freqs = sw.quantities("frequencies", "Hz", list(Case.frequencies), positive=True)
     sw.finish()
+    case = validate(Case(source, surface, layers, bed, detector, tuple(freqs)), top.source)
+    uncertainty = _read_uncertainty(top.table("uncertainty", {}), case)
     top.finish()
-    return validate(Case(source, surface, layers, bed, detector, tuple(freqs)), top.source)
+    return replace(case, uncertainty=uncertainty)
+
+
+def _read_uncertainty(t: Table, case: Case) -> tuple:
+    """The ``[uncertainty]`` table: {"dotted.path" = u}, u a percentage ("2%") or a quantity
+    in the field's unit (a number is SI), for numeric fields of ``case``."""
+    from granheat.mpr.fit import get_value, parse_uncertainty, si_unit
+
+    out = []
+    for path, raw in t.data.items():
+        where = t.where(f'"{path}"')
+        try:
+            value = get_value(case, path)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        if isinstance(raw, str) and raw.strip().endswith("%"):
+            parse_uncertainty(t.string(path), value, where)
+            out.append((path, raw.strip()))
+        else:
+            out.append((path, t.quantity(path, si_unit(path), nonnegative=True)))
+    t.finish()
+    return tuple(out)
 
 
 def read_case(path) -> Case:
@@ -286,6 +318,7 @@ def case_to_dict(case: Case) -> dict:
         "bed": bed,
         "detector": {"position": case.detector.position, "width": case.detector.width},
         "sweep": {"frequencies": list(case.frequencies)},
+        **({"uncertainty": dict(case.uncertainty)} if case.uncertainty else {}),
     }
 
 
@@ -296,5 +329,7 @@ def case_to_toml(case: Case, header: str = "") -> str:
     comment = "".join(f"# {line}\n" for line in header.splitlines())
     units = ("# Units (SI): heat_flux W/m2, lengths m, conductivity W/m/K, density kg/m3,\n"
              "# specific_heat J/kg/K, velocity m/s, temperature K, convection W/m2/K, "
-             "frequencies Hz.\n# Strings with units are accepted too: \"10 um\", \"300 degC\".\n")
+             "frequencies Hz.\n# Strings with units are accepted too: \"10 um\", \"300 degC\".\n"
+             "# [uncertainty]: standard uncertainties of inputs (SI or \"2%\"), read by "
+             "the fit's budget.\n")
     return comment + units + tomli_w.dumps(case_to_dict(case))

@@ -106,7 +106,14 @@ def set_values(case: Case, values: dict[str, float]) -> Case:
 
 
 def unit_of(path: str) -> str:
+    """The SI unit of the field at ``path``, as the reports write it ("W/m2", "1")."""
     return UNITS.get(_split(resolve(path))[2], "")
+
+
+def si_unit(path: str) -> str:
+    """The SI unit of the field at ``path`` in :func:`granheat.units.to_si`'s spelling."""
+    unit = unit_of(path)
+    return {"1": "dimensionless", "": "dimensionless"}.get(unit, unit)
 
 
 def parse_uncertainty(text, value: float, where: str) -> float:
@@ -322,6 +329,7 @@ class FitResult:
     intervals: dict = field(default_factory=dict)
     budget: dict = field(default_factory=dict)
     identifiable: bool = True
+    inputs: dict = field(default_factory=dict)  # {file: SHA-256} of what was read
 
     @property
     def n_params(self) -> int:
@@ -358,7 +366,12 @@ class FitResult:
         raise KeyError(name)
 
     def to_dict(self) -> dict:
-        """The result as JSON-ready data (SI values; see docs/mpr-inverse.md)."""
+        """The result as JSON-ready data (SI values; see docs/mpr-inverse.md): everything
+        :meth:`from_dict` needs to rebuild it, the fitted cases and the sweeps included,
+        with granheat's version and the SHA-256 hashes of the input files."""
+        from granheat import __version__
+        from granheat.mpr.case import case_to_dict
+
         params = {}
         for i, p in enumerate(self.params):
             entry = {"value": p.value, "stderr": float(self.stderr[i]),
@@ -384,12 +397,70 @@ class FitResult:
             "solver": self.solver, "warnings": list(self.warnings),
             "data": [d.source for d in self.data],
             "metadata": [d.metadata.as_dict() for d in self.data],
+            "granheat_version": __version__,
+            "inputs": dict(self.inputs),
+            "cases": [case_to_dict(c) for c in self.cases],
+            "sweeps": [_sweep_dict(d) for d in self.data],
+            "residual_vector": self.residuals.tolist(),
         }
         if self.intervals:
             out["intervals"] = self.intervals
         if self.budget:
             out["budget"] = self.budget
         return out
+
+    @classmethod
+    def from_dict(cls, d: dict, where: str = "result") -> "FitResult":
+        """The result that :meth:`to_dict` wrote (``where`` names it in errors)."""
+        from granheat.mpr.case import case_from_table
+        from granheat.mpr.sweep_data import SweepMetadata
+        from granheat.tomlconfig import Table
+
+        try:
+            entries = d["parameters"]
+            params = tuple(Parameter(name, e["path"], float(e["value"]), float(e["bounds"][0]),
+                                     float(e["bounds"][1]), bool(e["log_scaled"]), e["unit"])
+                           for name, e in entries.items())
+            data = tuple(SweepData(
+                np.array(s["frequency"], float), np.array(s["amplitude"], float),
+                *(None if s.get(k) is None else np.array(s[k], float)
+                  for k in ("amplitude_std", "phase", "phase_std")),
+                None if s.get("replicates") is None else np.array(s["replicates"], int),
+                SweepMetadata(**m), s["source"])
+                for s, m in zip(d["sweeps"], d["metadata"], strict=True))
+            cases = tuple(case_from_table(Table(c, f"{where}: cases[{i}]"))
+                          for i, c in enumerate(d["cases"]))
+            return cls(
+                params=params,
+                stderr=np.array([e["stderr"] for e in entries.values()], float),
+                ci95=np.array([e["ci95"] for e in entries.values()], float).reshape(-1, 2),
+                covariance=np.array(d["covariance"], float),
+                correlation=np.array(d["correlation"], float), chi2=float(d["chi2"]),
+                n_points=int(d["n_points"]), noise_model=d["noise_model"],
+                converged=bool(d["converged"]), message=d["message"], nfev=int(d["nfev"]),
+                solver=d["solver"], warnings=tuple(d["warnings"]), cases=cases, data=data,
+                use_phase=d["residuals"] == "amplitude and phase",
+                residuals=np.array(d["residual_vector"], float),
+                condition_number=float(d["condition_number"]),
+                rtol=float(d["solver"]["rtol_forward"]), intervals=d.get("intervals", {}),
+                budget=d.get("budget", {}), identifiable=bool(d["identifiable"]),
+                inputs=d.get("inputs", {}))
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise DataError(f"{where}: not a granheat fit result ({type(exc).__name__}: "
+                            f"{exc})") from exc
+
+    @classmethod
+    def from_json(cls, path) -> "FitResult":
+        """Read a ``result.json`` that :meth:`to_json` (``mpr fit --out``) wrote."""
+        from granheat.inputs import read_text
+
+        try:
+            d = json.loads(read_text(path))
+        except json.JSONDecodeError as exc:
+            raise DataError(f"{path}: not JSON ({exc})") from exc
+        if not isinstance(d, dict):
+            raise DataError(f"{path}: not a granheat fit result")
+        return cls.from_dict(d, str(path))
 
     def to_json(self, path) -> Path:
         from granheat.outputs import write_text
@@ -472,18 +543,36 @@ class FitResult:
         return ax
 
 
+def _sweep_dict(d: SweepData) -> dict:
+    def listed(a):
+        return None if a is None else np.asarray(a).tolist()
+
+    return {"source": d.source, "frequency": listed(d.frequency),
+            "amplitude": listed(d.amplitude), "amplitude_std": listed(d.amplitude_std),
+            "phase": listed(d.phase), "phase_std": listed(d.phase_std),
+            "replicates": listed(d.replicates)}
+
+
 def budget_table(budget: dict) -> str:
-    """The uncertainty budget as a text table (contributions in % of each value)."""
+    """The uncertainty budget as a text table (contributions in % of each value), largest
+    contribution first, with where each input's uncertainty came from and the dominant term
+    of each parameter."""
     names = list(budget["total"])
-    head = f"    {'input':30s} {'u(input)':>12s} " + " ".join(f"{n:>12s}" for n in names)
+    head = (f"    {'input':30s} {'u(input)':>12s} {'from':>8s} " +
+            " ".join(f"{n:>12s}" for n in names))
     lines = ["[[Uncertainty budget]] (standard uncertainties, % of the fitted value)", head]
-    for row in budget["inputs"]:
+    rows = sorted(budget["inputs"], key=lambda r: -max(r["relative_contribution"].values()))
+    for row in rows:
         cells = " ".join(f"{row['relative_contribution'][n] * 100:11.3f}%" for n in names)
-        lines.append(f"    {row['path']:30s} {row['uncertainty']:12.4g} {cells}")
+        lines.append(f"    {row['path']:30s} {row['uncertainty']:12.4g} "
+                     f"{row.get('origin', 'given'):>8s} {cells}")
     stat = " ".join(f"{budget['statistical_relative'][n] * 100:11.3f}%" for n in names)
     tot = " ".join(f"{budget['total_relative'][n] * 100:11.3f}%" for n in names)
-    lines.append(f"    {'statistical (fit)':30s} {'':12s} {stat}")
-    lines.append(f"    {'total (quadrature)':30s} {'':12s} {tot}")
+    lines.append(f"    {'statistical (fit)':30s} {'':12s} {'':8s} {stat}")
+    lines.append(f"    {'total (quadrature)':30s} {'':12s} {'':8s} {tot}")
+    if "dominant" in budget:
+        lines.append("    dominant: " + "; ".join(f"{n}: {budget['dominant'][n]}"
+                                                 for n in names))
     return "\n".join(lines)
 
 
@@ -786,11 +875,26 @@ def fit_sweep(data: SweepData, case: Case, params=DEFAULT_PARAMETERS, *,
     elif intervals == "bootstrap":
         result = replace(result, intervals=bootstrap_intervals(result, problem, n_bootstrap,
                                                                seed))
-    if budget:
+    if budget and not result.converged:
+        result = replace(result, warnings=result.warnings + (
+            "no uncertainty budget: the fit did not converge",))
+    elif budget:
+        inputs, origin = (case_budget(case, parameters) if budget == "default"
+                          else (budget, dict.fromkeys(budget, "given")))
         result = replace(result, budget=uncertainty_budget(
-            result, DEFAULT_BUDGET if budget == "default" else budget, weighted=weighted,
-            use_phase=use_phase))
+            result, inputs, weighted=weighted, use_phase=use_phase, origin=origin))
     return judged(result) if intervals else result
+
+
+def case_budget(case: Case, params) -> tuple[dict, dict]:
+    """The default budget of a fit of ``params`` (:class:`Parameter` or names) on ``case``:
+    :data:`DEFAULT_BUDGET`, with the case's own ``[uncertainty]`` entries (a calibrated
+    q0's, say) in place of the assumed ones, less the fitted parameters. Returns
+    ({path: u}, {path: "case" or "assumed"})."""
+    fitted = {resolve(p.path if isinstance(p, Parameter) else p) for p in params}
+    own = case.uncertainties
+    inputs = {k: v for k, v in {**DEFAULT_BUDGET, **own}.items() if resolve(k) not in fitted}
+    return inputs, {k: "case" if k in own else "assumed" for k in inputs}
 
 
 # --------------------------------------------------------------------------- intervals
@@ -897,11 +1001,13 @@ def bootstrap_intervals(result: FitResult, problem: _Problem, n: int = 200,
 
 
 def uncertainty_budget(result: FitResult, inputs: dict, *, weighted: bool = True,
-                       use_phase: bool = False) -> dict:
+                       use_phase: bool = False, origin: dict | None = None) -> dict:
     """Propagate the standard uncertainties of fixed inputs {path: u} (u "2%" or SI number)
     into the fitted parameters: refit with each input at value +- u (central difference),
     contribution = half the change; combine with the statistical standard error in
-    quadrature (the inputs taken as independent)."""
+    quadrature (the inputs taken as independent). ``origin`` {path: text} says where each
+    u came from ("case", "assumed", "given"); ``dominant`` names, for each parameter, the
+    input of the largest contribution (or "statistical")."""
     names = [p.name for p in result.params]
     paths = {p.path for p in result.params}
     start = {p.name: p.value for p in result.params}
@@ -927,12 +1033,15 @@ def uncertainty_budget(result: FitResult, inputs: dict, *, weighted: bool = True
         contrib = {n: abs(up[n] - um[n]) * (2 * u / (vp - vm)) / 2 if vp != vm else 0.0
                    for n in names}
         rows.append({"path": path, "value": value, "uncertainty": u,
-                     "contribution": contrib,
+                     "origin": (origin or {}).get(path, "given"), "contribution": contrib,
                      "relative_contribution": {n: contrib[n] / abs(start[n]) for n in names}})
     stat = {n: float(result.stderr[i]) for i, n in enumerate(names)}
     total = {n: math.sqrt(stat[n] ** 2 + sum(r["contribution"][n] ** 2 for r in rows))
              for n in names}
-    return {"inputs": rows, "statistical": stat, "total": total,
+    dominant = {n: max([("statistical", stat[n])] +
+                       [(r["path"], r["contribution"][n]) for r in rows],
+                       key=lambda item: item[1])[0] for n in names}
+    return {"inputs": rows, "statistical": stat, "total": total, "dominant": dominant,
             "statistical_relative": {n: stat[n] / abs(start[n]) for n in names},
             "total_relative": {n: total[n] / abs(start[n]) for n in names},
             "method": "perturb each input by +-u, refit, half the change; quadrature sum"}
