@@ -314,3 +314,45 @@ def test_result_json_round_trip(case1d, tmp_path):
     (tmp_path / "x.json").write_text('{"parameters": {}}')
     with pytest.raises(DataError, match="x.json: not a granheat fit result"):
         FitResult.from_json(tmp_path / "x.json")
+
+
+def test_fit_figure_has_a_phase_panel_and_the_legend_in_um(case1d):
+    import matplotlib.pyplot as plt
+
+    res = fit_sweep(synthetic(case1d, seed=5), case1d, use_phase=True, rtol=1e-6)
+    ax = res.plot_fit()
+    fig = ax.figure
+    assert len(fig.axes) == 4  # amplitude, phase, and their residuals
+    phase_ax = fig.axes[1]
+    x, y = phase_ax.get_lines()[-1].get_data()  # the fitted model's phase [deg]
+    f = 1.0 / (2 * math.pi * np.asarray(x) ** 2)
+    np.testing.assert_allclose(y, np.degrees(np.angle(model_phasor(res.case, f, 1e-6))),
+                               atol=1e-6)
+    legend = " ".join(t.get_text() for t in ax.get_legend().get_texts())
+    d, e = res["d_air"] * 1e6, res.stderr_of("d_air") * 1e6
+    assert f"d_air = {d:.2f} ± {e:.2f} µm" in legend and "k_eff = " in legend
+    assert "chi^2_{red}" in ax.get_title() and "condition" in ax.get_title()
+    plt.close(fig)
+    amp_only = fit_sweep(synthetic(case1d, seed=5), case1d, rtol=1e-6).plot_fit()
+    assert len(amp_only.figure.axes) == 2
+    plt.close(amp_only.figure)
+
+
+def test_repr_html_and_dataframe(case1d, monkeypatch):
+    import sys
+
+    res = fit_sweep(synthetic(case1d, seed=6), case1d, rtol=1e-6)
+    text = repr(res)
+    assert text.startswith("<FitResult k_eff=") and "µm" in text and "converged" in text
+    assert len(text) < 200 and "array" not in text and "Case(" not in text
+    html = res._repr_html_()
+    assert "<table>" in html and "d_air" in html and "µm" in html and "χ²" in html
+    assert set(res.parameters) == {"k_eff", "d_air"}
+    assert res.parameters["k_eff"].value == res["k_eff"]
+    pytest.importorskip("pandas")
+    df = res.to_dataframe()
+    assert list(df.index) == ["k_eff", "d_air"]
+    assert df.loc["d_air", "stderr"] == res.stderr_of("d_air")
+    monkeypatch.setitem(sys.modules, "pandas", None)  # as if pandas were not installed
+    with pytest.raises(ConfigError, match=r"needs pandas: pip install 'granheat\[dataframe\]'"):
+        res.to_dataframe()

@@ -91,3 +91,18 @@ def test_case_parameters_table_and_figure():
     ax = plot_sensitivity(s)
     assert len(ax.lines) >= 2
     plt.close(ax.figure)
+
+
+def test_sensitivity_dataframe_matches_its_csv():
+    import io
+
+    pandas = pytest.importorskip("pandas")
+    case = paper_case("hsp-40-70", 573.15, 0.010)
+    case = dataclasses.replace(case, source=dataclasses.replace(case.source,
+                                                                beam_width=math.inf))
+    sens = sensitivities(case, ("k_eff", "d_air"), (0.1, 1.0, 10.0))
+    df = sens.to_dataframe()
+    from_csv = pandas.read_csv(io.StringIO(sens.to_csv()), index_col="frequency_Hz")
+    assert list(df.columns) == list(from_csv.columns)
+    np.testing.assert_allclose(df.to_numpy(), from_csv.to_numpy(), rtol=1e-7)
+    np.testing.assert_array_equal(df["S_amplitude[k_eff]"].to_numpy(), sens.amplitude[:, 0])

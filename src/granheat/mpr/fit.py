@@ -135,6 +135,33 @@ def parse_uncertainty(text, value: float, where: str) -> float:
     return u
 
 
+def display(value: float, unit: str) -> tuple[float, str]:
+    """A value [SI] in the unit a reader expects: lengths in µm, others as they are."""
+    return (value * 1e6, "µm") if unit == "m" else (value, unit)
+
+
+def with_error(value: float, stderr: float, unit: str) -> str:
+    """``value ± stderr unit`` in display units, to the error's second significant digit."""
+    v, shown = display(value, unit)
+    e = display(stderr, unit)[0]
+    if math.isfinite(e) and e > 0:
+        digits = max(0, 1 - math.floor(math.log10(e)))
+        text = f"{v:.{digits}f} ± {e:.{digits}f}"
+    else:
+        text = f"{v:.4g} ± {e:g}"
+    return f"{text} {shown}".rstrip() if shown not in ("", "1") else text
+
+
+def dataframe(rows: list[dict], columns=None):
+    """``rows`` as a pandas DataFrame (pandas is the optional ``dataframe`` extra)."""
+    try:
+        import pandas
+    except ImportError as exc:
+        raise ConfigError("to_dataframe() needs pandas: pip install 'granheat[dataframe]' "
+                          "(or pandas)") from exc
+    return pandas.DataFrame(rows, columns=columns)
+
+
 # --------------------------------------------------------------------------- parameters
 
 @dataclass(frozen=True)
@@ -353,6 +380,50 @@ class FitResult:
         """The fitted case (of the first dataset)."""
         return self.cases[0]
 
+    @property
+    def parameters(self) -> dict:
+        """{name: fitted :class:`Parameter`}."""
+        return {p.name: p for p in self.params}
+
+    def __repr__(self) -> str:
+        values = ", ".join(f"{p.name}={with_error(p.value, self.stderr[i], p.unit)}"
+                           for i, p in enumerate(self.params))
+        state = "converged" if self.converged else "NOT converged"
+        return (f"<FitResult {values}; chi2_red={self.reduced_chi2:.3g}, "
+                f"n={self.n_points}, {state}>")
+
+    def _repr_html_(self) -> str:
+        """The parameters and the fit's figures of merit as an HTML table (Jupyter)."""
+        from html import escape
+
+        rows = []
+        for i, p in enumerate(self.params):
+            (lo, unit), (hi, _) = (display(v, p.unit) for v in self.ci95[i])
+            cells = (p.name, with_error(p.value, self.stderr[i], p.unit),
+                     f"{lo:.4g} – {hi:.4g} {unit}", p.path)
+            rows.append("<tr>" + "".join(f"<td>{escape(c)}</td>" for c in cells) + "</tr>")
+        rows = "".join(rows)
+        state = "converged" if self.converged else "<b>not converged</b>"
+        warn = "".join(f"<li>{escape(w)}</li>" for w in self.warnings)
+        return ("<table><thead><tr><th>parameter</th><th>value ± standard error</th>"
+                "<th>95 %</th><th>case path</th></tr></thead><tbody>" + rows +
+                f"</tbody></table><p>χ²<sub>red</sub> = {self.reduced_chi2:.3g}, "
+                f"n = {self.n_points}, condition = {self.condition_number:.3g}, {state}</p>"
+                + (f"<ul>{warn}</ul>" if warn else ""))
+
+    def to_dataframe(self):
+        """The parameters as a pandas DataFrame (SI values): name, value, stderr, ci95_lo,
+        ci95_hi, unit, path, and stderr_total with a budget (needs pandas)."""
+        rows = []
+        for i, p in enumerate(self.params):
+            row = {"parameter": p.name, "value": p.value, "stderr": float(self.stderr[i]),
+                   "ci95_lo": float(self.ci95[i, 0]), "ci95_hi": float(self.ci95[i, 1]),
+                   "unit": p.unit, "path": p.path}
+            if p.name in self.budget.get("total", {}):
+                row["stderr_total"] = self.budget["total"][p.name]
+            rows.append(row)
+        return dataframe(rows).set_index("parameter")
+
     def __getitem__(self, name: str) -> float:
         for p in self.params:
             if p.name == name or p.path == resolve(name):
@@ -505,41 +576,66 @@ class FitResult:
             lines.extend(f"    - {w}" for w in self.warnings)
         return "\n".join(lines)
 
-    def plot_fit(self, ax=None, residual_ax=None, dataset: int = 0):
+    def plot_fit(self, ax=None, residual_ax=None, dataset: int = 0, phase_ax=None,
+                 phase_residual_ax=None):
         """|theta_s| data with error bars and the fitted model vs 1/sqrt(omega) (the form of
-        Fig. 1d / S8), with normalised residuals below; returns the main axes."""
+        Fig. 1d / S8), with normalised residuals below; for a fit of amplitude and phase a
+        second column with the phase. The legend gives the fitted values with their
+        standard errors (lengths in µm), the title chi2_red and the condition number.
+        Returns the amplitude axes."""
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
+        phase = self.use_phase
         if ax is None:
-            fig, (ax, residual_ax) = plt.subplots(2, 1, figsize=(5.5, 5.5), sharex=True,
-                                                   gridspec_kw={"height_ratios": [3, 1]})
+            fig, axes = plt.subplots(2, 2 if phase else 1, figsize=(10 if phase else 5.5, 5.5),
+                                     sharex=True, squeeze=False,
+                                     gridspec_kw={"height_ratios": [3, 1]})
+            ax, residual_ax = axes[0, 0], axes[1, 0]
+            if phase:
+                phase_ax, phase_residual_ax = axes[0, 1], axes[1, 1]
+            fig.set_layout_engine("tight")
         d = self.data[dataset]
         x = 1.0 / np.sqrt(2 * math.pi * d.frequency)
+        fine = np.geomspace(d.frequency.min(), d.frequency.max(), 60)
+        xf = 1.0 / np.sqrt(2 * math.pi * fine)
+        th = model_phasor(self.cases[dataset], fine, self.rtol)
+        label = ", ".join(f"{p.name} = {with_error(p.value, self.stderr[i], p.unit)}"
+                          for i, p in enumerate(self.params))
         ax.errorbar(x, d.amplitude, yerr=d.amplitude_std, fmt="o", ms=4, capsize=2,
                     label="data")
-        fine = np.geomspace(d.frequency.min(), d.frequency.max(), 60)
-        th = model_phasor(self.cases[dataset], fine, self.rtol)
-        label = ", ".join(f"{p.name} = {p.value:.4g} {p.unit}" for p in self.params)
-        ax.plot(1.0 / np.sqrt(2 * math.pi * fine), np.abs(th), "-", label=f"fit: {label}")
+        ax.plot(xf, np.abs(th), "-", label=f"fit: {label}")
         ax.set_ylabel(r"$|\theta_s|$ [K]")
         ax.legend(fontsize=7)
-        title = d.metadata.as_dict()
-        if title:
-            ax.set_title(", ".join(f"{k} {v}" for k, v in title.items()), fontsize=8)
-        if residual_ax is not None:
-            n = d.n_points
-            start = sum(dd.n_points for dd in self.data[:dataset])
-            r = self.residuals[start:start + n]
-            residual_ax.axhline(0, color="0.5", lw=0.8)
-            residual_ax.plot(x, r, "o", ms=4)
-            residual_ax.set_ylabel("residual / sigma" if "known" in self.noise_model
-                                   else "residual [K]")
-            residual_ax.set_xlabel(r"$1/\sqrt{\omega}$ [s$^{1/2}$]")
-        else:
-            ax.set_xlabel(r"$1/\sqrt{\omega}$ [s$^{1/2}$]")
+        meta = ", ".join(f"{k} {v}" for k, v in d.metadata.as_dict().items())
+        merit = (rf"$\chi^2_{{red}}$ = {self.reduced_chi2:.3g}, condition "
+                 f"{self.condition_number:.3g}")
+        ax.set_title(f"{meta}\n{merit}" if meta else merit, fontsize=8)
+        n = d.n_points
+        start = sum(dd.n_points for dd in self.data[:dataset])
+        weighted = "known" in self.noise_model or phase
+        xlabel = r"$1/\sqrt{\omega}$ [s$^{1/2}$]"
+        panels = [(ax, residual_ax, self.residuals[start:start + n])]
+        if phase and phase_ax is not None:
+            total = sum(dd.n_points for dd in self.data)
+            phase_ax.errorbar(x, np.degrees(d.phase), yerr=None if d.phase_std is None
+                              else np.degrees(d.phase_std), fmt="o", ms=4, capsize=2,
+                              label="data")
+            phase_ax.plot(xf, np.degrees(np.angle(th)), "-", label="fit")
+            phase_ax.set_ylabel(r"phase of $\theta_s$ [deg]")
+            phase_ax.legend(fontsize=7)
+            panels.append((phase_ax, phase_residual_ax,
+                           self.residuals[total + start:total + start + n]))
+        for main, below, r in panels:
+            if below is None:
+                main.set_xlabel(xlabel)
+                continue
+            below.axhline(0, color="0.5", lw=0.8)
+            below.plot(x, r, "o", ms=4)
+            below.set_ylabel("residual / sigma" if weighted else "residual [K]")
+            below.set_xlabel(xlabel)
         return ax
 
 

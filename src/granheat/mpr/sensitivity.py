@@ -86,6 +86,19 @@ class Sensitivity:
             rows.append(f"{n:{width}s} " + " ".join(f"{v:7.3f}" for v in self.amplitude[:, j]))
         return "\n".join(rows)
 
+    def to_dataframe(self):
+        """The sensitivities as a pandas DataFrame indexed by frequency [Hz], columns
+        ``S_amplitude[NAME]`` and ``S_phase_rad[NAME]`` as in :meth:`to_csv` (needs pandas)."""
+        from granheat.mpr.fit import dataframe
+
+        rows = [{"frequency_Hz": f,
+                 **{f"S_amplitude[{n}]": a for n, a in zip(self.names, self.amplitude[i],
+                                                           strict=True)},
+                 **{f"S_phase_rad[{n}]": p for n, p in zip(self.names, self.phase[i],
+                                                           strict=True)}}
+                for i, f in enumerate(self.frequency)]
+        return dataframe(rows).set_index("frequency_Hz")
+
     def to_csv(self) -> str:
         cols = ["frequency_Hz"] + [f"S_amplitude[{n}]" for n in self.names] + \
                [f"S_phase_rad[{n}]" for n in self.names]
