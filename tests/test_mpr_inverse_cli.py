@@ -162,3 +162,22 @@ def test_fit_reads_a_lockin_log_through_a_column_map_and_detector_calibration(fi
     assert run(argv + ["--detector-calibration", str(tmp / "det.json")]) == 0
     k = json.loads((tmp / "r.json").read_text())["parameters"]["k_eff"]
     assert abs(k["value"] - case.bed.conductivity) < 3 * k["stderr"]
+
+
+def test_design_from_a_previous_fit_with_time_limit(files, capsys):
+    tmp, _ = files
+    assert run(["mpr", "fit", str(tmp / "sweep.csv"), "--case", str(tmp / "case.toml"),
+                "--out", str(tmp / "r.json"), "--no-budget"]) == 0
+    capsys.readouterr()
+    assert run(["mpr", "sensitivity", "--from-result", str(tmp / "r.json"), "--design", "4",
+                "--max-time", "15 min", "--params", "k_eff,d_air"]) == 0
+    out = capsys.readouterr().out
+    assert "design at the fitted values: k_eff = " in out
+    line = next(ln for ln in out.splitlines() if ln.startswith("optimal"))
+    minutes = float(line.split(";")[-1].split()[0])
+    assert minutes <= 15 and "at 10 periods" in line
+    freqs = [float(f) for f in line.split(":")[1].split("Hz")[0].split(",")]
+    assert all(b / a >= 1.25 * 0.999 for a, b in zip(freqs, freqs[1:], strict=False))
+    assert run(["mpr", "sensitivity", str(tmp / "case.toml"), "--from-result",
+                str(tmp / "r.json")]) == 2
+    assert "not both" in capsys.readouterr().err

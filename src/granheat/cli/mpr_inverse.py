@@ -292,37 +292,60 @@ def lockin_command(
 
 
 def sensitivity_command(
-    case: str = typer.Argument(..., help="Case TOML."),
+    case: str = typer.Argument(None, help="Case TOML (or --from-result)."),
     plot: str = typer.Option(None, "--plot", help="Write the Fig. S9-style figure here."),
     out: str = typer.Option(None, "--out", help="Write the sensitivities CSV here."),
     params: str = typer.Option(None, "--params", help="Parameters (default: all inputs)."),
     scheme: str = typer.Option("central", "--scheme", help="central or forward (paper)."),
-    noise: str = typer.Option("1%", "--noise",
-                              help="Relative amplitude noise for predicted errors."),
+    noise: str = typer.Option(None, "--noise",
+                              help="Relative amplitude noise for predicted errors (default "
+                                   "1 %, or that of --from-result's data)."),
     fit: str = typer.Option("k_eff,d_air", "--fit", help="Parameters of the design."),
     design: int = typer.Option(0, "--design", min=0, max=1000,
                                help="Suggest this many D-optimal frequencies (0: off)."),
     fmin: float = typer.Option(0.03, "--fmin", help="Design range, lowest frequency [Hz]."),
     fmax: float = typer.Option(20.0, "--fmax", help="Design range, highest frequency [Hz]."),
+    min_ratio: float = typer.Option(1.25, "--min-ratio",
+                                    help="Design: each frequency at least this times the "
+                                         "one below (1: distinct only)."),
+    periods: float = typer.Option(10.0, "--periods",
+                                  help="Design: modulation periods measured per frequency "
+                                       "(time cost periods/f)."),
+    max_time: str = typer.Option(None, "--max-time",
+                                 help="Design: longest measurement, e.g. '20 min'."),
+    from_result: str = typer.Option(None, "--from-result",
+                                    help="result.json of a previous fit: design at its "
+                                         "fitted values and noise, for its parameters."),
 ):
     """Normalised sensitivities (Eq. S9), predicted errors and a D-optimal frequency set."""
     from granheat.mpr.case import read_case
-    from granheat.mpr.fit import parse_uncertainty
+    from granheat.mpr.fit import FitResult, parse_uncertainty
     from granheat.mpr.sensitivity import (
         d_optimal_frequencies,
+        design_from_result,
         plot_sensitivity,
         predicted_errors,
         sensitivities,
     )
     from granheat.outputs import save_figure, write_text
 
-    rel = parse_uncertainty(noise, 1.0, "--noise")
-    if not rel > 0:
+    if (case is None) == (from_result is None):
+        raise ConfigError("give a CASE file or --from-result" +
+                          (", not both" if case is not None else ""))
+    rel = None if noise is None else parse_uncertainty(noise, 1.0, "--noise")
+    if rel is not None and not rel > 0:
         raise ConfigError(f"--noise: expected a relative noise > 0 ('1%' or 0.01), got "
                           f"{noise!r}")
-    names = _names(fit)
+    t_max = None if max_time is None else argument(max_time, "s", "--max-time", positive=True)
+    options = {"min_ratio": min_ratio, "periods": periods, "max_time": t_max}
     with transaction(files=[out], figures=[plot]):
-        model = read_case(case)
+        if from_result:
+            previous = FitResult.from_json(from_result)
+            model = previous.case
+            names = tuple(p.name for p in previous.params)
+        else:
+            model = read_case(case)
+            names = _names(fit)
         sens = sensitivities(model, None if params is None else _names(params),
                              scheme=scheme)
         typer.echo(sens.table())
@@ -338,16 +361,25 @@ def sensitivity_command(
             save_figure(fig, plot)
             plt.close(fig)
             typer.echo(f"wrote {plot}")
+    if design and from_result:
+        opt = design_from_result(previous, design, fmin, fmax, noise=rel, **options)
+        rel = opt["noise"]
+        typer.echo("design at the fitted values: " + ", ".join(
+            f"{k} = {v:.4g}" for k, v in opt["from_result"].items()))
+    else:
+        rel = 0.01 if rel is None else rel
+        opt = (d_optimal_frequencies(model, design, fmin, fmax, names, noise=rel, **options)
+               if design else None)
     pred = predicted_errors(model, model.frequencies, names, noise=rel)
-    typer.echo(f"predicted relative standard errors at {100 * rel:g} % noise, case sweep: " +
+    typer.echo(f"predicted relative standard errors at {100 * rel:.3g} % noise, case sweep: " +
                ", ".join(f"{k} {100 * v:.2f} %" for k, v in pred["relative_stderr"].items()))
-    if design:
-        opt = d_optimal_frequencies(model, design, fmin, fmax, names, noise=rel)
+    if opt is not None:
         for label in ("log_spaced", "optimal"):
             r = opt[label]
             typer.echo(f"{label:10s}: " + ", ".join(f"{f:.3g}" for f in r["frequencies"]) +
                        " Hz -> " + ", ".join(f"{k} {100 * v:.2f} %"
-                                             for k, v in r["relative_stderr"].items()))
+                                             for k, v in r["relative_stderr"].items()) +
+                       f"; {r['time_s'] / 60:.1f} min at {periods:g} periods")
 
 
 def fit_campaign_command(

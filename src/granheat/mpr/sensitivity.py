@@ -17,6 +17,7 @@ errors are sqrt(diag(F^-1)). :func:`d_optimal_frequencies` picks the N distinct 
 of a log-spaced candidate grid that maximise det F (D-optimal design), by Fedorov exchange.
 """
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -209,49 +210,157 @@ def _errors_from(sens: Sensitivity, index, noise, phase_noise) -> dict:
             "correlation": corr.tolist(), "log_det": float(logdet) if sign > 0 else -math.inf}
 
 
+def measurement_time(frequencies, periods: float = 10.0) -> float:
+    """The time [s] a sweep takes at ``frequencies`` [Hz] measuring ``periods`` modulation
+    periods at each: sum(periods/f) (settling and the lock-in's start are not counted)."""
+    return float(np.sum(periods / np.asarray(frequencies, float)))
+
+
 def d_optimal_frequencies(case: Case, n: int, fmin: float = 0.03, fmax: float = 20.0,
                           params=("k_eff", "d_air"), *, noise: float = 0.01,
                           phase_noise: float | None = None, candidates: int = 61,
+                          min_ratio: float = 1.25, periods: float = 10.0,
+                          max_time: float | None = None, restarts: int = 8,
                           rtol: float = 1e-5) -> dict:
-    """The ``n`` distinct frequencies [Hz] from ``candidates`` log-spaced points in
-    [``fmin``, ``fmax``] that maximise det F (D-optimal), found by Fedorov exchange from the
-    log-spaced start; returns the chosen set with its predicted relative standard errors and
-    those of the log-spaced set of the same size for comparison."""
+    """The ``n`` frequencies [Hz] from ``candidates`` log-spaced points in [``fmin``,
+    ``fmax``] that maximise det F (D-optimal), each at least ``min_ratio`` times the one
+    below (a minimum log spacing: 1.25 keeps 0.03 and 0.0334 Hz apart), and, given
+    ``max_time`` [s], taking at most that long at ``periods`` periods per frequency (see
+    :func:`measurement_time`: a 0.03 Hz point costs 333 s at 10 periods, a 10 Hz one 1 s).
+    Found by Fedorov exchange of one or two points at a time among the sets that meet the
+    constraints, from the log-spaced set or, when that breaks them, from the cheapest set
+    (the highest frequencies at the minimum spacing), and from up to ``restarts`` random
+    sets that meet them (seeded); the best end is kept. Returns the chosen set with its
+    predicted relative standard errors and measurement time ``time_s``, and those of the
+    log-spaced set of the same size."""
     if not (0 < fmin < fmax):
         raise ConfigError(f"need 0 < fmin < fmax, got {fmin}, {fmax}")
     if n < len(params) or n > candidates:
         raise ConfigError(f"n must be between {len(params)} and {candidates}, got {n}")
+    if not (math.isfinite(min_ratio) and min_ratio >= 1):
+        raise ConfigError(f"min_ratio must be >= 1, got {min_ratio!r}")
+    if not (math.isfinite(periods) and periods > 0):
+        raise ConfigError(f"periods must be > 0, got {periods!r}")
+    if max_time is not None and not max_time > 0:
+        raise ConfigError(f"max_time must be > 0 s, got {max_time!r}")
     grid = np.geomspace(fmin, fmax, candidates)
+    cost = periods / grid
+
+    def feasible(idx) -> bool:
+        f = np.sort(grid[list(idx)])
+        if np.any(f[1:] < f[:-1] * min_ratio * (1 - 1e-12)) or len(set(idx)) < len(idx):
+            return False
+        return max_time is None or float(np.sum(cost[list(idx)])) <= max_time
+
+    start = sorted({int(round(x)) for x in np.linspace(0, candidates - 1, n)})
+    chosen = list(start) if feasible(start) else _cheapest(grid, n, min_ratio)
+    if chosen is None or not feasible(chosen):
+        limit = "" if max_time is None else f" and {max_time:g} s"
+        raise ConfigError(f"no {n} frequencies in [{fmin:g}, {fmax:g}] Hz spaced by a ratio "
+                          f"of {min_ratio:g}{limit} (at {periods:g} periods each)")
     sens = sensitivities(case, params, grid, rtol=rtol)
     rows = _fisher_rows(sens, noise, phase_noise)
-    m = len(grid)
-    if phase_noise is None:
-        per = [rows[i:i + 1] for i in range(m)]
-    else:
-        per = [np.vstack([rows[i], rows[m + i]]) for i in range(m)]
-
-    def logdet(idx):
-        j = np.vstack([per[i] for i in idx])
-        sign, val = np.linalg.slogdet(j.T @ j)
-        return val if sign > 0 else -math.inf
-
-    start = sorted({int(round(x)) for x in np.linspace(0, m - 1, n)})
-    chosen = list(start)
-    best = logdet(chosen)
-    improved = True
-    while improved:
-        improved = False
-        for a in range(len(chosen)):
-            for cand in range(m):
-                if cand in chosen:
-                    continue
-                trial = chosen.copy()
-                trial[a] = cand
-                val = logdet(trial)
-                if val > best + 1e-12:
-                    chosen, best, improved = trial, val, True
+    per = rows.reshape(-1, candidates, rows.shape[1])  # (amplitude[, phase], frequency, p)
+    info = np.einsum("kip,kiq->ipq", per, per)  # each frequency's Fisher matrix
+    # the exchange is a local search: also start from random sets that meet the constraints
+    # and keep the best end (seeded, so a design is reproducible)
+    rng = np.random.default_rng(0)
+    starts = [chosen] + [sorted(t) for t in (rng.choice(candidates, n, replace=False).tolist()
+                                            for _ in range(200)) if feasible(t)][:restarts]
+    ends = [_exchange(list(c), info, np.log(grid), math.log(min_ratio), cost,
+                      math.inf if max_time is None else max_time) for c in starts]
+    chosen = max(ends, key=lambda c: float(_logdet(info[c].sum(axis=0))))
     chosen = sorted(chosen)
-    return {"optimal": _errors_from(sens, np.array(chosen), noise, phase_noise),
-            "log_spaced": _errors_from(sens, np.array(start), noise, phase_noise),
-            "noise": noise, "phase_noise": phase_noise, "candidates": candidates,
-            "range_Hz": [fmin, fmax]}
+    out = {"optimal": _errors_from(sens, np.array(chosen), noise, phase_noise),
+           "log_spaced": _errors_from(sens, np.array(start), noise, phase_noise),
+           "noise": noise, "phase_noise": phase_noise, "candidates": candidates,
+           "range_Hz": [fmin, fmax], "min_ratio": min_ratio, "periods": periods,
+           "max_time_s": max_time}
+    for key in ("optimal", "log_spaced"):
+        out[key]["time_s"] = measurement_time(out[key]["frequencies"], periods)
+    return out
+
+
+def _exchange(chosen: list[int], info: np.ndarray, log_f: np.ndarray, log_ratio: float,
+              cost: np.ndarray, max_time: float) -> list[int]:
+    """Fedorov exchange of one or two design points at a time: repeatedly make the swap of
+    k = 1, else k = 2, chosen frequencies for others that raises ln det F most, among the
+    sets whose frequencies differ by at least ``log_ratio`` in ln f and cost at most
+    ``max_time`` [s]; ``info`` holds each candidate's Fisher matrix. Two-point moves let
+    a point pass a neighbour that the spacing would block one move at a time."""
+    m = len(log_f)
+    tol = 1e-9 * max(log_ratio, 1e-300)
+    apart = np.abs(log_f[:, None] - log_f[None, :]) >= log_ratio - tol
+    np.fill_diagonal(apart, False)
+    best = _logdet(info[chosen].sum(axis=0))
+    while True:
+        move = None
+        for k in (1, 2):
+            for out in itertools.combinations(range(len(chosen)), k):
+                others = [c for i, c in enumerate(chosen) if i not in out]
+                base = info[others].sum(axis=0)
+                ok = apart[:, others].all(axis=1) if others else np.ones(m, bool)
+                budget = max_time - cost[others].sum()
+                if k == 1:
+                    mask = ok & (cost <= budget)
+                    vals = _logdet(base + info)
+                    vals = np.where(mask, vals, -np.inf)
+                    c = int(np.argmax(vals))
+                    add = (c,)
+                else:
+                    mask = (ok[:, None] & ok[None, :] & apart &
+                            (cost[:, None] + cost[None, :] <= budget))
+                    vals = _logdet(base + info[:, None] + info[None, :])
+                    vals = np.where(np.triu(mask, 1), vals, -np.inf)
+                    c, d = np.unravel_index(int(np.argmax(vals)), vals.shape)
+                    add = (int(c), int(d))
+                value = float(vals[add if k == 1 else (add[0], add[1])])
+                if value > best + 1e-10 and (move is None or value > move[0]):
+                    move = (value, others + list(add))
+            if move is not None:
+                break
+        if move is None:
+            return sorted(chosen)
+        best, chosen = move
+
+
+def _logdet(matrices: np.ndarray) -> np.ndarray:
+    """ln det of (a stack of) symmetric matrices, -inf where singular."""
+    sign, value = np.linalg.slogdet(matrices)
+    return np.where(sign > 0, value, -np.inf)
+
+
+def _cheapest(grid: np.ndarray, n: int, min_ratio: float) -> list[int] | None:
+    """Indices of the ``n`` highest frequencies of ``grid`` with each at least ``min_ratio``
+    times the one below (the fastest set to measure), or None if there are not ``n``."""
+    chosen = [len(grid) - 1]
+    for i in range(len(grid) - 2, -1, -1):
+        if len(chosen) == n:
+            break
+        if grid[chosen[-1]] >= grid[i] * min_ratio * (1 - 1e-12):
+            chosen.append(i)
+    return sorted(chosen) if len(chosen) == n else None
+
+
+def design_from_result(result, n: int, fmin: float = 0.03, fmax: float = 20.0, *,
+                       noise: float | None = None, phase_noise: float | None = None,
+                       **options) -> dict:
+    """A D-optimal design (:func:`d_optimal_frequencies`) for the parameters a previous fit
+    determined, at its fitted case (the design is local: at the best values, not the
+    nominal ones), with the noise of its data unless given: the median relative amplitude
+    standard deviation [-] and, for a phase fit, the median phase standard deviation
+    [rad]. ``result`` is a :class:`~granheat.mpr.fit.FitResult` (``FitResult.from_json``
+    reads one)."""
+    d = result.data[0]
+    if noise is None:
+        if d.amplitude_std is None:
+            raise ConfigError(f"{d.source}: the fit's data have no amplitude standard "
+                              "deviations; give the noise")
+        noise = float(np.median(d.amplitude_std / d.amplitude))
+    if phase_noise is None and result.use_phase and d.phase_std is not None:
+        phase_noise = float(np.median(d.phase_std))
+    params = tuple(p.path for p in result.params)
+    out = d_optimal_frequencies(result.case, n, fmin, fmax, params, noise=noise,
+                                phase_noise=phase_noise, **options)
+    out["from_result"] = {p.name: p.value for p in result.params}
+    return out
