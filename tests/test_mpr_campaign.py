@@ -140,3 +140,35 @@ def test_summary_error_bars_combine_fit_errors_and_replicate_scatter():
     assert s[0.0]["stderr"] == pytest.approx(0.1)
     assert s[0.01]["stderr"] == pytest.approx(0.05 / math.sqrt(2))  # the fits' own errors
     assert s[0.02]["stderr"] == 0.3 and math.isnan(s[0.02]["stderr_scatter"])
+
+
+def test_campaign_reads_lockin_logs_with_a_column_map_and_detector_calibration(tmp_path):
+    import json
+
+    case = base_case()
+    (tmp_path / "case.toml").write_text(case_to_toml(case))
+    gain, offset = 1.0e5, 0.0
+    (tmp_path / "det.json").write_text(json.dumps({
+        "gain_K_per_V": gain, "offset_K": offset, "covariance": [[0, 0], [0, 0]],
+        "residual_std_K": 0.0, "n_points": 5, "noise_model": "known sigma"}))
+    theta = np.abs(model_phasor(case, F, 1e-6))
+    rng = np.random.default_rng(7)
+    entries = []
+    for rep in (1, 2):
+        v = theta * (1 + 0.01 * rng.standard_normal(len(F))) / gain
+        rows = "".join(f"{f}\t{x * 1e3:.9g}\t{0.01 * t / gain * 1e3:.9g}\n"
+                       for f, x, t in zip(F, v, theta, strict=True))
+        (tmp_path / f"log{rep}.txt").write_text("nu\tsig\tdsig\n" + rows)
+        entries.append(f'[[dataset]]\nfile = "log{rep}.txt"\nmaterial = "hsp-40-70"\n'
+                       f'temperature = "300 degC"\nvelocity = 0.0\nreplicate = {rep}\n'
+                       'columns = {frequency = "nu (Hz)", amplitude = "sig (mV)", '
+                       'amplitude_std = "dsig (mV)"}\n')
+    (tmp_path / "m.toml").write_text('[campaign]\ncase = "case.toml"\noutput = "out"\n'
+                                     'detector_calibration = "det.json"\n' + "".join(entries))
+    camp = read_manifest(tmp_path / "m.toml")
+    outcome = run_campaign(camp, progress=False)
+    assert not outcome["failures"]
+    for r in outcome["rows"]:
+        truth = case.bed.conductivity if r["parameter"] == "k_eff" else \
+            case.layer("air_gap").thickness
+        assert r["converged"] and abs(r["value"] - truth) < 3.5 * r["stderr"]

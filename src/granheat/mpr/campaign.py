@@ -19,6 +19,8 @@ A manifest TOML lists the datasets and how to fit them::
     velocity = "10 mm/s"
     replicate = 1
     # case = "other.toml"         # a case of its own
+    # columns = {frequency = "Freq (Hz)", amplitude = "R [uV]"}   # a column map
+    # detector_calibration = "det.json"  # for amplitudes in volts (or in [campaign])
 
 The case of each dataset is its own ``case`` file, else the campaign's ``case`` with the bed
 velocity set to the dataset's, else ``paper_case(material, temperature, velocity)`` whose
@@ -45,7 +47,8 @@ MAX_WORKERS = 256
 @dataclass(frozen=True)
 class DatasetEntry:
     """One dataset of a campaign: the sweep file, its metadata (material, temperature [K],
-    velocity [m/s], replicate) and an optional case file."""
+    velocity [m/s], replicate), an optional case file, and how to read the file: a column
+    map ((quantity, column) pairs) and a detector calibration JSON for volts."""
 
     file: Path
     material: str | None
@@ -53,6 +56,18 @@ class DatasetEntry:
     velocity: float | None
     replicate: int | None
     case: Path | None
+    columns: tuple = ()
+    detector_calibration: Path | None = None
+
+    def read(self, combine: str = "mean"):
+        """The dataset's sweep (:func:`granheat.mpr.sweep_data.read_sweep`)."""
+        from granheat.mpr.calibration import read_detector_calibration
+        from granheat.mpr.sweep_data import read_sweep
+
+        cal = (None if self.detector_calibration is None
+               else read_detector_calibration(self.detector_calibration))
+        return read_sweep(self.file, combine=combine, columns=dict(self.columns),
+                          detector_calibration=cal)
 
 
 @dataclass(frozen=True)
@@ -85,7 +100,7 @@ def _names(table: Table, key: str, default: list) -> tuple:
 def read_manifest(path) -> Campaign:
     """Read a campaign manifest (see the module docstring) strictly."""
     from granheat.mpr.fit import METHODS, unit_of
-    from granheat.mpr.sweep_data import read_sweep
+    from granheat.mpr.sweep_data import parse_columns
 
     path = Path(path)
     top = Table(load_toml(path), str(path))
@@ -104,6 +119,7 @@ def read_manifest(path) -> Campaign:
     workers = c.integer("workers", 1, minimum=1, maximum=MAX_WORKERS)
     output = base / c.string("output", "campaign-out")
     case = c.string("case", None)
+    calibration = c.string("detector_calibration", None)
     c.finish()
     g = top.table("global", None)
     shared, group_by = (), ()
@@ -120,9 +136,14 @@ def read_manifest(path) -> Campaign:
     entries = []
     for t in top.tables("dataset"):
         file = base / t.string("file")
-        meta = read_sweep(file).metadata
-        entries.append(DatasetEntry(
-            file=file,
+        columns = tuple(parse_columns(t.table("columns", {}).data,
+                                      t.where("columns")).items())
+        own = t.string("detector_calibration", calibration)
+        reading = DatasetEntry(file, None, None, None, None, None, columns,
+                               None if own is None else base / own)
+        meta = reading.read().metadata
+        entries.append(replace(
+            reading,
             material=t.string("material", meta.material),
             temperature=t.quantity("temperature", "K", meta.temperature, positive=True),
             velocity=t.quantity("velocity", "m/s", meta.velocity),
@@ -159,11 +180,10 @@ def dataset_case(entry: DatasetEntry, campaign_case: Path | None):
 def _fit_one(job):
     """Worker: fit one dataset; returns (index, rows, error message or None)."""
     from granheat.mpr.fit import fit_sweep
-    from granheat.mpr.sweep_data import read_sweep
 
     index, entry, campaign_case, fit, use_phase, method = job
     try:
-        data = read_sweep(entry.file)
+        data = entry.read()
         case = dataset_case(entry, campaign_case)
         result = fit_sweep(data, case, fit, use_phase=use_phase, method=method)
     except GranheatError as exc:
@@ -238,7 +258,6 @@ def global_fits(campaign: Campaign, failures: dict | None = None) -> list[dict]:
     """Fits in which the ``shared`` parameters are common to all datasets of a group
     (datasets with equal ``group_by`` metadata) and the others are per dataset."""
     from granheat.mpr.fit import _Problem, make_parameters, solve
-    from granheat.mpr.sweep_data import read_sweep
 
     failures = {} if failures is None else failures
     groups: dict[tuple, list[int]] = {}
@@ -250,7 +269,7 @@ def global_fits(campaign: Campaign, failures: dict | None = None) -> list[dict]:
                                      for k, v in zip(campaign.group_by, key, strict=True))
         try:
             cases = [dataset_case(campaign.datasets[i], campaign.case) for i in members]
-            data = [read_sweep(campaign.datasets[i].file) for i in members]
+            data = [campaign.datasets[i].read() for i in members]
             params, names = [], {}
             for name in campaign.fit:
                 if name in campaign.shared:
