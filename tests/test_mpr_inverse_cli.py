@@ -181,3 +181,20 @@ def test_design_from_a_previous_fit_with_time_limit(files, capsys):
     assert run(["mpr", "sensitivity", str(tmp / "case.toml"), "--from-result",
                 str(tmp / "r.json")]) == 2
     assert "not both" in capsys.readouterr().err
+
+
+def test_calibrate_reads_an_instrument_file_with_a_column_map(files):
+    tmp, _ = files
+    ref = reference_case(heat_flux=4321.0)
+    f = np.array([0.5, 1.0, 1.5, 2.0, 3.0])
+    amp = np.abs(model_phasor(ref, f, 1e-6))
+    write_sweep(tmp / "ref.csv", sweep_from_phasor(f, amp))
+    (tmp / "ref.txt").write_text("Hz;T amplitude\n" + "".join(
+        f"{x};{a * 1e3:.12f}\n".replace(".", ",") for x, a in zip(f, amp, strict=True)))
+    q = []
+    for name, extra in (("ref.csv", []),
+                        ("ref.txt", ["--columns", "frequency=Hz [Hz],amplitude=T amplitude (mK)"])):
+        assert run(["mpr", "calibrate", str(tmp / name), "--method", "slope",
+                    "--out", str(tmp / f"{name}.json"), *extra]) == 0
+        q.append(json.loads((tmp / f"{name}.json").read_text())["heat_flux"])
+    assert q[1] == pytest.approx(q[0], rel=1e-9)

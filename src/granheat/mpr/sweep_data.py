@@ -1,4 +1,4 @@
-"""Measured MPR frequency sweeps: the CSV format, its metadata, and replicate combination.
+"""Measured MPR frequency sweeps: the file formats, their metadata, and replicate combination.
 
 A sweep file holds one row per measurement::
 
@@ -10,19 +10,27 @@ A sweep file holds one row per measurement::
     0.03,1.234,0.012,-52.1,0.4
 
 ``frequency_Hz`` and ``amplitude_K`` (|theta_s|, the amplitude of the surface-temperature
-oscillation, as in Fig. 1d of the paper) are required; ``amplitude_std_K``, ``phase_deg`` and
-``phase_std_deg`` are optional. The phase is that of the phasor theta_s in the e^{i omega t}
-convention (a lag is negative). Metadata come from the ``#`` header block (TOML, one key per
-line) or from a sidecar TOML file of the same stem (``DATA.toml`` beside ``DATA.csv``), not
-both. Rows at one frequency are replicates (Fig. 1d's error bars are their standard
-deviations); :func:`read_sweep` combines them into their mean and the standard error of the
-mean, or keeps them, by option. Inside, phases are in radians and everything is SI.
+oscillation, as in Fig. 1d of the paper) are required (or their equivalents below);
+``amplitude_std_K``, ``phase_deg`` and ``phase_std_deg`` are optional. The phase is that of
+the phasor theta_s in the e^{i omega t} convention (a lag is negative). Metadata come from
+the ``#`` header block (TOML, one key per line) or from a sidecar TOML file of the same stem
+(``DATA.toml`` beside ``DATA.csv``), not both. Rows at one frequency are replicates (Fig.
+1d's error bars are their standard deviations); :func:`read_sweep` combines them into their
+mean and the standard error of the mean, or keeps them, by option. Inside, phases are in
+radians and everything is SI.
+
+The same reader takes instrument files (docs/mpr-inverse.md, "Instrument files"): headers
+with units (``Amplitude (mK)``, ``R [uV]``), comma, semicolon or tab delimiters with decimal
+commas, a column map (``columns``), SRS SR830/SR86x logs (X, Y, R, theta, F), Zurich
+Instruments LabOne CSV and HDF5 and NI TDMS (:mod:`granheat.mpr.instruments`); amplitudes in
+volts go through a detector calibration.
 """
 
 import csv
 import math
 import re
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -199,12 +207,14 @@ class Column:
     header: str
     unit: str | None
     values: np.ndarray | list
-    row: object  # callable: index -> "line 12", "value 3"
+    row: Callable[[int], str]  # index -> "line 12", "channel 'R' value 3"
 
 
 def _choose(columns: list[Column], mapping: dict, where: str, vendor: dict) -> dict:
     """{quantity: (column, unit)} for the columns of a table: by the map first, then by the
-    known names; ``vendor`` gives units for headers without one."""
+    known names; ``vendor`` gives units for headers without one (a LabOne file's). Other
+    columns are refused, unless a map is given or the file is a LabOne file (which holds
+    many more fields)."""
     found = {}
     used = set()
     for quantity, spec in mapping.items():
@@ -229,8 +239,8 @@ def _choose(columns: list[Column], mapping: dict, where: str, vendor: dict) -> d
         name, unit = split_header(col.header)
         quantity = next((q for q, names in NAMES.items() if name in names), None)
         if quantity is None or quantity in found:
-            if mapping or vendor is LABONE_UNITS:
-                continue  # a map, or a vendor file: other columns are ignored
+            if mapping or vendor:
+                continue  # a map, or a LabOne file: other columns are ignored
             if quantity is None:
                 raise DataError(f"{where}: unknown column {col.header!r} (known: "
                                 f"{', '.join(REQUIRED + OPTIONAL)}, a name such as "
