@@ -285,6 +285,8 @@ def test_default_budget_takes_the_case_uncertainties_and_names_the_dominant_term
     assert origin["layers.coating.thickness"] == "assumed"
     assert set(inputs) == set(DEFAULT_BUDGET)
     assert "source.heat_flux" not in case_budget(case, ("k_eff", "source.heat_flux"))[0]
+    bare = dataclasses.replace(case, layers=tuple(x for x in case.layers if x.name != "coating"))
+    assert not any(k.startswith("layers.coating") for k in case_budget(bare, ("k_eff",))[0])
     res = fit_sweep(synthetic(case, seed=2, noise=0.002), case, budget="default", rtol=1e-6)
     assert res.budget["dominant"] == {"k_eff": "source.heat_flux", "d_air": "source.heat_flux"}
     row = next(r for r in res.budget["inputs"] if r["path"] == "source.heat_flux")

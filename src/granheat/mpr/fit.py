@@ -985,12 +985,24 @@ def fit_sweep(data: SweepData, case: Case, params=DEFAULT_PARAMETERS, *,
 def case_budget(case: Case, params) -> tuple[dict, dict]:
     """The default budget of a fit of ``params`` (:class:`Parameter` or names) on ``case``:
     :data:`DEFAULT_BUDGET`, with the case's own ``[uncertainty]`` entries (a calibrated
-    q0's, say) in place of the assumed ones, less the fitted parameters. Returns
+    q0's, say) in place of the assumed ones, less the fitted parameters and the fields the
+    case does not have. Returns
     ({path: u}, {path: "case" or "assumed"})."""
     fitted = {resolve(p.path if isinstance(p, Parameter) else p) for p in params}
     own = case.uncertainties
-    inputs = {k: v for k, v in {**DEFAULT_BUDGET, **own}.items() if resolve(k) not in fitted}
+    inputs = {k: v for k, v in {**DEFAULT_BUDGET, **own}.items()
+              if resolve(k) not in fitted and (k in own or _has(case, k))}
     return inputs, {k: "case" if k in own else "assumed" for k in inputs}
+
+
+def _has(case: Case, path: str) -> bool:
+    """Whether ``case`` has the numeric field ``path`` (a stack without a coating has no
+    ``layers.coating.thickness`` to budget)."""
+    try:
+        get_value(case, path)
+    except ConfigError:
+        return False
+    return True
 
 
 # --------------------------------------------------------------------------- intervals
