@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from granheat.cli import main
+from granheat.errors import DataError
 from granheat.mpr.calibration import reference_case
 from granheat.mpr.case import case_to_toml, read_case
 from granheat.mpr.fit import model_phasor
@@ -129,6 +130,16 @@ def test_detector_lockin_and_sensitivity_commands(files, capsys):
     # noise-free: V_rms = 0.3 exactly, phase -1 rad
     assert float(line[1]) == pytest.approx(det["gain_K_per_V"] * 0.3 + det["offset_K"])
     assert float(line[3]) == pytest.approx(math.degrees(-1.0), abs=1e-6)
+    # without the calibration the sweep is labelled in volts, and the fit applies it
+    assert run(["mpr", "lockin", str(tmp / "rec.csv"), "--out", str(tmp / "swv.csv")]) == 0
+    assert (tmp / "swv.csv").read_text().startswith("frequency_Hz,amplitude (V),")
+    from granheat.mpr.calibration import read_detector_calibration
+    from granheat.mpr.sweep_data import read_sweep
+    with pytest.raises(DataError, match="in volts"):
+        read_sweep(tmp / "swv.csv")
+    later = read_sweep(tmp / "swv.csv",
+                       detector_calibration=read_detector_calibration(tmp / "det.json"))
+    assert later.amplitude[0] == pytest.approx(float(line[1]), rel=1e-9)
     assert run(["mpr", "sensitivity", str(tmp / "case.toml"), "--params", "k_eff,d_air",
                 "--design", "4", "--plot", str(tmp / "s.png")]) == 0
     out = capsys.readouterr().out

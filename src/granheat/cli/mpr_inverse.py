@@ -283,11 +283,12 @@ def lockin_command(
     if cal is not None:
         amp, amp_std = cal.amplitude(amp), cal.amplitude_std(amp, amp_std)
     else:
-        typer.echo("note: no --detector-calibration, amplitude_K holds V_rms [V]", err=True)
+        typer.echo("note: no --detector-calibration: the sweep holds V_rms ('amplitude (V)'); "
+                   "give the calibration to mpr fit", err=True)
     has_phase = all(r[5] for r in rows)
     sweep = SweepData(arr[:, 0], amp, amp_std, arr[:, 3] if has_phase else None,
                       arr[:, 4] if has_phase else None, source=str(out))
-    write_sweep(out, sweep)
+    write_sweep(out, sweep, volts=cal is None)
     typer.echo(f"wrote {out}")
 
 

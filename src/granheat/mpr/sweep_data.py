@@ -539,13 +539,16 @@ def _toml_value(value) -> str:
     return repr(value)
 
 
-def sweep_to_csv(data: SweepData) -> str:
-    """The sweep as CSV text with its metadata in a ``#`` header block (SI: K, m/s)."""
+def sweep_to_csv(data: SweepData, *, volts: bool = False) -> str:
+    """The sweep as CSV text with its metadata in a ``#`` header block (SI: K, m/s);
+    ``volts=True`` labels the amplitudes as detector readings (``amplitude (V)``, V rms),
+    which :func:`read_sweep` converts with a detector calibration."""
     lines = [f"# {k} = {_toml_value(v)}" for k, v in data.metadata.as_dict().items()]
-    cols = ["frequency_Hz", "amplitude_K"]
+    cols = ["amplitude (V)" if volts else "amplitude_K"]
+    cols.insert(0, "frequency_Hz")
     values = [data.frequency, data.amplitude]
     if data.amplitude_std is not None:
-        cols.append("amplitude_std_K")
+        cols.append("amplitude std (V)" if volts else "amplitude_std_K")
         values.append(data.amplitude_std)
     if data.phase is not None:
         cols.append("phase_deg")
@@ -559,6 +562,6 @@ def sweep_to_csv(data: SweepData) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_sweep(path, data: SweepData) -> Path:
-    """Write a sweep CSV atomically."""
-    return write_text(path, sweep_to_csv(data))
+def write_sweep(path, data: SweepData, *, volts: bool = False) -> Path:
+    """Write a sweep CSV atomically (``volts``: see :func:`sweep_to_csv`)."""
+    return write_text(path, sweep_to_csv(data, volts=volts))
