@@ -7,6 +7,7 @@ Thin commands over :mod:`granheat.mpr.fit`, :mod:`~granheat.mpr.calibration`,
 2); a fit that did not converge exits 1 after writing its result.
 """
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -38,6 +39,25 @@ def _pairs(text: str | None, where: str, unit_of=None) -> dict:
     return out
 
 
+COLUMNS_HELP = ("Column map, e.g. 'frequency=Freq (Hz),amplitude=R [uV],phase=Theta' "
+                "(quantities: frequency, amplitude, amplitude_std, phase, phase_std, x, y).")
+DETECTOR_HELP = ("JSON from calibrate-detector: amplitudes in volts (V rms) become "
+                 "|theta_s| in K.")
+
+
+def _hashes(*paths) -> dict:
+    """{file: SHA-256} of the input files that exist (the sweep's sidecar may not)."""
+    from granheat.inputs import sha256
+
+    return {str(p): sha256(p) for p in paths if p is not None and Path(p).is_file()}
+
+
+def _detector(path: str | None):
+    from granheat.mpr.calibration import read_detector_calibration
+
+    return None if path is None else read_detector_calibration(path)
+
+
 def _names(text: str) -> tuple[str, ...]:
     names = tuple(s.strip() for s in text.split(",") if s.strip())
     if not names:
@@ -46,15 +66,19 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _si_unit(name: str) -> str:
-    from granheat.mpr.fit import unit_of
+    from granheat.mpr.fit import si_unit
 
-    unit = unit_of(name)
-    return {"1": "dimensionless", "W/m2": "W/m**2", "W/m2/K": "W/m**2/K"}.get(unit, unit)
+    return si_unit(name)
 
 
 def fit_command(
-    data: str = typer.Argument(..., help="Sweep CSV (frequency_Hz, amplitude_K, ...)."),
+    data: str = typer.Argument(..., help="Sweep file: CSV (frequency_Hz, amplitude_K, ... or "
+                                         "'Frequency (Hz)', 'R [uV]'...), LabOne CSV/HDF5, "
+                                         "TDMS."),
     case: str = typer.Option(..., "--case", help="Case TOML with every fixed input."),
+    columns: str = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    detector_calibration: str = typer.Option(None, "--detector-calibration",
+                                              help=DETECTOR_HELP),
     fit: str = typer.Option("k_eff,d_air", "--fit",
                             help="Parameters to fit: aliases or dotted case paths."),
     out: str = typer.Option(None, "--out", help="Write the result JSON here."),
@@ -64,8 +88,12 @@ def fit_command(
                                help="least_squares (default) or paper (Eq. S8)."),
     covariance: str = typer.Option("auto", "--covariance", help="auto, known or scaled."),
     intervals: str = typer.Option(None, "--intervals", help="profile or bootstrap."),
-    budget: str = typer.Option(None, "--budget",
-                               help="'default' or path=u,... (u '2%' or SI number)."),
+    budget: str = typer.Option("default", "--budget",
+                               help="'default' (assumed inputs, the case's [uncertainty] "
+                                    "in their place) or path=u,... (u '2%' or SI number)."),
+    no_budget: bool = typer.Option(False, "--no-budget",
+                                   help="Skip the uncertainty budget (it costs two refits "
+                                        "per input)."),
     initial: str = typer.Option(None, "--initial",
                                 help="Start values, e.g. 'k_eff=0.3,d_air=30 um'."),
     keep_replicates: bool = typer.Option(False, "--keep-replicates",
@@ -83,10 +111,12 @@ def fit_command(
     from granheat.outputs import save_figure
 
     with transaction(files=[out], figures=[plot]):
-        sweep = read_sweep(data, combine="keep" if keep_replicates else "mean")
+        sweep = read_sweep(data, combine="keep" if keep_replicates else "mean",
+                           columns=columns,
+                           detector_calibration=_detector(detector_calibration))
         model = read_case(case)
         budget_arg = None
-        if budget:
+        if budget and not no_budget:
             budget_arg = ("default" if budget.strip() == "default"
                           else _pairs(budget, "--budget"))
         result = fit_sweep(sweep, model, _names(fit), initial=_pairs(initial, "--initial",
@@ -95,6 +125,8 @@ def fit_command(
                            weighted=not unweighted, intervals=intervals, budget=budget_arg,
                            options=None if max_nfev is None else
                            {("max_nfev" if method == "least_squares" else "max_iter"): max_nfev})
+        result = dataclasses.replace(result, inputs=_hashes(
+            data, case, detector_calibration, str(Path(data).with_suffix(".toml"))))
         typer.echo(result.fit_report())
         if out:
             result.to_json(out)
@@ -118,7 +150,10 @@ def fit_command(
 
 
 def calibrate_command(
-    reference_data: str = typer.Argument(..., help="Sweep CSV measured on the reference."),
+    reference_data: str = typer.Argument(..., help="Sweep file measured on the reference."),
+    columns: str = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    detector_calibration: str = typer.Option(None, "--detector-calibration",
+                                              help=DETECTOR_HELP),
     reference: str = typer.Option("borosilicate", "--reference",
                                   help="Reference material name or material TOML."),
     effusivity: str = typer.Option(None, "--effusivity",
@@ -159,7 +194,8 @@ def calibrate_command(
     thickness = argument(coating_thickness, "m", "--coating-thickness", nonnegative=True)
     t_ref = argument(temperature, "K", "--temperature", positive=True)
     with transaction(files=[out, write_case]):
-        data = read_sweep(reference_data)
+        data = read_sweep(reference_data, columns=columns,
+                          detector_calibration=_detector(detector_calibration))
         data = data.select((data.frequency >= fmin) & (data.frequency <= fmax))
         glass, u_e = cal.reference_properties(reference, e, u_e_given)
         results = []
@@ -181,7 +217,8 @@ def calibrate_command(
                                        indent=2) + "\n")
             typer.echo(f"wrote {out}")
         if write_case:
-            new = cal.with_heat_flux(read_case(case), chosen.heat_flux)
+            new = cal.with_heat_flux(read_case(case), chosen.heat_flux,
+                                     chosen.heat_flux_std)
             write_text(write_case, case_to_toml(
                 new, f"{case} with q0 calibrated ({chosen.method}) on {reference_data}: "
                      f"{chosen.heat_flux:.2f} +/- {chosen.heat_flux_std:.2f} W/m2"))
@@ -224,23 +261,13 @@ def lockin_command(
     """Digital lock-in of raw detector records into a sweep CSV (amplitude, phase, errors)."""
     import numpy as np
 
-    from granheat.inputs import read_text
-    from granheat.mpr.calibration import DetectorCalibration
+    from granheat.mpr.calibration import read_detector_calibration
     from granheat.mpr.lockin import lockin, read_time_series
     from granheat.mpr.sweep_data import SweepData, write_sweep
     from granheat.outputs import check_file
 
     check_file(out)
-    cal = None
-    if detector_calibration:
-        try:
-            d = json.loads(read_text(detector_calibration, ConfigError))
-            cal = DetectorCalibration(d["gain_K_per_V"], d["offset_K"],
-                                      np.array(d["covariance"]), d["residual_std_K"],
-                                      d["n_points"], "scaled" in d["noise_model"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"{detector_calibration}: not a detector calibration JSON "
-                              f"({exc})") from exc
+    cal = read_detector_calibration(detector_calibration) if detector_calibration else None
     rows = []
     for path in records:
         t, v, ref, f = read_time_series(path)
@@ -256,46 +283,70 @@ def lockin_command(
     if cal is not None:
         amp, amp_std = cal.amplitude(amp), cal.amplitude_std(amp, amp_std)
     else:
-        typer.echo("note: no --detector-calibration, amplitude_K holds V_rms [V]", err=True)
+        typer.echo("note: no --detector-calibration: the sweep holds V_rms ('amplitude (V)'); "
+                   "give the calibration to mpr fit", err=True)
     has_phase = all(r[5] for r in rows)
     sweep = SweepData(arr[:, 0], amp, amp_std, arr[:, 3] if has_phase else None,
                       arr[:, 4] if has_phase else None, source=str(out))
-    write_sweep(out, sweep)
+    write_sweep(out, sweep, volts=cal is None)
     typer.echo(f"wrote {out}")
 
 
 def sensitivity_command(
-    case: str = typer.Argument(..., help="Case TOML."),
+    case: str = typer.Argument(None, help="Case TOML (or --from-result)."),
     plot: str = typer.Option(None, "--plot", help="Write the Fig. S9-style figure here."),
     out: str = typer.Option(None, "--out", help="Write the sensitivities CSV here."),
     params: str = typer.Option(None, "--params", help="Parameters (default: all inputs)."),
     scheme: str = typer.Option("central", "--scheme", help="central or forward (paper)."),
-    noise: str = typer.Option("1%", "--noise",
-                              help="Relative amplitude noise for predicted errors."),
+    noise: str = typer.Option(None, "--noise",
+                              help="Relative amplitude noise for predicted errors (default "
+                                   "1 %, or that of --from-result's data)."),
     fit: str = typer.Option("k_eff,d_air", "--fit", help="Parameters of the design."),
     design: int = typer.Option(0, "--design", min=0, max=1000,
                                help="Suggest this many D-optimal frequencies (0: off)."),
     fmin: float = typer.Option(0.03, "--fmin", help="Design range, lowest frequency [Hz]."),
     fmax: float = typer.Option(20.0, "--fmax", help="Design range, highest frequency [Hz]."),
+    min_ratio: float = typer.Option(1.25, "--min-ratio",
+                                    help="Design: each frequency at least this times the "
+                                         "one below (1: distinct only)."),
+    periods: float = typer.Option(10.0, "--periods",
+                                  help="Design: modulation periods measured per frequency "
+                                       "(time cost periods/f)."),
+    max_time: str = typer.Option(None, "--max-time",
+                                 help="Design: longest measurement, e.g. '20 min'."),
+    from_result: str = typer.Option(None, "--from-result",
+                                    help="result.json of a previous fit: design at its "
+                                         "fitted values and noise, for its parameters."),
 ):
     """Normalised sensitivities (Eq. S9), predicted errors and a D-optimal frequency set."""
     from granheat.mpr.case import read_case
-    from granheat.mpr.fit import parse_uncertainty
+    from granheat.mpr.fit import FitResult, parse_uncertainty
     from granheat.mpr.sensitivity import (
         d_optimal_frequencies,
+        design_from_result,
         plot_sensitivity,
         predicted_errors,
         sensitivities,
     )
     from granheat.outputs import save_figure, write_text
 
-    rel = parse_uncertainty(noise, 1.0, "--noise")
-    if not rel > 0:
+    if (case is None) == (from_result is None):
+        raise ConfigError("give a CASE file or --from-result" +
+                          (", not both" if case is not None else ""))
+    rel = None if noise is None else parse_uncertainty(noise, 1.0, "--noise")
+    if rel is not None and not rel > 0:
         raise ConfigError(f"--noise: expected a relative noise > 0 ('1%' or 0.01), got "
                           f"{noise!r}")
-    names = _names(fit)
+    t_max = None if max_time is None else argument(max_time, "s", "--max-time", positive=True)
+    options = {"min_ratio": min_ratio, "periods": periods, "max_time": t_max}
     with transaction(files=[out], figures=[plot]):
-        model = read_case(case)
+        if from_result:
+            previous = FitResult.from_json(from_result)
+            model = previous.case
+            names = tuple(p.name for p in previous.params)
+        else:
+            model = read_case(case)
+            names = _names(fit)
         sens = sensitivities(model, None if params is None else _names(params),
                              scheme=scheme)
         typer.echo(sens.table())
@@ -311,16 +362,25 @@ def sensitivity_command(
             save_figure(fig, plot)
             plt.close(fig)
             typer.echo(f"wrote {plot}")
+    if design and from_result:
+        opt = design_from_result(previous, design, fmin, fmax, noise=rel, **options)
+        rel = opt["noise"]
+        typer.echo("design at the fitted values: " + ", ".join(
+            f"{k} = {v:.4g}" for k, v in opt["from_result"].items()))
+    else:
+        rel = 0.01 if rel is None else rel
+        opt = (d_optimal_frequencies(model, design, fmin, fmax, names, noise=rel, **options)
+               if design else None)
     pred = predicted_errors(model, model.frequencies, names, noise=rel)
-    typer.echo(f"predicted relative standard errors at {100 * rel:g} % noise, case sweep: " +
+    typer.echo(f"predicted relative standard errors at {100 * rel:.3g} % noise, case sweep: " +
                ", ".join(f"{k} {100 * v:.2f} %" for k, v in pred["relative_stderr"].items()))
-    if design:
-        opt = d_optimal_frequencies(model, design, fmin, fmax, names, noise=rel)
+    if opt is not None:
         for label in ("log_spaced", "optimal"):
             r = opt[label]
             typer.echo(f"{label:10s}: " + ", ".join(f"{f:.3g}" for f in r["frequencies"]) +
                        " Hz -> " + ", ".join(f"{k} {100 * v:.2f} %"
-                                             for k, v in r["relative_stderr"].items()))
+                                             for k, v in r["relative_stderr"].items()) +
+                       f"; {r['time_s'] / 60:.1f} min at {periods:g} periods")
 
 
 def fit_campaign_command(

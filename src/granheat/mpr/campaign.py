@@ -19,6 +19,8 @@ A manifest TOML lists the datasets and how to fit them::
     velocity = "10 mm/s"
     replicate = 1
     # case = "other.toml"         # a case of its own
+    # columns = {frequency = "Freq (Hz)", amplitude = "R [uV]"}   # a column map
+    # detector_calibration = "det.json"  # for amplitudes in volts (or in [campaign])
 
 The case of each dataset is its own ``case`` file, else the campaign's ``case`` with the bed
 velocity set to the dataset's, else ``paper_case(material, temperature, velocity)`` whose
@@ -45,7 +47,8 @@ MAX_WORKERS = 256
 @dataclass(frozen=True)
 class DatasetEntry:
     """One dataset of a campaign: the sweep file, its metadata (material, temperature [K],
-    velocity [m/s], replicate) and an optional case file."""
+    velocity [m/s], replicate), an optional case file, and how to read the file: a column
+    map ((quantity, column) pairs) and a detector calibration JSON for volts."""
 
     file: Path
     material: str | None
@@ -53,6 +56,18 @@ class DatasetEntry:
     velocity: float | None
     replicate: int | None
     case: Path | None
+    columns: tuple = ()
+    detector_calibration: Path | None = None
+
+    def read(self, combine: str = "mean"):
+        """The dataset's sweep (:func:`granheat.mpr.sweep_data.read_sweep`)."""
+        from granheat.mpr.calibration import read_detector_calibration
+        from granheat.mpr.sweep_data import read_sweep
+
+        cal = (None if self.detector_calibration is None
+               else read_detector_calibration(self.detector_calibration))
+        return read_sweep(self.file, combine=combine, columns=dict(self.columns),
+                          detector_calibration=cal)
 
 
 @dataclass(frozen=True)
@@ -85,7 +100,7 @@ def _names(table: Table, key: str, default: list) -> tuple:
 def read_manifest(path) -> Campaign:
     """Read a campaign manifest (see the module docstring) strictly."""
     from granheat.mpr.fit import METHODS, unit_of
-    from granheat.mpr.sweep_data import read_sweep
+    from granheat.mpr.sweep_data import parse_columns
 
     path = Path(path)
     top = Table(load_toml(path), str(path))
@@ -104,6 +119,7 @@ def read_manifest(path) -> Campaign:
     workers = c.integer("workers", 1, minimum=1, maximum=MAX_WORKERS)
     output = base / c.string("output", "campaign-out")
     case = c.string("case", None)
+    calibration = c.string("detector_calibration", None)
     c.finish()
     g = top.table("global", None)
     shared, group_by = (), ()
@@ -120,9 +136,14 @@ def read_manifest(path) -> Campaign:
     entries = []
     for t in top.tables("dataset"):
         file = base / t.string("file")
-        meta = read_sweep(file).metadata
-        entries.append(DatasetEntry(
-            file=file,
+        columns = tuple(parse_columns(t.table("columns", {}).data,
+                                      t.where("columns")).items())
+        own = t.string("detector_calibration", calibration)
+        reading = DatasetEntry(file, None, None, None, None, None, columns,
+                               None if own is None else base / own)
+        meta = reading.read().metadata
+        entries.append(replace(
+            reading,
             material=t.string("material", meta.material),
             temperature=t.quantity("temperature", "K", meta.temperature, positive=True),
             velocity=t.quantity("velocity", "m/s", meta.velocity),
@@ -159,11 +180,10 @@ def dataset_case(entry: DatasetEntry, campaign_case: Path | None):
 def _fit_one(job):
     """Worker: fit one dataset; returns (index, rows, error message or None)."""
     from granheat.mpr.fit import fit_sweep
-    from granheat.mpr.sweep_data import read_sweep
 
     index, entry, campaign_case, fit, use_phase, method = job
     try:
-        data = read_sweep(entry.file)
+        data = entry.read()
         case = dataset_case(entry, campaign_case)
         result = fit_sweep(data, case, fit, use_phase=use_phase, method=method)
     except GranheatError as exc:
@@ -238,7 +258,6 @@ def global_fits(campaign: Campaign, failures: dict | None = None) -> list[dict]:
     """Fits in which the ``shared`` parameters are common to all datasets of a group
     (datasets with equal ``group_by`` metadata) and the others are per dataset."""
     from granheat.mpr.fit import _Problem, make_parameters, solve
-    from granheat.mpr.sweep_data import read_sweep
 
     failures = {} if failures is None else failures
     groups: dict[tuple, list[int]] = {}
@@ -250,7 +269,7 @@ def global_fits(campaign: Campaign, failures: dict | None = None) -> list[dict]:
                                      for k, v in zip(campaign.group_by, key, strict=True))
         try:
             cases = [dataset_case(campaign.datasets[i], campaign.case) for i in members]
-            data = [read_sweep(campaign.datasets[i].file) for i in members]
+            data = [campaign.datasets[i].read() for i in members]
             params, names = [], {}
             for name in campaign.fit:
                 if name in campaign.shared:
@@ -286,35 +305,51 @@ def rows_to_csv(rows: list[dict], fields=FIELDS) -> str:
 
 
 def summarise(rows: list[dict]) -> list[dict]:
-    """Mean, sample standard deviation and count over replicates for each (fit kind,
-    material, temperature, velocity, parameter) of converged individual or global fits."""
-    groups: dict[tuple, list[float]] = {}
+    """Mean over replicates for each (fit kind, material, temperature, velocity, parameter)
+    of converged individual or global fits, with the sample standard deviation ``std`` of
+    the replicates, their count ``n`` and the standard error of the mean three ways:
+
+    * ``stderr_fit`` = sqrt(sum s_i^2)/n from each fit's own standard error s_i;
+    * ``stderr_scatter`` = std/sqrt(n) from the replicates' scatter (NaN for n = 1);
+    * ``stderr`` = sqrt(max(mean(s_i^2), std^2)/n), the two combined: each replicate's
+      variance is its fit variance plus a between-replicate variance
+      tau^2 = max(0, std^2 - mean(s_i^2)) (the scatter already holds the fits' own noise,
+      so adding the two in quadrature would count it twice). It is the larger of the first
+      two, and ``stderr_fit`` for a single replicate.
+    """
+    groups: dict[tuple, list[tuple[float, float]]] = {}
     for r in rows:
         if not r["converged"]:
             continue
         kind = "individual" if r["fit"] == "individual" else "global"
         key = (kind, r["material"], r["temperature_K"], r["velocity_m_s"], r["parameter"])
-        groups.setdefault(key, []).append(r["value"])
+        groups.setdefault(key, []).append((r["value"], r["stderr"]))
     out = []
     def order(item):
         kind, mat, t, u, p = item[0]
         return (kind, mat or "", -1.0 if t is None else t, -1.0 if u is None else u, p)
 
-    for (kind, mat, t, u, p), vals in sorted(groups.items(), key=order):
-        v = np.array(vals)
+    for (kind, mat, t, u, p), pairs in sorted(groups.items(), key=order):
+        v, s = np.array(pairs, float).T
+        n = len(v)
+        std = float(v.std(ddof=1)) if n > 1 else math.nan
+        fit = float(math.sqrt(np.sum(s**2)) / n)
+        scatter = std / math.sqrt(n) if n > 1 else math.nan
         out.append({"fit": kind, "material": mat, "temperature_K": t, "velocity_m_s": u,
-                    "parameter": p, "mean": float(v.mean()),
-                    "std": float(v.std(ddof=1)) if len(v) > 1 else math.nan, "n": len(v)})
+                    "parameter": p, "mean": float(v.mean()), "std": std, "n": n,
+                    "stderr_fit": fit, "stderr_scatter": scatter,
+                    "stderr": fit if n == 1 else max(fit, scatter)})
     return out
 
 
 SUMMARY_FIELDS = ("fit", "material", "temperature_K", "velocity_m_s", "parameter", "mean",
-                  "std", "n")
+                  "std", "n", "stderr_fit", "stderr_scatter", "stderr")
 
 
 def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
     """Fig. 2: k_eff [W/m/K] (top) and D_air [um] (bottom) vs velocity [mm/s], one line per
-    temperature (mean +- sample standard deviation over replicates), one column per
+    temperature (mean over replicates +- its combined standard error ``stderr`` of
+    :func:`summarise`: the fits' own errors and the replicates' scatter), one column per
     material. Returns the figure."""
     import matplotlib
 
@@ -341,7 +376,7 @@ def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
                 u = np.array([r["velocity_m_s"] for r in pts]) * 1e3
                 scale = 1e6 if par == "d_air" else 1.0
                 m = np.array([r["mean"] for r in pts]) * scale
-                s = np.array([r["std"] for r in pts]) * scale
+                s = np.array([r["stderr"] for r in pts]) * scale
                 ax.errorbar(u, m, yerr=np.nan_to_num(s), fmt="o-", ms=4, capsize=2,
                             label=f"{t - 273.15:.0f} °C")
             ax.set_xlabel("U [mm/s]")

@@ -106,7 +106,14 @@ def set_values(case: Case, values: dict[str, float]) -> Case:
 
 
 def unit_of(path: str) -> str:
+    """The SI unit of the field at ``path``, as the reports write it ("W/m2", "1")."""
     return UNITS.get(_split(resolve(path))[2], "")
+
+
+def si_unit(path: str) -> str:
+    """The SI unit of the field at ``path`` in :func:`granheat.units.to_si`'s spelling."""
+    unit = unit_of(path)
+    return {"1": "dimensionless", "": "dimensionless"}.get(unit, unit)
 
 
 def parse_uncertainty(text, value: float, where: str) -> float:
@@ -126,6 +133,33 @@ def parse_uncertainty(text, value: float, where: str) -> float:
     if not (math.isfinite(u) and u >= 0):
         raise ConfigError(f"{where}: an uncertainty must be finite and >= 0, got {text!r}")
     return u
+
+
+def display(value: float, unit: str) -> tuple[float, str]:
+    """A value [SI] in the unit a reader expects: lengths in µm, others as they are."""
+    return (value * 1e6, "µm") if unit == "m" else (value, unit)
+
+
+def with_error(value: float, stderr: float, unit: str) -> str:
+    """``value ± stderr unit`` in display units, to the error's second significant digit."""
+    v, shown = display(value, unit)
+    e = display(stderr, unit)[0]
+    if math.isfinite(e) and e > 0:
+        digits = max(0, 1 - math.floor(math.log10(e)))
+        text = f"{v:.{digits}f} ± {e:.{digits}f}"
+    else:
+        text = f"{v:.4g} ± {e:g}"
+    return f"{text} {shown}".rstrip() if shown not in ("", "1") else text
+
+
+def dataframe(rows: list[dict], columns=None):
+    """``rows`` as a pandas DataFrame (pandas is the optional ``dataframe`` extra)."""
+    try:
+        import pandas
+    except ImportError as exc:
+        raise ConfigError("to_dataframe() needs pandas: pip install 'granheat[dataframe]' "
+                          "(or pandas)") from exc
+    return pandas.DataFrame(rows, columns=columns)
 
 
 # --------------------------------------------------------------------------- parameters
@@ -322,6 +356,7 @@ class FitResult:
     intervals: dict = field(default_factory=dict)
     budget: dict = field(default_factory=dict)
     identifiable: bool = True
+    inputs: dict = field(default_factory=dict)  # {file: SHA-256} of what was read
 
     @property
     def n_params(self) -> int:
@@ -345,6 +380,50 @@ class FitResult:
         """The fitted case (of the first dataset)."""
         return self.cases[0]
 
+    @property
+    def parameters(self) -> dict:
+        """{name: fitted :class:`Parameter`}."""
+        return {p.name: p for p in self.params}
+
+    def __repr__(self) -> str:
+        values = ", ".join(f"{p.name}={with_error(p.value, self.stderr[i], p.unit)}"
+                           for i, p in enumerate(self.params))
+        state = "converged" if self.converged else "NOT converged"
+        return (f"<FitResult {values}; chi2_red={self.reduced_chi2:.3g}, "
+                f"n={self.n_points}, {state}>")
+
+    def _repr_html_(self) -> str:
+        """The parameters and the fit's figures of merit as an HTML table (Jupyter)."""
+        from html import escape
+
+        rows = []
+        for i, p in enumerate(self.params):
+            (lo, unit), (hi, _) = (display(v, p.unit) for v in self.ci95[i])
+            cells = (p.name, with_error(p.value, self.stderr[i], p.unit),
+                     f"{lo:.4g} – {hi:.4g} {unit}", p.path)
+            rows.append("<tr>" + "".join(f"<td>{escape(c)}</td>" for c in cells) + "</tr>")
+        rows = "".join(rows)
+        state = "converged" if self.converged else "<b>not converged</b>"
+        warn = "".join(f"<li>{escape(w)}</li>" for w in self.warnings)
+        return ("<table><thead><tr><th>parameter</th><th>value ± standard error</th>"
+                "<th>95 %</th><th>case path</th></tr></thead><tbody>" + rows +
+                f"</tbody></table><p>χ²<sub>red</sub> = {self.reduced_chi2:.3g}, "
+                f"n = {self.n_points}, condition = {self.condition_number:.3g}, {state}</p>"
+                + (f"<ul>{warn}</ul>" if warn else ""))
+
+    def to_dataframe(self):
+        """The parameters as a pandas DataFrame (SI values): name, value, stderr, ci95_lo,
+        ci95_hi, unit, path, and stderr_total with a budget (needs pandas)."""
+        rows = []
+        for i, p in enumerate(self.params):
+            row = {"parameter": p.name, "value": p.value, "stderr": float(self.stderr[i]),
+                   "ci95_lo": float(self.ci95[i, 0]), "ci95_hi": float(self.ci95[i, 1]),
+                   "unit": p.unit, "path": p.path}
+            if p.name in self.budget.get("total", {}):
+                row["stderr_total"] = self.budget["total"][p.name]
+            rows.append(row)
+        return dataframe(rows).set_index("parameter")
+
     def __getitem__(self, name: str) -> float:
         for p in self.params:
             if p.name == name or p.path == resolve(name):
@@ -358,7 +437,12 @@ class FitResult:
         raise KeyError(name)
 
     def to_dict(self) -> dict:
-        """The result as JSON-ready data (SI values; see docs/mpr-inverse.md)."""
+        """The result as JSON-ready data (SI values; see docs/mpr-inverse.md): everything
+        :meth:`from_dict` needs to rebuild it, the fitted cases and the sweeps included,
+        with granheat's version and the SHA-256 hashes of the input files."""
+        from granheat import __version__
+        from granheat.mpr.case import case_to_dict
+
         params = {}
         for i, p in enumerate(self.params):
             entry = {"value": p.value, "stderr": float(self.stderr[i]),
@@ -384,12 +468,70 @@ class FitResult:
             "solver": self.solver, "warnings": list(self.warnings),
             "data": [d.source for d in self.data],
             "metadata": [d.metadata.as_dict() for d in self.data],
+            "granheat_version": __version__,
+            "inputs": dict(self.inputs),
+            "cases": [case_to_dict(c) for c in self.cases],
+            "sweeps": [_sweep_dict(d) for d in self.data],
+            "residual_vector": self.residuals.tolist(),
         }
         if self.intervals:
             out["intervals"] = self.intervals
         if self.budget:
             out["budget"] = self.budget
         return out
+
+    @classmethod
+    def from_dict(cls, d: dict, where: str = "result") -> "FitResult":
+        """The result that :meth:`to_dict` wrote (``where`` names it in errors)."""
+        from granheat.mpr.case import case_from_table
+        from granheat.mpr.sweep_data import SweepMetadata
+        from granheat.tomlconfig import Table
+
+        try:
+            entries = d["parameters"]
+            params = tuple(Parameter(name, e["path"], float(e["value"]), float(e["bounds"][0]),
+                                     float(e["bounds"][1]), bool(e["log_scaled"]), e["unit"])
+                           for name, e in entries.items())
+            data = tuple(SweepData(
+                np.array(s["frequency"], float), np.array(s["amplitude"], float),
+                *(None if s.get(k) is None else np.array(s[k], float)
+                  for k in ("amplitude_std", "phase", "phase_std")),
+                None if s.get("replicates") is None else np.array(s["replicates"], int),
+                SweepMetadata(**m), s["source"])
+                for s, m in zip(d["sweeps"], d["metadata"], strict=True))
+            cases = tuple(case_from_table(Table(c, f"{where}: cases[{i}]"))
+                          for i, c in enumerate(d["cases"]))
+            return cls(
+                params=params,
+                stderr=np.array([e["stderr"] for e in entries.values()], float),
+                ci95=np.array([e["ci95"] for e in entries.values()], float).reshape(-1, 2),
+                covariance=np.array(d["covariance"], float),
+                correlation=np.array(d["correlation"], float), chi2=float(d["chi2"]),
+                n_points=int(d["n_points"]), noise_model=d["noise_model"],
+                converged=bool(d["converged"]), message=d["message"], nfev=int(d["nfev"]),
+                solver=d["solver"], warnings=tuple(d["warnings"]), cases=cases, data=data,
+                use_phase=d["residuals"] == "amplitude and phase",
+                residuals=np.array(d["residual_vector"], float),
+                condition_number=float(d["condition_number"]),
+                rtol=float(d["solver"]["rtol_forward"]), intervals=d.get("intervals", {}),
+                budget=d.get("budget", {}), identifiable=bool(d["identifiable"]),
+                inputs=d.get("inputs", {}))
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise DataError(f"{where}: not a granheat fit result ({type(exc).__name__}: "
+                            f"{exc})") from exc
+
+    @classmethod
+    def from_json(cls, path) -> "FitResult":
+        """Read a ``result.json`` that :meth:`to_json` (``mpr fit --out``) wrote."""
+        from granheat.inputs import read_text
+
+        try:
+            d = json.loads(read_text(path))
+        except json.JSONDecodeError as exc:
+            raise DataError(f"{path}: not JSON ({exc})") from exc
+        if not isinstance(d, dict):
+            raise DataError(f"{path}: not a granheat fit result")
+        return cls.from_dict(d, str(path))
 
     def to_json(self, path) -> Path:
         from granheat.outputs import write_text
@@ -434,56 +576,99 @@ class FitResult:
             lines.extend(f"    - {w}" for w in self.warnings)
         return "\n".join(lines)
 
-    def plot_fit(self, ax=None, residual_ax=None, dataset: int = 0):
+    def plot_fit(self, ax=None, residual_ax=None, dataset: int = 0, phase_ax=None,
+                 phase_residual_ax=None):
         """|theta_s| data with error bars and the fitted model vs 1/sqrt(omega) (the form of
-        Fig. 1d / S8), with normalised residuals below; returns the main axes."""
+        Fig. 1d / S8), with normalised residuals below; for a fit of amplitude and phase a
+        second column with the phase. The legend gives the fitted values with their
+        standard errors (lengths in µm), the title chi2_red and the condition number.
+        Returns the amplitude axes."""
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
+        phase = self.use_phase
         if ax is None:
-            fig, (ax, residual_ax) = plt.subplots(2, 1, figsize=(5.5, 5.5), sharex=True,
-                                                   gridspec_kw={"height_ratios": [3, 1]})
+            fig, axes = plt.subplots(2, 2 if phase else 1, figsize=(10 if phase else 5.5, 5.5),
+                                     sharex=True, squeeze=False,
+                                     gridspec_kw={"height_ratios": [3, 1]})
+            ax, residual_ax = axes[0, 0], axes[1, 0]
+            if phase:
+                phase_ax, phase_residual_ax = axes[0, 1], axes[1, 1]
+            fig.set_layout_engine("tight")
         d = self.data[dataset]
         x = 1.0 / np.sqrt(2 * math.pi * d.frequency)
+        fine = np.geomspace(d.frequency.min(), d.frequency.max(), 60)
+        xf = 1.0 / np.sqrt(2 * math.pi * fine)
+        th = model_phasor(self.cases[dataset], fine, self.rtol)
+        label = ", ".join(f"{p.name} = {with_error(p.value, self.stderr[i], p.unit)}"
+                          for i, p in enumerate(self.params))
         ax.errorbar(x, d.amplitude, yerr=d.amplitude_std, fmt="o", ms=4, capsize=2,
                     label="data")
-        fine = np.geomspace(d.frequency.min(), d.frequency.max(), 60)
-        th = model_phasor(self.cases[dataset], fine, self.rtol)
-        label = ", ".join(f"{p.name} = {p.value:.4g} {p.unit}" for p in self.params)
-        ax.plot(1.0 / np.sqrt(2 * math.pi * fine), np.abs(th), "-", label=f"fit: {label}")
+        ax.plot(xf, np.abs(th), "-", label=f"fit: {label}")
         ax.set_ylabel(r"$|\theta_s|$ [K]")
         ax.legend(fontsize=7)
-        title = d.metadata.as_dict()
-        if title:
-            ax.set_title(", ".join(f"{k} {v}" for k, v in title.items()), fontsize=8)
-        if residual_ax is not None:
-            n = d.n_points
-            start = sum(dd.n_points for dd in self.data[:dataset])
-            r = self.residuals[start:start + n]
-            residual_ax.axhline(0, color="0.5", lw=0.8)
-            residual_ax.plot(x, r, "o", ms=4)
-            residual_ax.set_ylabel("residual / sigma" if "known" in self.noise_model
-                                   else "residual [K]")
-            residual_ax.set_xlabel(r"$1/\sqrt{\omega}$ [s$^{1/2}$]")
-        else:
-            ax.set_xlabel(r"$1/\sqrt{\omega}$ [s$^{1/2}$]")
+        meta = ", ".join(f"{k} {v}" for k, v in d.metadata.as_dict().items())
+        merit = (rf"$\chi^2_{{red}}$ = {self.reduced_chi2:.3g}, condition "
+                 f"{self.condition_number:.3g}")
+        ax.set_title(f"{meta}\n{merit}" if meta else merit, fontsize=8)
+        n = d.n_points
+        start = sum(dd.n_points for dd in self.data[:dataset])
+        weighted = "known" in self.noise_model or phase
+        xlabel = r"$1/\sqrt{\omega}$ [s$^{1/2}$]"
+        panels = [(ax, residual_ax, self.residuals[start:start + n])]
+        if phase and phase_ax is not None:
+            total = sum(dd.n_points for dd in self.data)
+            phase_ax.errorbar(x, np.degrees(d.phase), yerr=None if d.phase_std is None
+                              else np.degrees(d.phase_std), fmt="o", ms=4, capsize=2,
+                              label="data")
+            phase_ax.plot(xf, np.degrees(np.angle(th)), "-", label="fit")
+            phase_ax.set_ylabel(r"phase of $\theta_s$ [deg]")
+            phase_ax.legend(fontsize=7)
+            panels.append((phase_ax, phase_residual_ax,
+                           self.residuals[total + start:total + start + n]))
+        for main, below, r in panels:
+            if below is None:
+                main.set_xlabel(xlabel)
+                continue
+            below.axhline(0, color="0.5", lw=0.8)
+            below.plot(x, r, "o", ms=4)
+            below.set_ylabel("residual / sigma" if weighted else "residual [K]")
+            below.set_xlabel(xlabel)
         return ax
 
 
+def _sweep_dict(d: SweepData) -> dict:
+    def listed(a):
+        return None if a is None else np.asarray(a).tolist()
+
+    return {"source": d.source, "frequency": listed(d.frequency),
+            "amplitude": listed(d.amplitude), "amplitude_std": listed(d.amplitude_std),
+            "phase": listed(d.phase), "phase_std": listed(d.phase_std),
+            "replicates": listed(d.replicates)}
+
+
 def budget_table(budget: dict) -> str:
-    """The uncertainty budget as a text table (contributions in % of each value)."""
+    """The uncertainty budget as a text table (contributions in % of each value), largest
+    contribution first, with where each input's uncertainty came from and the dominant term
+    of each parameter."""
     names = list(budget["total"])
-    head = f"    {'input':30s} {'u(input)':>12s} " + " ".join(f"{n:>12s}" for n in names)
+    head = (f"    {'input':30s} {'u(input)':>12s} {'from':>8s} " +
+            " ".join(f"{n:>12s}" for n in names))
     lines = ["[[Uncertainty budget]] (standard uncertainties, % of the fitted value)", head]
-    for row in budget["inputs"]:
+    rows = sorted(budget["inputs"], key=lambda r: -max(r["relative_contribution"].values()))
+    for row in rows:
         cells = " ".join(f"{row['relative_contribution'][n] * 100:11.3f}%" for n in names)
-        lines.append(f"    {row['path']:30s} {row['uncertainty']:12.4g} {cells}")
+        lines.append(f"    {row['path']:30s} {row['uncertainty']:12.4g} "
+                     f"{row.get('origin', 'given'):>8s} {cells}")
     stat = " ".join(f"{budget['statistical_relative'][n] * 100:11.3f}%" for n in names)
     tot = " ".join(f"{budget['total_relative'][n] * 100:11.3f}%" for n in names)
-    lines.append(f"    {'statistical (fit)':30s} {'':12s} {stat}")
-    lines.append(f"    {'total (quadrature)':30s} {'':12s} {tot}")
+    lines.append(f"    {'statistical (fit)':30s} {'':12s} {'':8s} {stat}")
+    lines.append(f"    {'total (quadrature)':30s} {'':12s} {'':8s} {tot}")
+    if "dominant" in budget:
+        lines.append("    dominant: " + "; ".join(f"{n}: {budget['dominant'][n]}"
+                                                 for n in names))
     return "\n".join(lines)
 
 
@@ -786,11 +971,38 @@ def fit_sweep(data: SweepData, case: Case, params=DEFAULT_PARAMETERS, *,
     elif intervals == "bootstrap":
         result = replace(result, intervals=bootstrap_intervals(result, problem, n_bootstrap,
                                                                seed))
-    if budget:
+    if budget and not result.converged:
+        result = replace(result, warnings=result.warnings + (
+            "no uncertainty budget: the fit did not converge",))
+    elif budget:
+        inputs, origin = (case_budget(case, parameters) if budget == "default"
+                          else (budget, dict.fromkeys(budget, "given")))
         result = replace(result, budget=uncertainty_budget(
-            result, DEFAULT_BUDGET if budget == "default" else budget, weighted=weighted,
-            use_phase=use_phase))
+            result, inputs, weighted=weighted, use_phase=use_phase, origin=origin))
     return judged(result) if intervals else result
+
+
+def case_budget(case: Case, params) -> tuple[dict, dict]:
+    """The default budget of a fit of ``params`` (:class:`Parameter` or names) on ``case``:
+    :data:`DEFAULT_BUDGET`, with the case's own ``[uncertainty]`` entries (a calibrated
+    q0's, say) in place of the assumed ones, less the fitted parameters and the fields the
+    case does not have. Returns
+    ({path: u}, {path: "case" or "assumed"})."""
+    fitted = {resolve(p.path if isinstance(p, Parameter) else p) for p in params}
+    own = case.uncertainties
+    inputs = {k: v for k, v in {**DEFAULT_BUDGET, **own}.items()
+              if resolve(k) not in fitted and (k in own or _has(case, k))}
+    return inputs, {k: "case" if k in own else "assumed" for k in inputs}
+
+
+def _has(case: Case, path: str) -> bool:
+    """Whether ``case`` has the numeric field ``path`` (a stack without a coating has no
+    ``layers.coating.thickness`` to budget)."""
+    try:
+        get_value(case, path)
+    except ConfigError:
+        return False
+    return True
 
 
 # --------------------------------------------------------------------------- intervals
@@ -897,11 +1109,13 @@ def bootstrap_intervals(result: FitResult, problem: _Problem, n: int = 200,
 
 
 def uncertainty_budget(result: FitResult, inputs: dict, *, weighted: bool = True,
-                       use_phase: bool = False) -> dict:
+                       use_phase: bool = False, origin: dict | None = None) -> dict:
     """Propagate the standard uncertainties of fixed inputs {path: u} (u "2%" or SI number)
     into the fitted parameters: refit with each input at value +- u (central difference),
     contribution = half the change; combine with the statistical standard error in
-    quadrature (the inputs taken as independent)."""
+    quadrature (the inputs taken as independent). ``origin`` {path: text} says where each
+    u came from ("case", "assumed", "given"); ``dominant`` names, for each parameter, the
+    input of the largest contribution (or "statistical")."""
     names = [p.name for p in result.params]
     paths = {p.path for p in result.params}
     start = {p.name: p.value for p in result.params}
@@ -927,12 +1141,15 @@ def uncertainty_budget(result: FitResult, inputs: dict, *, weighted: bool = True
         contrib = {n: abs(up[n] - um[n]) * (2 * u / (vp - vm)) / 2 if vp != vm else 0.0
                    for n in names}
         rows.append({"path": path, "value": value, "uncertainty": u,
-                     "contribution": contrib,
+                     "origin": (origin or {}).get(path, "given"), "contribution": contrib,
                      "relative_contribution": {n: contrib[n] / abs(start[n]) for n in names}})
     stat = {n: float(result.stderr[i]) for i, n in enumerate(names)}
     total = {n: math.sqrt(stat[n] ** 2 + sum(r["contribution"][n] ** 2 for r in rows))
              for n in names}
-    return {"inputs": rows, "statistical": stat, "total": total,
+    dominant = {n: max([("statistical", stat[n])] +
+                       [(r["path"], r["contribution"][n]) for r in rows],
+                       key=lambda item: item[1])[0] for n in names}
+    return {"inputs": rows, "statistical": stat, "total": total, "dominant": dominant,
             "statistical_relative": {n: stat[n] / abs(start[n]) for n in names},
             "total_relative": {n: total[n] / abs(start[n]) for n in names},
             "method": "perturb each input by +-u, refit, half the change; quadrature sum"}
