@@ -29,3 +29,7 @@ class EngineError(GranheatError):
 class OutputError(GranheatError):
     """An output file or folder cannot be written: a path that is a folder (or a file where a
     folder is needed), no permission, a full disk, a figure format matplotlib does not write."""
+
+
+class BusyError(GranheatError):
+    """A run folder or study folder is in use by another process (:mod:`granheat.locks`)."""

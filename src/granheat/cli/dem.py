@@ -39,17 +39,22 @@ def run_command(
                                             "e.g. '5 mm/s'."),
     quiet: bool = typer.Option(False, help="No progress bar."),
 ):
-    """Run RECIPE into a new folder OUT (frames.h5, checkpoints, state.json)."""
+    """Run RECIPE into a new folder OUT (frames.h5, checkpoints, state.json).
+
+    OUT is locked while the run goes on: a second process on it is refused."""
     from granheat.dem.presets import estimate_run_time
-    from granheat.dem.run import run_recipe
+    from granheat.dem.run import prepare_run, resume_run
+    from granheat.locks import folder_lock
     from granheat.outputs import check_folder
 
     check_folder(out)
     r = _recipe(recipe, velocity)
-    estimate = estimate_run_time(r, ranks=np_ranks)
-    typer.echo(f"granheat dem: {r.name}: estimated run time {estimate / 3600:.2f} h "
-               f"on {np_ranks} rank(s)", err=True)
-    folder = run_recipe(r, out, np=np_ranks, progress=not quiet)
+    with folder_lock(out):
+        folder = prepare_run(r, out)
+        estimate = estimate_run_time(r, ranks=np_ranks)
+        typer.echo(f"granheat dem: {r.name}: estimated run time {estimate / 3600:.2f} h "
+                   f"on {np_ranks} rank(s)", err=True)
+        resume_run(folder, np=np_ranks, progress=not quiet)
     typer.echo(str(folder / "frames.h5"))
 
 
@@ -61,7 +66,9 @@ def resume_command(
                                        "trajectory)."),
     quiet: bool = typer.Option(False, help="No progress bar."),
 ):
-    """Continue the run in RUN_DIR from its last checkpoint."""
+    """Continue the run in RUN_DIR from its last checkpoint.
+
+    RUN_DIR is locked while the run goes on: a second process on it is refused."""
     from granheat.dem.run import resume_run
 
     folder = resume_run(run_dir, np=np_ranks, progress=not quiet)
@@ -86,6 +93,7 @@ def stop_command(
     Shuts the outlet at FLOWING's last checkpoint, lets the bed come to rest and samples it:
     a stationary bed with the flow's packing history."""
     from granheat.dem.run import fork_stopped, resume_run
+    from granheat.locks import folder_lock
     from granheat.outputs import check_folder
 
     check_folder(out)
@@ -95,8 +103,9 @@ def stop_command(
     if interval is not None:
         sampling["interval"] = argument(interval, "s", "--interval", positive=True,
                                         bound=DEM_TIME)
-    folder = fork_stopped(flowing, out, sampling)
-    resume_run(folder, np=np_ranks, progress=not quiet)
+    with folder_lock(out):  # (one lock from the fork to the last frame)
+        folder = fork_stopped(flowing, out, sampling)
+        resume_run(folder, np=np_ranks, progress=not quiet)
     typer.echo(str(folder / "frames.h5"))
 
 

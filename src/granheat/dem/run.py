@@ -12,6 +12,10 @@ A run lives in a folder::
     RUN/frames.h5          the trajectory (:mod:`granheat.trajectory`)
     RUN/fill.data          the particles before they were poured (LAMMPS data file)
 
+A process that writes a run folder (:func:`run_recipe`, :func:`resume_run`,
+:func:`fork_stopped`, :func:`prepare_run`) holds its lock (:func:`granheat.locks.folder_lock`)
+meanwhile, so a second process on the same folder is refused before it writes anything.
+
 Crash safety: frames are buffered between checkpoints; a checkpoint writes a new restart file,
 then the trajectory (copied, appended, renamed), then ``state.json`` (renamed), and only then
 deletes the previous restart file. Whenever the run dies, ``state.json`` names a restart
@@ -40,6 +44,7 @@ from granheat.dem.engine import EngineError, Session, library_path
 from granheat.dem.recipe import Recipe, load_recipe, recipe_from_dict, recipe_to_data
 from granheat.dem.state import read_state
 from granheat.errors import ConfigError
+from granheat.locks import folder_lock
 from granheat.micromechanics.profiles import transit_velocity
 from granheat.outputs import atomic_path, write_text
 from granheat.trajectory import Frame, count_frames, write_frames
@@ -287,28 +292,38 @@ class DemRun:
         name = f"checkpoint-{step:010d}.restart"
         target = self.folder / name
         tmp = self.folder / f".{name}.tmp"
-        self.session.command(f"write_restart {deck.safe_path(tmp)}")
+        old = self.state.get("restart")
+        committed = False
+        try:
+            self.session.command(f"write_restart {deck.safe_path(tmp)}")
+            if self.rank == 0:
+                os.replace(tmp, target)
+                frames_path = self.folder / FRAMES
+                if self.buffer:
+                    with atomic_path(frames_path) as tmp_frames:
+                        if frames_path.exists():
+                            shutil.copyfile(frames_path, tmp_frames)
+                        write_frames(tmp_frames, self.buffer, self._metadata(),
+                                     append=frames_path.exists())
+                if self.session.size > 1:
+                    self.state["load_imbalance"] = self._imbalance()
+                write_text(self.folder / STATE, json.dumps(
+                    {**self.state, "frames": self.state["frames"] + len(self.buffer),
+                     "restart": name, "step": step}, indent=1))
+                committed = True
+        finally:
+            # a checkpoint that failed (a full disk) leaves neither its temporary nor its
+            # restart file: state.json still names the previous one
+            if self.rank == 0 and not committed:
+                tmp.unlink(missing_ok=True)
+                if name != old:
+                    target.unlink(missing_ok=True)
+        self.state["frames"] += len(self.buffer)
+        self.state["restart"] = name
         if self.rank == 0:
-            os.replace(tmp, target)
-            frames_path = self.folder / FRAMES
-            if self.buffer:
-                with atomic_path(frames_path) as tmp_frames:
-                    if frames_path.exists():
-                        shutil.copyfile(frames_path, tmp_frames)
-                    write_frames(tmp_frames, self.buffer, self._metadata(),
-                                 append=frames_path.exists())
-            if self.session.size > 1:
-                self.state["load_imbalance"] = self._imbalance()
-            old = self.state.get("restart")
-            self.state["frames"] += len(self.buffer)
-            self.state["restart"] = name
             self.state["step"] = step
-            write_text(self.folder / STATE, json.dumps(self.state, indent=1))
             if old and old != name:
                 (self.folder / old).unlink(missing_ok=True)
-        else:
-            self.state["frames"] += len(self.buffer)
-            self.state["restart"] = name
         self.buffer = []
         self._reload = True
 
@@ -637,11 +652,11 @@ def prepare_run(recipe: Recipe, out) -> Path:
 
     out = Path(out)
     deck.safe_path(out)
-    if (out / STATE).exists() or (out / RECIPE).exists():
-        raise ConfigError(f"{out}: already holds a run; use 'granheat dem resume {out}' or "
-                          "choose a new folder")
-    out.mkdir(parents=True, exist_ok=True)
-    write_text(out / RECIPE, tomli_w.dumps(recipe_to_data(recipe)))
+    with folder_lock(out):
+        if (out / STATE).exists() or (out / RECIPE).exists():
+            raise ConfigError(f"{out}: already holds a run; use 'granheat dem resume {out}' "
+                              "or choose a new folder")
+        write_text(out / RECIPE, tomli_w.dumps(recipe_to_data(recipe)))
     return out
 
 
@@ -690,15 +705,26 @@ def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     data["flow"]["stop"] = True
     data["sampling"].update(sampling or {})
     stopped = recipe_from_dict(data, name=f"{source.name}-stopped")
-    folder = prepare_run(stopped, out)
-    shutil.copyfile(source / state["restart"], folder / state["restart"])
+    with folder_lock(out):
+        folder = prepare_run(stopped, out)
+        try:
+            shutil.copyfile(source / state["restart"], folder / state["restart"])
+        except FileNotFoundError:
+            (folder / RECIPE).unlink()
+            raise ConfigError(f"{source}: its checkpoint {state['restart']} was replaced "
+                              "while it was copied (the run is going on); try again") from None
+        _write_fork_state(folder, source, state)
+    return folder
+
+
+def _write_fork_state(folder: Path, source: Path, state: dict) -> None:
+    """The state of a run forked at the checkpoint of ``state`` (``source``'s)."""
     forked = {**state, "phase": "stop", "frames": 0, "frame_velocity": [],
               "stopped_step": None, "forked_from": {"run": str(source.resolve()),
                                                     "step": state["step"]},
               "wall_seconds": 0.0, "wall_steps": 0}
     forked.pop("recent_steps_per_second", None)
     write_text(folder / STATE, json.dumps(forked, indent=1))
-    return folder
 
 
 def run_recipe(recipe, out, *, np: int = 1, progress: bool = True) -> Path:
@@ -708,8 +734,9 @@ def run_recipe(recipe, out, *, np: int = 1, progress: bool = True) -> Path:
     """
     if not isinstance(recipe, Recipe):
         recipe = load_recipe(recipe)
-    folder = prepare_run(recipe, out)
-    return resume_run(folder, np=np, progress=progress)
+    with folder_lock(out):
+        folder = prepare_run(recipe, out)
+        return resume_run(folder, np=np, progress=progress)
 
 
 def resume_run(out, *, np: int = 1, progress: bool = True) -> Path:
@@ -719,10 +746,11 @@ def resume_run(out, *, np: int = 1, progress: bool = True) -> Path:
         raise ConfigError(f"{folder}: not a granheat DEM run folder (no {RECIPE})")
     if np < 1:
         raise ConfigError(f"--np: expected at least 1 rank, got {np}")
-    if np == 1:
-        DemRun(folder, progress=progress).run()
-    else:
-        _mpirun(folder, np, progress)
+    with folder_lock(folder):
+        if np == 1:
+            DemRun(folder, progress=progress).run()
+        else:
+            _mpirun(folder, np, progress)
     return folder
 
 

@@ -93,14 +93,17 @@ class StudyRun:
         return True
 
     def run(self, log=print) -> "StudyRun":
+        """Run the steps not yet done, holding the study folder's lock
+        (:func:`granheat.locks.folder_lock`: a second study on it is refused)."""
+        from granheat.locks import folder_lock
         from granheat.study import steps
 
-        self.folder.mkdir(parents=True, exist_ok=True)
-        write_text(self.folder / "inputs.txt", self.inputs_text)
-        log(f"study {self.study.name!r} -> {self.folder}")
-        log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder))
-        for step in self.STEPS:
-            self._step(step, log)
+        with folder_lock(self.folder):
+            write_text(self.folder / "inputs.txt", self.inputs_text)
+            log(f"study {self.study.name!r} -> {self.folder}")
+            log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder))
+            for step in self.STEPS:
+                self._step(step, log)
         return self
 
     def _step(self, step: str, log) -> None:

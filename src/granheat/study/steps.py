@@ -210,25 +210,32 @@ def _dem_case(job) -> str:
     top-level function so that it can run in a worker process. A stationary case with a
     ``source`` folder is forked from the source's last checkpoint (which must be done). A
     folder holding a run of another recipe (made by an older granheat, or by hand) is
-    refused, not mixed in."""
+    refused, not mixed in. The case's folder is locked meanwhile (another process running
+    it is refused, :mod:`granheat.locks`)."""
     from granheat.dem.recipe import load_recipe, recipe_to_data
     from granheat.dem.run import RECIPE, fork_stopped, prepare_run, resume_run
+    from granheat.locks import LOCK, folder_lock
 
     recipe, folder, ranks, progress, source = job
-    if (folder / "state.json").exists():
-        if recipe_to_data(load_recipe(folder / RECIPE)) != recipe_to_data(recipe):
-            raise ConfigError(f"{folder}: holds a DEM run of another recipe than this study's "
-                              f"{recipe.name}; move the folder away to run the study's case")
-    else:
-        if folder.exists():
+    with folder_lock(folder):
+        if (folder / "state.json").exists():
+            if recipe_to_data(load_recipe(folder / RECIPE)) != recipe_to_data(recipe):
+                raise ConfigError(f"{folder}: holds a DEM run of another recipe than this "
+                                  f"study's {recipe.name}; move the folder away to run the "
+                                  "study's case")
+        else:
             import shutil
 
-            shutil.rmtree(folder)  # a folder without state holds nothing to resume
-        if source is None:
-            prepare_run(recipe, folder)
-        else:
-            fork_stopped(source, folder, STOPPED_SAMPLING)
-    resume_run(folder, np=ranks, progress=progress)
+            for left in folder.iterdir():  # a folder without state holds nothing to resume
+                if left.is_dir() and not left.is_symlink():
+                    shutil.rmtree(left)
+                elif left.name != LOCK:
+                    left.unlink()
+            if source is None:
+                prepare_run(recipe, folder)
+            else:
+                fork_stopped(source, folder, STOPPED_SAMPLING)
+        resume_run(folder, np=ranks, progress=progress)
     return folder.name
 
 
