@@ -164,3 +164,47 @@ def test_counts_and_ranks_are_usage_errors_before_anything_is_created(cli, files
     code, _, err = cli(*[a.format(t=tmp_path) for a in argv])
     assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert sorted(tmp_path.iterdir()) == before
+
+
+SWEEP = "frequency_Hz,amplitude_K,amplitude_std_K,phase_deg\n0.1,{a},0.1,{p}\n1,2.0,0.02,-40\n"
+PAIRS = "detector_V_rms,pyrometer_K\n{v},10\n0.2,{k}\n0.3,30.5\n"
+RECORD = "# frequency_Hz = {f}\ntime_s,detector_V\n0,0\n0.5,{v}\n1,0\n1.5,-0.1\n2,0\n"
+
+
+@pytest.mark.parametrize("name, text, where", [
+    ("sweep.csv", SWEEP.format(a="1e300", p=-10), "amplitude_K"),
+    ("sweep.csv", SWEEP.format(a=5, p=-1e300), "phase_deg"),
+    ("sweep.csv", SWEEP.replace("0.1,{a}", "1e300,{a}").format(a=5, p=-10), "frequency_Hz"),
+    ("pairs.csv", PAIRS.format(v="1e300", k=20), "detector_V_rms"),
+    ("pairs.csv", PAIRS.format(v=0.1, k="1e300"), "pyrometer_K"),
+    ("record.csv", RECORD.format(f=1, v="1e300"), "detector_V"),
+    ("record.csv", RECORD.format(f="1e300", v=0.1), "frequency_Hz"),
+    ("record.csv", RECORD.format(f="true", v=0.1), "frequency_Hz"),
+])
+def test_absurd_numbers_in_data_files_are_refused_naming_the_column(tmp_path, cli, name,
+                                                                    text, where):
+    """A sweep's, detector pairs' or lock-in record's numbers have bounds too: an amplitude
+    of 1e300 K gave NaN fits and warnings, a voltage of 1e300 an OverflowError in lockin, a
+    pyrometer reading of 1e300 K an infinite residual with exit 0."""
+    from granheat.errors import DataError
+    from granheat.mpr.calibration import read_detector_pairs
+    from granheat.mpr.case import case_to_toml
+    from granheat.mpr.lockin import read_time_series
+    from granheat.mpr.presets import paper_case
+    from granheat.mpr.sweep_data import read_sweep
+
+    (tmp_path / "case.toml").write_text(case_to_toml(paper_case("hsp-40-70", 573.15, 0.0)))
+    path = tmp_path / name
+    path.write_text(text)
+    before = sorted(tmp_path.iterdir())
+    reader = {"sweep.csv": read_sweep, "pairs.csv": read_detector_pairs,
+              "record.csv": read_time_series}[name]
+    with pytest.raises(DataError) as exc:
+        reader(path)
+    assert str(path) in str(exc.value) and where in str(exc.value)
+    argv = {"sweep.csv": ["mpr", "fit", path, "--case", tmp_path / "case.toml"],
+            "pairs.csv": ["mpr", "calibrate-detector", path],
+            "record.csv": ["mpr", "lockin", path, "--out", tmp_path / "o.csv"]}[name]
+    code, _, err = cli(*argv)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and where in err
+    assert sorted(tmp_path.iterdir()) == before

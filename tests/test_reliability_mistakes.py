@@ -108,3 +108,11 @@ def test_a_well_constrained_fit_is_identifiable():
     c, data = _sweep(np.geomspace(0.03, 10, 12))
     result = fit_sweep(data, c)
     assert result.identifiable and result.converged, result.message
+
+
+def test_an_empty_velocity_for_a_dem_preset_is_refused(tmp_path, cli):
+    """``dem run demo --velocity ""`` ran the preset at its own velocity (an empty string
+    read as no option)."""
+    code, _, err = cli("dem", "run", "demo", "--velocity", "", "--out", tmp_path / "run")
+    _one_line_exit_2(code, err)
+    assert "--velocity" in err and not (tmp_path / "run").exists()

@@ -4,7 +4,8 @@ A value that passes its reader's sign rule (positive, non-negative or any sign) 
 lie inside a :class:`Bound` on its magnitude: zero passes where the sign rule allows it, a
 non-zero value needs ``low <= |value| <= high``. Every quantity of a recipe, case, design,
 study or material file has the bound of its SI unit (:data:`BY_UNIT`) unless its key names a
-narrower one (the named bounds below). The bounds are wide enough for any granular-flow or
+narrower one (the named bounds below); so has every number of a sweep, detector-pair or
+lock-in CSV. The bounds are wide enough for any granular-flow or
 heat-transfer problem granheat models and narrow enough that no arithmetic on them
 overflows, divides by zero or hands LAMMPS an absurd number. docs/bounds.md prints the
 table; tests/test_bounds.py keeps it equal to this module.
@@ -12,7 +13,7 @@ table; tests/test_bounds.py keeps it equal to this module.
 
 from dataclasses import dataclass
 
-from granheat.errors import ConfigError
+from granheat.errors import ConfigError, GranheatError
 from granheat.units import _unit, echo, registry, to_si
 
 
@@ -25,16 +26,18 @@ class Bound:
     unit: str
     what: str
 
-    def check(self, value: float, where: str, raw=None, unit: str | None = None) -> float:
+    def check(self, value: float, where: str, raw=None, unit: str | None = None,
+              error: type[GranheatError] = ConfigError) -> float:
         """``value`` (in ``unit``, default :attr:`unit`) if its magnitude is in the bound;
-        :class:`ConfigError` naming ``where`` otherwise."""
+        ``error`` (a data file's :class:`~granheat.errors.DataError`, by default
+        :class:`ConfigError`) naming ``where`` otherwise."""
         size = abs(value)
         if unit is not None and unit != self.unit:
             quantity = registry().Quantity(value, _unit(unit))
             size = abs(float(quantity.to(_unit(self.unit)).magnitude))
         if size != 0 and not self.low <= size <= self.high:
             shown = echo(raw) if isinstance(raw, str) else f"{value:g}"
-            raise ConfigError(f"{where}: {shown} is outside the physical bounds of "
+            raise error(f"{where}: {shown} is outside the physical bounds of "
                               f"{self.what} ({self.low:g} to {self.high:g} {self.unit}, "
                               "docs/bounds.md)")
         return value
@@ -74,11 +77,21 @@ DEM_TIME = Bound(1e-6, 1e4, "s", "a DEM time")
 SOLID_DENSITY = Bound(1.0, 1e5, "kg/m3", "a solid or bed density")
 #: a geometric contact's gap tolerance (any small value, up to a millimetre)
 GAP_TOLERANCE = Bound(0.0, 1e-3, "m", "a contact gap tolerance")
+#: a measured temperature amplitude or its uncertainty (sweep and detector-pair CSVs)
+TEMPERATURE_AMPLITUDE = Bound(1e-9, 1e4, "K", "a temperature amplitude")
+#: a measured phase or its uncertainty (sweep CSV), up to ten turns
+PHASE = Bound(0.0, 3600.0, "deg", "a phase")
+#: a detector or reference voltage (detector-pair and lock-in CSVs)
+VOLTAGE = Bound(0.0, 1e4, "V", "a detector voltage")
+#: the time of a sample of a lock-in record, from its start (zero allowed)
+RECORD_TIME = Bound(0.0, 1e8, "s", "a record time")
 
 #: the named bounds, for the docs table
 NAMED = {"MODULUS": MODULUS, "PRESSURE": PRESSURE, "PARTICLE_DIAMETER": PARTICLE_DIAMETER,
          "PARTICLE_DENSITY": PARTICLE_DENSITY, "DEM_TIME": DEM_TIME,
-         "SOLID_DENSITY": SOLID_DENSITY, "GAP_TOLERANCE": GAP_TOLERANCE}
+         "SOLID_DENSITY": SOLID_DENSITY, "GAP_TOLERANCE": GAP_TOLERANCE,
+         "TEMPERATURE_AMPLITUDE": TEMPERATURE_AMPLITUDE, "PHASE": PHASE, "VOLTAGE": VOLTAGE,
+         "RECORD_TIME": RECORD_TIME}
 
 
 def for_unit(unit: str) -> Bound | None:

@@ -19,9 +19,10 @@ def _recipe(source: str, velocity: str | None):
     from granheat.dem.recipe import load_recipe
 
     if source in PRESETS:
-        u = argument(velocity, "m/s", "--velocity", positive=True) if velocity else None
+        u = (argument(velocity, "m/s", "--velocity", positive=True) if velocity is not None
+             else None)
         return preset(source, u)
-    if velocity:
+    if velocity is not None:
         from granheat.errors import ConfigError
 
         raise ConfigError("--velocity applies to presets only; edit flow.velocity in the file")

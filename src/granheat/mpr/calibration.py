@@ -24,6 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from granheat.bounds import TEMPERATURE_AMPLITUDE, VOLTAGE
 from granheat.errors import ConfigError, DataError, FitError
 from granheat.inputs import read_text
 from granheat.mpr.case import Bed, Case, Detector, Layer, Source, Surface, validate
@@ -141,6 +142,9 @@ def read_detector_pairs(path):
             raise DataError(f"{path}: line {number}: not a number") from exc
         if not all(math.isfinite(x) and x > 0 for x in vals):
             raise DataError(f"{path}: line {number}: values must be positive and finite")
+        for name, value in zip(cols, vals, strict=True):
+            (VOLTAGE if name == "detector_V_rms" else TEMPERATURE_AMPLITUDE).check(
+                value, f"{path}: line {number}: {name}", error=DataError)
         rows.append(vals)
     arr = np.array(rows)
     get = {c: arr[:, i] for i, c in enumerate(cols)}

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from granheat.bounds import BY_UNIT, RECORD_TIME, VOLTAGE
 from granheat.errors import DataError
 from granheat.inputs import read_text
 
@@ -214,9 +215,11 @@ def read_time_series(path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, f
             raise DataError(f"{path}: unknown header key {sorted(unknown)[0]!r} "
                             "(known: frequency_Hz)")
         frequency = meta.get("frequency_Hz")
-        if frequency is not None and not (isinstance(frequency, (int, float))
-                                          and frequency > 0):
-            raise DataError(f"{path}: frequency_Hz must be a positive number")
+        if frequency is not None:
+            if (isinstance(frequency, bool) or not isinstance(frequency, (int, float))
+                    or not frequency > 0 or not math.isfinite(frequency)):
+                raise DataError(f"{path}: frequency_Hz must be a positive number")
+            BY_UNIT["Hz"].check(frequency, f"{path}: frequency_Hz", error=DataError)
     body = [(i + 1, ln) for i, ln in enumerate(lines) if ln.strip() and
             not ln.strip().startswith("#")]
     if len(body) < 2:
@@ -241,6 +244,9 @@ def read_time_series(path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, f
             raise DataError(f"{path}: line {number}: not a number") from exc
         if not np.all(np.isfinite(values[j])):
             raise DataError(f"{path}: line {number}: NaN or infinite value")
+        for name, value in zip(cols, values[j], strict=True):
+            (RECORD_TIME if name == "time_s" else VOLTAGE).check(
+                value, f"{path}: line {number}: {name}", error=DataError)
     get = {name: values[:, i] for i, name in enumerate(cols)}
     return (get["time_s"], get["detector_V"], get.get("reference_V"),
             None if frequency is None else float(frequency))

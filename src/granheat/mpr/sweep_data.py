@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from granheat.bounds import BY_UNIT, PHASE, TEMPERATURE_AMPLITUDE
 from granheat.errors import ConfigError, DataError
 from granheat.inputs import read_text
 from granheat.outputs import write_text
@@ -35,6 +36,10 @@ from granheat.tomlconfig import Table
 
 REQUIRED = ("frequency_Hz", "amplitude_K")
 OPTIONAL = ("amplitude_std_K", "phase_deg", "phase_std_deg")
+#: the physical bound of each column (docs/bounds.md)
+COLUMN_BOUNDS = {"frequency_Hz": BY_UNIT["Hz"], "amplitude_K": TEMPERATURE_AMPLITUDE,
+                 "amplitude_std_K": TEMPERATURE_AMPLITUDE, "phase_deg": PHASE,
+                 "phase_std_deg": PHASE}
 COMBINE = ("mean", "keep")
 
 
@@ -213,6 +218,8 @@ def read_sweep(path, *, combine: str = "mean") -> SweepData:
                 if value <= 0:
                     raise DataError(f"{path}: line {number}: {name} must be positive, "
                                     f"got {value}")
+            COLUMN_BOUNDS[name].check(value, f"{path}: line {number}: {name}",
+                                      error=DataError)
             row[name] = value
         rows.append(row)
     if not rows:
