@@ -34,6 +34,15 @@ def test_bad_or_dangerous_strings_are_config_errors(text):
     assert str(exc.value).startswith("key: ")
 
 
+@pytest.mark.parametrize("unit", ["dimensionless", "m"])
+@pytest.mark.parametrize("text", ["", "   "])
+def test_an_empty_string_is_no_quantity(text, unit):
+    """An empty string read as 1 where a dimensionless number was expected (a restitution,
+    an emissivity); found by tests/test_reliability_properties.py."""
+    with pytest.raises(ConfigError, match="^key: an empty string"):
+        to_si(text, unit, "key")
+
+
 @pytest.mark.parametrize("n", [10_000, 100_000, 1_000_000])
 def test_long_strings_answer_at_once_and_echo_little(n):
     for text in ("1" * n + " m", "1 " + "m*" * (n // 2) + "m", "x" * n):

@@ -111,6 +111,9 @@ def to_si(value, unit: str, where: str) -> float:
         if len(value) > MAX_LENGTH:
             raise ConfigError(f"{where}: {echo(value)} is longer than {MAX_LENGTH} characters; "
                               f"expected a number with a unit in {unit}")
+        if not value.strip():
+            raise ConfigError(f"{where}: an empty string; expected a number or a number with a "
+                              f"unit in {unit}")
         result = _parse(value.strip(), unit, where)
         shown = echo(value)
     else:
