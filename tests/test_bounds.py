@@ -208,3 +208,16 @@ def test_absurd_numbers_in_data_files_are_refused_naming_the_column(tmp_path, cl
     code, _, err = cli(*argv)
     assert code == 2 and len(err.strip().splitlines()) == 1 and where in err
     assert sorted(tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize("seed", ["1e300", str(2 ** 40), "-1"])
+def test_a_study_seed_is_an_integer_in_range(tmp_path, seed):
+    """A study's mpr.seed of 1e300 was taken (as a 301-digit integer); found by
+    tests/test_reliability_properties.py."""
+    from granheat.study.config import read_study
+
+    text = (DOCS.parent / "examples" / "study" / "hsp-quick.toml").read_text()
+    path = tmp_path / "study.toml"
+    path.write_text(text.replace("seed = 20240101", f"seed = {seed}"))
+    with pytest.raises(ConfigError, match="mpr.seed: expected an integer"):
+        read_study(path)

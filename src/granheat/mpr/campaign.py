@@ -127,7 +127,7 @@ def read_manifest(path) -> Campaign:
             temperature=t.quantity("temperature", "K", meta.temperature, positive=True),
             velocity=t.quantity("velocity", "m/s", meta.velocity),
             replicate=t.integer("replicate", meta.replicate if meta.replicate is not None
-                                else 1, minimum=0),
+                                else 1, minimum=0, maximum=10 ** 6),
             case=(base / t.string("case")) if t.has("case") else None))
         t.finish()
     top.finish()

@@ -126,7 +126,8 @@ def _metadata(data: dict, where: str) -> SweepMetadata:
         material=t.string("material", None),
         temperature=t.quantity("temperature", "K", None, positive=True),
         velocity=t.quantity("velocity", "m/s", None),
-        replicate=t.integer("replicate", None, minimum=0) if t.has("replicate") else None,
+        replicate=(t.integer("replicate", None, minimum=0, maximum=10 ** 6) if t.has("replicate")
+                   else None),
         date=None if date is None else str(date),
         notes=t.string("notes", None),
     )

@@ -271,7 +271,7 @@ def study_from_table(top: Table, base: Path = Path(".")) -> Study:
         velocities=tuple(m.quantities("velocities", "m/s")),
         replicates=m.integer("replicates", 3, minimum=1, maximum=20),
         noise=m.quantity("noise", "dimensionless", 0.01, positive=True, maximum=0.5),
-        seed=m.integer("seed", 20240101, minimum=0),
+        seed=m.integer("seed", 20240101, minimum=0, maximum=2 ** 32 - 1),
         frequencies=tuple(m.quantities("frequencies", "Hz", list(PAPER_FREQUENCIES),
                                        positive=True, min_length=3)),
         sweeps=tuple(sweeps),
