@@ -208,3 +208,26 @@ def test_a_checkpoint_whose_state_cannot_be_written_removes_its_restart(tmp_path
         run._checkpoint()
     assert sorted(p.name for p in folder.iterdir()) == [RECIPE]
     assert run.state["restart"] is None and run.state["frames"] == 0
+
+
+def test_a_resume_drops_unrecorded_frames_on_a_copy(tmp_path):
+    """Frames beyond state.json's count (a checkpoint cut short after frames.h5 was renamed)
+    are dropped on a copy that is then renamed over frames.h5, not in the file itself: a
+    kill while they are dropped leaves frames.h5 whole."""
+    import numpy as np
+
+    from granheat.dem.run import FRAMES, DemRun
+    from granheat.trajectory import Frame, count_frames, write_frames
+
+    folder = prepare_run(preset("demo"), tmp_path / "run")
+    frames = [Frame(time=k * 1e-3, step=k, ids=np.arange(2), types=np.ones(2, int),
+                    positions=np.zeros((2, 3)), velocities=np.zeros((2, 3)),
+                    radii=np.full(2, 1e-4), box=np.array([[0, 0, 0], [1e-3] * 3], float),
+                    periodic=np.array([True, True, False])) for k in range(3)]
+    write_frames(folder / FRAMES, frames, {"kind": "bed"})
+    (folder / STATE).write_text(json.dumps({"phase": "sample", "step": 1, "frames": 2}))
+    inode = (folder / FRAMES).stat().st_ino
+    DemRun(folder, progress=False)._drop_after_checkpoint()
+    assert count_frames(folder / FRAMES) == 2
+    assert (folder / FRAMES).stat().st_ino != inode  # replaced whole, not edited
+    assert sorted(p.name for p in folder.iterdir()) == [FRAMES, RECIPE, STATE]

@@ -359,12 +359,14 @@ class DemRun:
         if not path.exists():
             return
         keep = self.state["frames"]
-        if count_frames(path) > keep:
+        if count_frames(path) > keep:  # (on a copy, renamed: a kill here loses nothing)
             import h5py
 
-            with h5py.File(path, "a") as h5:
-                for name in sorted(h5["frames"])[keep:]:
-                    del h5["frames"][name]
+            with atomic_path(path) as tmp:
+                shutil.copyfile(path, tmp)
+                with h5py.File(tmp, "a") as h5:
+                    for name in sorted(h5["frames"])[keep:]:
+                        del h5["frames"][name]
 
     # ---- phases --------------------------------------------------------------------------
     def _start(self) -> None:
