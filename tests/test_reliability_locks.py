@@ -231,3 +231,29 @@ def test_a_resume_drops_unrecorded_frames_on_a_copy(tmp_path):
     assert count_frames(folder / FRAMES) == 2
     assert (folder / FRAMES).stat().st_ino != inode  # replaced whole, not edited
     assert sorted(p.name for p in folder.iterdir()) == [FRAMES, RECIPE, STATE]
+
+
+def test_a_fork_whose_checkpoint_goes_while_it_is_copied_leaves_nothing(tmp_path,
+                                                                        monkeypatch):
+    """The source of ``dem stop`` may go on sampling and replace its checkpoint meanwhile:
+    one line, and the new folder is gone."""
+    import shutil
+
+    from granheat.dem import run as dem_run
+    from granheat.errors import ConfigError
+
+    source = prepare_run(preset("demo"), tmp_path / "flow")
+    (source / "checkpoint-0000000010.restart").write_bytes(b"restart")
+    (source / STATE).write_text(json.dumps({"phase": "sample", "step": 10, "frames": 0,
+                                            "restart": "checkpoint-0000000010.restart"}))
+    real = shutil.copyfile
+
+    def replaced(src, dst, *args, **kwargs):
+        if Path(src).name.startswith("checkpoint-"):
+            raise FileNotFoundError(2, "No such file or directory", str(src))
+        return real(src, dst, *args, **kwargs)
+
+    monkeypatch.setattr(dem_run.shutil, "copyfile", replaced)
+    with pytest.raises(ConfigError, match="was replaced while it was copied"):
+        dem_run.fork_stopped(source, tmp_path / "bed")
+    assert not (tmp_path / "bed").exists()
