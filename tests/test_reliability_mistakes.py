@@ -116,3 +116,19 @@ def test_an_empty_velocity_for_a_dem_preset_is_refused(tmp_path, cli):
     code, _, err = cli("dem", "run", "demo", "--velocity", "", "--out", tmp_path / "run")
     _one_line_exit_2(code, err)
     assert "--velocity" in err and not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("command", [["keff", "-T", "300 degC", "--model", "zbs"],
+                                     ["wall-gap", "-T", "300 degC", "--direction", "y"]])
+def test_a_packing_without_spheres_is_refused_at_reading(tmp_path, cli, command):
+    """A packing file with its header and no rows gave 'ZBS: porosity 1.0' (keff) or numpy
+    warnings and 'interior (nan, nan)' (wall-gap); found by
+    tests/test_reliability_properties.py."""
+    path = tmp_path / "bed.csv"
+    write_packing(path, simple_cubic(3, 1e-3, 1e-5, wall_axis=1))
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join(line for line in lines if line.startswith("#") or
+                              line.startswith("x_m")) + "\n")
+    code, _, err = cli(command[0], path, *command[1:])
+    _one_line_exit_2(code, err)
+    assert "bed.csv: no spheres" in err

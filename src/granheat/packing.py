@@ -382,9 +382,11 @@ def _read_csv(path: Path) -> Packing:
 
 
 def _inside(packing: Packing, path) -> Packing:
-    """``packing`` once every sphere is known to lie in its box: along an axis with walls or
-    open ends it must at least touch the box, along a periodic axis its centre may be at most
-    one box length outside (an unwrapped image)."""
+    """``packing`` once it is known to hold a sphere and every sphere to lie in its box:
+    along an axis with walls or open ends it must at least touch the box, along a periodic
+    axis its centre may be at most one box length outside (an unwrapped image)."""
+    if len(packing.radii) == 0:
+        raise DataError(f"{path}: no spheres (a packing needs at least one)")
     size = packing.hi - packing.lo
     reach = np.where(packing.periodic[None, :], size[None, :], packing.radii[:, None])
     outside = (packing.centres < packing.lo - reach) | (packing.centres > packing.hi + reach)
