@@ -1,7 +1,8 @@
 """Generated bad inputs against every reader and command (issue 23): Hypothesis.
 
 Each reader (case, recipe, hx design, study, material and campaign TOML; sweep, detector
-pair and lock-in CSVs; LAMMPS dumps) and the command that reads it get generated bad
+pair, lock-in and packing CSVs; LAMMPS dumps; a DEM run's state.json) and the command that
+reads it get generated bad
 inputs: garbage bytes, non-UTF-8 text, truncated files, unknown keys, values of the wrong
 type, NaN, absurd magnitudes, negative values, unit strings that name no unit, strings over
 the parser's limit. A reader must raise a :class:`~granheat.errors.GranheatError` whose
@@ -79,6 +80,14 @@ def _dump_text(folder: Path) -> str:
     return (folder / "run.dump").read_text()
 
 
+def _packing_text(folder: Path) -> str:
+    from granheat.packing import write_packing
+    from granheat.testing import simple_cubic
+
+    write_packing(folder / "packing.csv", simple_cubic(3, 1e-3, 1e-5, wall_axis=1))
+    return (folder / "packing.csv").read_text()
+
+
 @pytest.fixture(scope="module")
 def valid(tmp_path_factory):
     """A folder of valid inputs, one per reader, and their texts by name."""
@@ -101,6 +110,7 @@ def valid(tmp_path_factory):
                           "0.20,19.9,0.1\n0.30,30.4,0.1\n0.40,39.8,0.1\n")
     texts["record.csv"] = _record_text()
     texts["run.dump"] = _dump_text(folder)
+    texts["packing.csv"] = _packing_text(folder)
     for name, text in texts.items():
         (folder / name).write_text(text)
     # a flowing channel that samples, to stop (dem stop): its recipe, state and checkpoint
@@ -110,6 +120,7 @@ def valid(tmp_path_factory):
         "phase": "sample", "step": 10, "frames": 0, "restart": "checkpoint-0000000010.restart",
         "interval": 100, "solid_fraction": 0.6, "surface": 0.005, "blocks": [],
         "frame_velocity": []}))
+    texts["flow/state.json"] = (flow / "state.json").read_text()
     return _Valid((folder, texts))
 
 
@@ -122,6 +133,7 @@ class _Valid(tuple):
 
 def _readers():
     from granheat.dem.recipe import load_recipe
+    from granheat.dem.state import read_state
     from granheat.hx.design import read_design
     from granheat.materials import read_material
     from granheat.micromechanics.lammps_dump import read_dump
@@ -130,13 +142,15 @@ def _readers():
     from granheat.mpr.case import read_case
     from granheat.mpr.lockin import read_time_series
     from granheat.mpr.sweep_data import read_sweep
+    from granheat.packing import read_packing
     from granheat.study.config import read_study
 
     return {"case.toml": read_case, "recipe.toml": load_recipe, "design.toml": read_design,
             "study.toml": read_study, "material.toml": read_material,
             "campaign.toml": read_manifest, "sweep.csv": read_sweep,
             "pairs.csv": read_detector_pairs, "record.csv": read_time_series,
-            "run.dump": lambda p: list(read_dump(p))}
+            "run.dump": lambda p: list(read_dump(p)), "packing.csv": read_packing,
+            "flow/state.json": read_state}
 
 
 #: the command that reads each input ({f}: the input, {d}: the folder it is in)
@@ -151,9 +165,11 @@ COMMANDS = {
     "pairs.csv": ["mpr", "calibrate-detector", "{f}"],
     "record.csv": ["mpr", "lockin", "{f}", "--out", "{d}/lockin.csv"],
     "run.dump": ["analyze", "{f}", "--out", "{d}/profiles.csv"],
+    "packing.csv": ["keff", "{f}", "-T", "300 degC", "--model", "zbs"],
+    "flow/state.json": ["dem", "resume", "{d}/flow"],
 }
 TOML = [name for name in COMMANDS if name.endswith(".toml")]
-CSV = ["sweep.csv", "pairs.csv", "record.csv"]
+CSV = ["sweep.csv", "pairs.csv", "record.csv", "packing.csv"]
 
 
 # ---------------------------------------------------------------- running and checking
@@ -174,21 +190,21 @@ def _inputs(valid, name: str, content: bytes):
 
 
 def _run(argv, monkeypatch, cwd, engine=None) -> tuple[int, str]:
-    """``granheat ARGV`` in this process, in folder ``cwd``: (exit code, stderr). A DEM run,
-    should a recipe pass, stops before the engine (``engine``, by default an AssertionError,
-    stands in for it); numpy's warnings count as output."""
+    """``granheat ARGV`` in this process, in folder ``cwd``: (exit code, stderr). A DEM run
+    that gets as far as the engine (:meth:`DemRun.run`) stops there (``engine``, by default
+    an AssertionError, stands in for it); numpy's warnings count as output."""
     from granheat.cli import main
     from granheat.dem import run as dem_run
 
-    def no_engine(*args, **kwargs):
-        raise AssertionError("a bad recipe reached the DEM engine")
+    def no_engine(self, *args, **kwargs):
+        raise AssertionError("a bad input reached the DEM engine")
 
     err, out = io.StringIO(), io.StringIO()
     with (warnings.catch_warnings(record=True) as caught,
           contextlib.redirect_stderr(err), contextlib.redirect_stdout(out),
           monkeypatch.context() as patch):
         warnings.simplefilter("always", RuntimeWarning)
-        patch.setattr(dem_run, "resume_run", engine or no_engine)
+        patch.setattr(dem_run.DemRun, "run", engine or no_engine)
         patch.chdir(cwd)  # (an output a command writes by default lands there, and is seen)
         try:
             main([str(a) for a in argv])
@@ -448,8 +464,8 @@ OPTIONS = {
 }
 
 
-def _no_dem(folder, **kwargs):
-    return Path(folder)
+def _no_dem(run, *args, **kwargs):
+    return run
 
 
 @pytest.mark.parametrize("argv, name", [
