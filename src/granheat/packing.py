@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from granheat.bounds import BY_UNIT
 from granheat.errors import DataError
 from granheat.inputs import read_text, readable_file
 from granheat.outputs import atomic_path
@@ -382,12 +383,23 @@ def _read_csv(path: Path) -> Packing:
 
 
 def _inside(packing: Packing, path) -> Packing:
-    """``packing`` once it is known to hold a sphere and every sphere to lie in its box:
-    along an axis with walls or open ends it must at least touch the box, along a periodic
-    axis its centre may be at most one box length outside (an unwrapped image)."""
+    """``packing`` once it is known to hold a sphere, a box within the bounds of a length,
+    no sphere wider than the box and every sphere in its box: along an axis with walls or
+    open ends it must at least touch the box, along a periodic axis its centre may be at
+    most one box length outside (an unwrapped image)."""
     if len(packing.radii) == 0:
         raise DataError(f"{path}: no spheres (a packing needs at least one)")
+    length = BY_UNIT["m"]
+    reach = float(np.max(np.abs(np.concatenate([packing.lo, packing.hi]))))
+    if reach > length.high:
+        raise DataError(f"{path}: the box reaches {reach:g} m, beyond the bounds of a length "
+                        f"(up to {length.high:g} m, docs/bounds.md)")
     size = packing.hi - packing.lo
+    big = int(np.argmax(packing.radii))
+    length.check(float(packing.radii[big]), f"{path}: sphere {big}: radius_m", error=DataError)
+    if 2 * packing.radii[big] > size.min():
+        raise DataError(f"{path}: sphere {big} (radius {packing.radii[big]:g} m) is wider than "
+                        f"its box ({size.min():g} m across)")
     reach = np.where(packing.periodic[None, :], size[None, :], packing.radii[:, None])
     outside = (packing.centres < packing.lo - reach) | (packing.centres > packing.hi + reach)
     if np.any(outside):
