@@ -108,3 +108,44 @@ def test_a_well_constrained_fit_is_identifiable():
     c, data = _sweep(np.geomspace(0.03, 10, 12))
     result = fit_sweep(data, c)
     assert result.identifiable and result.converged, result.message
+
+
+def test_an_empty_velocity_for_a_dem_preset_is_refused(tmp_path, cli):
+    """``dem run demo --velocity ""`` ran the preset at its own velocity (an empty string
+    read as no option)."""
+    code, _, err = cli("dem", "run", "demo", "--velocity", "", "--out", tmp_path / "run")
+    _one_line_exit_2(code, err)
+    assert "--velocity" in err and not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("command", [["keff", "-T", "300 degC", "--model", "zbs"],
+                                     ["wall-gap", "-T", "300 degC", "--direction", "y"]])
+def test_a_packing_without_spheres_is_refused_at_reading(tmp_path, cli, command):
+    """A packing file with its header and no rows gave 'ZBS: porosity 1.0' (keff) or numpy
+    warnings and 'interior (nan, nan)' (wall-gap); found by
+    tests/test_reliability_properties.py."""
+    path = tmp_path / "bed.csv"
+    write_packing(path, simple_cubic(3, 1e-3, 1e-5, wall_axis=1))
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join(line for line in lines if line.startswith("#") or
+                              line.startswith("x_m")) + "\n")
+    code, _, err = cli(command[0], path, *command[1:])
+    _one_line_exit_2(code, err)
+    assert "bed.csv: no spheres" in err
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda text: text.replace(",0.001\n", ",1e300\n", 1), "radius_m: 1e+300 is outside"),
+    (lambda text: text.replace(",0.001\n", ",0.05\n", 1), "is wider than its box"),
+    (lambda text: text.replace("# box_hi_m = 0.0059699999999999996",
+                               "# box_hi_m = 1e300"), "the box reaches 1e+300 m"),
+])
+def test_a_packing_with_an_absurd_sphere_or_box_is_refused(tmp_path, cli, edit, message):
+    """A sphere of radius 1e300 m passed the reader (its reach kept it 'inside' the box);
+    found by tests/test_reliability_properties.py."""
+    path = tmp_path / "bed.csv"
+    write_packing(path, simple_cubic(3, 1e-3, 1e-5, wall_axis=1))
+    path.write_text(edit(path.read_text()))
+    code, _, err = cli("keff", path, "-T", "300 degC", "--model", "zbs")
+    _one_line_exit_2(code, err)
+    assert message in err

@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from granheat.bounds import BY_UNIT, PHASE, TEMPERATURE_AMPLITUDE
 from granheat.errors import ConfigError, DataError
 from granheat.inputs import read_text
 from granheat.outputs import write_text
@@ -318,6 +319,10 @@ def _convert(found: dict, where: str, detector_calibration) -> dict:
     out.pop("x", None)
     out.pop("y", None)
     volts = sorted({q for q in volts if q in out})
+    for quantity, values in out.items():
+        if quantity in volts:  # checked as a temperature after the calibration, below
+            continue
+        _check_bounds(quantity, values, found, where)
     if volts and detector_calibration is None:
         raise DataError(f"{where}: {', '.join(volts)} in volts (a detector reading): give the "
                         "detector calibration (--detector-calibration, the JSON of granheat "
@@ -338,7 +343,29 @@ def _convert(found: dict, where: str, detector_calibration) -> dict:
             row = found.get("amplitude", found.get("x"))[0].row(bad[0])
             raise DataError(f"{where}: {row}: the detector calibration gives |theta_s| = "
                             f"{out['amplitude'][bad[0]]:.4g} K <= 0")
+        for quantity in volts:
+            _check_bounds(quantity, out[quantity], found, where)
     return out
+
+
+#: the physical bound of each quantity of a sweep (docs/bounds.md)
+QUANTITY_BOUNDS = {"frequency": BY_UNIT["Hz"], "amplitude": TEMPERATURE_AMPLITUDE,
+                   "amplitude_std": TEMPERATURE_AMPLITUDE, "phase": PHASE,
+                   "phase_std": PHASE}
+
+
+def _check_bounds(quantity: str, values, found: dict, where: str) -> None:
+    """Every SI value of ``quantity`` inside its :data:`QUANTITY_BOUNDS` (DataError naming
+    the row and column otherwise)."""
+    bound = QUANTITY_BOUNDS.get(quantity)
+    if bound is None:
+        return
+    col = found.get(quantity, found.get("x", (None,)))[0]
+    for i, value in enumerate(values):
+        row = col.row(i) if col is not None else "a row"
+        name = col.header if quantity in found else quantity
+        bound.check(float(value), f"{where}: {row}: {name}", unit=SI[quantity],
+                    error=DataError)
 
 
 def _metadata(data: dict, where: str) -> SweepMetadata:
