@@ -18,6 +18,10 @@ def reproduce(
                                  "so far into OUT/interim/ (the study may be running)."),
     status: bool = typer.Option(False, "--status", help="Print where the study in OUT stands "
                                 "(steps, time left, each DEM case) and run nothing."),
+    executor: str = typer.Option("local", help="Where the DEM cases run: 'local' (worker "
+                                 "processes here) or 'parsl' (Parsl tasks, --config)."),
+    config: Path = typer.Option(None, "--config", help="CLUSTER.toml of --executor parsl "
+                                "(docs/examples/cluster/)."),
 ):
     """Run a study end to end and write report.html plus the CSV behind every figure."""
     from granheat.errors import ConfigError
@@ -41,7 +45,9 @@ def reproduce(
         text += "\n(--quick: reduced version)\n"
     if interim and status:
         raise ConfigError("give --interim or --status, not both")
-    run = StudyRun(study, out, workers=workers, ranks=np_ranks, inputs_text=text)
+    cluster = _cluster(executor, config, runs=not (status or interim))
+    run = StudyRun(study, out, workers=workers, ranks=np_ranks, inputs_text=text,
+                   cluster=cluster)
     if status:
         run.status(log=typer.echo)
         return
@@ -51,3 +57,30 @@ def reproduce(
         return
     run.run(log=typer.echo)
     typer.echo(f"report: {out / 'report.html'} ({run.total_seconds:.0f} s)")
+
+
+def _cluster(executor: str, config: Path | None, runs: bool):
+    """The :class:`granheat.study.cluster.Cluster` of ``--executor parsl --config FILE``, or
+    None for the local executor. Parsl must be installed where the study ``runs``, not
+    where ``--status`` or ``--interim`` read its folders."""
+    from granheat.errors import ConfigError
+
+    if executor not in ("local", "parsl"):
+        raise ConfigError(f"--executor: expected 'local' or 'parsl', got {executor!r}")
+    if executor == "local":
+        if config is not None:
+            raise ConfigError("--config applies to --executor parsl only")
+        return None
+    if config is None:
+        raise ConfigError("--executor parsl needs --config CLUSTER.toml "
+                          "(examples in docs/examples/cluster/)")
+    from granheat.study.cluster import parsl_missing, read_cluster
+
+    cluster = read_cluster(config)
+    if not runs:
+        return cluster
+    try:
+        import parsl  # noqa: F401
+    except ImportError:
+        raise parsl_missing() from None
+    return cluster

@@ -77,6 +77,19 @@ def estimated_steps(recipe: Recipe, forked: bool = False) -> int:
     return round(seconds / pl.timestep)
 
 
+#: The fewest particles per MPI rank at which a run is assumed to go faster with more ranks:
+#: LAMMPS's granular chute benchmark (32 000 spheres) ran at 86 % parallel efficiency on 4
+#: ranks (8 000 each), as granheat's paper channel did on 2 (24 500 each); below that no
+#: measurement here backs a speed-up. See docs/performance.md, "On a cluster".
+MIN_ATOMS_PER_RANK = 8000
+
+
+def useful_ranks(recipe: Recipe, ranks: int) -> int:
+    """The ranks of ``ranks`` that the estimate lets speed a run up: at most one per
+    :data:`MIN_ATOMS_PER_RANK` particles, at least 1."""
+    return max(1, min(ranks, deck.plan(recipe).n_particles // MIN_ATOMS_PER_RANK))
+
+
 def estimate_run_time(recipe: Recipe, ranks: int = 1,
                       atom_steps_per_second: float = ATOM_STEPS_PER_SECOND,
                       steps: int | None = None) -> float:

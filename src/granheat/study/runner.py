@@ -56,18 +56,21 @@ def _find_own_materials(files) -> None:
 class StudyRun:
     """A study being run into ``folder``: ``run()`` executes the steps not yet done and
     returns self; ``timings`` holds the seconds each step took (from its record).
-    ``workers`` parallel processes fit the sweeps; each DEM run uses ``ranks`` MPI ranks."""
+    ``workers`` parallel processes fit the sweeps; each DEM run uses ``ranks`` MPI ranks,
+    or, with a ``cluster`` (:class:`granheat.study.cluster.Cluster`), runs as a Parsl task
+    there."""
 
     STEPS = ("mpr", "dem", "micromechanics", "conduction", "comparison", "report")
 
     def __init__(self, study: Study, folder, *, workers: int = 2, ranks: int = 1,
-                 progress: bool = True, inputs_text: str | None = None):
+                 progress: bool = True, inputs_text: str | None = None, cluster=None):
         self.study = study
         self.folder = Path(folder)
         if study.material_files:  # found by name here and in the processes the steps start
             _find_own_materials(study.material_files)
         self.workers = workers
         self.ranks = ranks
+        self.cluster = cluster
         self.progress = progress
         self.inputs_text = inputs_text or json.dumps(asdict(study), indent=2, default=str)
         self.key = fingerprint(study)
@@ -98,7 +101,8 @@ class StudyRun:
         self.folder.mkdir(parents=True, exist_ok=True)
         write_text(self.folder / "inputs.txt", self.inputs_text)
         log(f"study {self.study.name!r} -> {self.folder}")
-        log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder))
+        log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder,
+                                self.cluster))
         for step in self.STEPS:
             self._step(step, log)
         return self
@@ -132,7 +136,8 @@ class StudyRun:
         for step in self.STEPS:
             log(f"  {step}: " + (f"done ({self.timings[step]:.1f} s)" if self.done(step)
                                  else "not done"))
-        log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder))
+        log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder,
+                                self.cluster))
         for _, _, name in self.dem_cases:
             folder = self.folder / "dem" / name
             log(status_text(folder) if (folder / RECIPE).is_file()
@@ -165,7 +170,8 @@ class StudyRun:
             os.symlink((self.folder / "dem" / name).resolve(), tmp / "dem" / name)
         write_text(tmp / "inputs.txt", self.inputs_text)
         part = StudyRun(self.study, tmp, workers=self.workers, ranks=self.ranks,
-                        progress=self.progress, inputs_text=self.inputs_text)
+                        progress=self.progress, inputs_text=self.inputs_text,
+                        cluster=self.cluster)
         part.dem_cases = finished
         missing = [c[2] for c in self.dem_cases if c not in finished]
         part.interim_note = (f"INTERIM report: {len(finished)} of {len(self.dem_cases)} DEM "

@@ -81,46 +81,64 @@ def dem_recipe(study, particles: str, velocity: float):
     return recipe_from_dict(data, name=f"{family}-{particles}-{velocity * 1e3:g}mm_s")
 
 
-def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None) -> dict:
+def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None,
+                     cluster=None) -> dict:
     """Estimated wall time [s] of a study: ``total``, the DEM part ``dem`` and its one-rank
     ``serial`` sum, and ``fits``. The DEM runs go one after another on ``ranks`` MPI ranks
     each (ideal scaling), or with one rank each ``workers`` of them side by side, as
     :func:`step_dem` runs them (the stationary case only from where its flowing source
-    stops, :func:`stop_source`); a fit takes about 0.5 s. With the study's output
-    ``folder``, the runs it holds count with the time they have left
-    (:func:`granheat.dem.status.remaining_run_time`; ``dem_done`` of them are done)."""
-    from granheat.dem.presets import estimate_run_time, estimated_steps
+    stops, :func:`stop_source`); a fit takes about 0.5 s. On a ``cluster``
+    (:class:`granheat.study.cluster.Cluster`) its ``parallel_cases`` run side by side on
+    its ``ranks_per_case`` each, as far as a case's particles keep them busy
+    (:func:`granheat.dem.presets.useful_ranks`), and a stationary case after its source.
+    With the study's output ``folder``, the runs it holds count with the time they have
+    left (:func:`granheat.dem.status.remaining_run_time`; ``dem_done`` of them are done)."""
+    from granheat.dem.presets import estimate_run_time, estimated_steps, useful_ranks
     from granheat.dem.run import RECIPE
     from granheat.dem.status import remaining_run_time
 
     n_fits = len(study.particles) * len(study.mpr.temperatures) * len(study.mpr.velocities)
     n_fits *= study.mpr.replicates
-    runs = []
+    runs, chains = [], {}
     for p, u, name in dem_runs(study):
         run_folder = Path(folder) / "dem" / name if folder is not None else None
         started = run_folder is not None and (run_folder / RECIPE).is_file()
         recipe = dem_recipe(study, p, u)
         forked = u == 0.0 and stop_source(study, p) is not None
-        runs.append(remaining_run_time(run_folder) if started else
-                    estimate_run_time(recipe, steps=estimated_steps(recipe, forked=forked)))
+        each = 1 if cluster is None else useful_ranks(recipe, cluster.ranks_per_case)
+        runs.append((remaining_run_time(run_folder) if started else
+                     estimate_run_time(recipe, steps=estimated_steps(recipe, forked=forked)))
+                    / each)
+        chain = stop_source(study, p) if forked else name  # a fork runs after its source
+        chains[chain] = chains.get(chain, 0.0) + runs[-1]
     serial = sum(runs)
-    side = 1 if ranks > 1 else max(1, min(workers, len(runs)))
-    dem = serial / ranks if ranks > 1 else max(serial / side, max(runs, default=0.0))
+    if cluster is not None:
+        side = max(1, min(cluster.parallel_cases, len(chains)))
+        dem = max(serial / side, max(chains.values(), default=0.0))
+    else:
+        side = 1 if ranks > 1 else max(1, min(workers, len(runs)))
+        dem = serial / ranks if ranks > 1 else max(serial / side, max(runs, default=0.0))
     return {"total": 0.5 * n_fits + dem + 30, "dem": dem, "serial": serial,
             "fits": n_fits, "dem_runs": len(runs), "dem_done": runs.count(0.0),
             "side_by_side": side}
 
 
-def estimate_text(study, ranks: int = 1, workers: int = 1, folder=None) -> str:
+def estimate_text(study, ranks: int = 1, workers: int = 1, folder=None, cluster=None) -> str:
     """The study's estimated run time (:func:`estimate_seconds`), printed before it starts
     or resumes (then the time left)."""
-    e = estimate_seconds(study, ranks, workers, folder)
-    how = f"{ranks} ranks each" if ranks > 1 else f"{e['side_by_side']} side by side"
+    e = estimate_seconds(study, ranks, workers, folder, cluster)
+    if cluster is not None:
+        how = (f"{e['side_by_side']} side by side on up to {cluster.ranks_per_case} ranks "
+               f"each ({cluster.provider})")
+        one = "the ranks it uses"
+    else:
+        how = f"{ranks} ranks each" if ranks > 1 else f"{e['side_by_side']} side by side"
+        one = "one rank"
     left = " left" if folder is not None and (Path(folder) / "dem").is_dir() else ""
     done = f", {e['dem_done']} done" if left else ""
     finish = time.strftime("%Y-%m-%d %H:%M %Z", time.localtime(time.time() + e["total"]))
     return (f"estimated run time{left}: {e['total'] / 60:.0f} min ({e['fits']} fits; "
-            f"{e['dem_runs']} DEM runs{done}, {e['serial'] / 60:.0f} min on one rank, about "
+            f"{e['dem_runs']} DEM runs{done}, {e['serial'] / 60:.0f} min on {one}, about "
             f"{e['dem'] / 60:.0f} min with {how}); done about {finish} if run without a "
             "break")
 
@@ -205,29 +223,37 @@ def _figs9(run, summary) -> None:
 
 # --------------------------------------------------------------------------- DEM
 
-def _dem_case(job) -> str:
-    """Run (or resume from its checkpoints) one DEM case; returns its folder name. A
-    top-level function so that it can run in a worker process. A stationary case with a
-    ``source`` folder is forked from the source's last checkpoint (which must be done). A
-    folder holding a run of another recipe (made by an older granheat, or by hand) is
-    refused, not mixed in."""
+def prepare_case(recipe, folder: Path, source: Path | None) -> None:
+    """Make ``folder`` ready to run (or resume) one DEM case of a study: a folder with a
+    state is kept as it is (its run resumes from its checkpoint); otherwise the folder is
+    set up anew, from ``recipe`` or, for a stationary case with a ``source`` folder, forked
+    from the source's last checkpoint (which must be done). A folder holding a run of
+    another recipe (made by an older granheat, or by hand) is refused, not mixed in."""
     from granheat.dem.recipe import load_recipe, recipe_to_data
-    from granheat.dem.run import RECIPE, fork_stopped, prepare_run, resume_run
+    from granheat.dem.run import RECIPE, fork_stopped, prepare_run
 
-    recipe, folder, ranks, progress, source = job
     if (folder / "state.json").exists():
         if recipe_to_data(load_recipe(folder / RECIPE)) != recipe_to_data(recipe):
             raise ConfigError(f"{folder}: holds a DEM run of another recipe than this study's "
                               f"{recipe.name}; move the folder away to run the study's case")
-    else:
-        if folder.exists():
-            import shutil
+        return
+    if folder.exists():
+        import shutil
 
-            shutil.rmtree(folder)  # a folder without state holds nothing to resume
-        if source is None:
-            prepare_run(recipe, folder)
-        else:
-            fork_stopped(source, folder, STOPPED_SAMPLING)
+        shutil.rmtree(folder)  # a folder without state holds nothing to resume
+    if source is None:
+        prepare_run(recipe, folder)
+    else:
+        fork_stopped(source, folder, STOPPED_SAMPLING)
+
+
+def _dem_case(job) -> str:
+    """Run (or resume from its checkpoints) one DEM case (:func:`prepare_case`); returns its
+    folder name. A top-level function so that it can run in a worker process."""
+    from granheat.dem.run import resume_run
+
+    recipe, folder, ranks, progress, source = job
+    prepare_case(recipe, folder, source)
     resume_run(folder, np=ranks, progress=progress)
     return folder.name
 
@@ -245,6 +271,9 @@ def step_dem(run) -> None:
         job = (dem_recipe(run.study, p, u), dem / name, run.ranks, run.progress,
                None if source is None else dem / source)
         (forks if source is not None else jobs).append(job)
+    if run.cluster is not None:
+        _on_cluster(run, jobs + forks)
+        return
     parallel = min(run.workers, len(jobs)) if run.ranks == 1 else 1
     if parallel <= 1:
         after = {fork[4]: fork for fork in forks}  # source folder -> its stationary case
@@ -267,6 +296,28 @@ def step_dem(run) -> None:
     if failed:
         raise EngineError(f"{len(failed)} of {len(jobs) + len(forks)} DEM cases did not "
                           "finish (the others did; fix and run the study again to resume): "
+                          + "; ".join(f"{f.name}: {m}" for f, m in failed.items()))
+
+
+def _on_cluster(run, jobs) -> None:
+    """The DEM cases as Parsl tasks on ``run.cluster``
+    (:class:`granheat.study.cluster.ParslCases`, Parsl's files in ``parsl/``), shown as
+    the side-by-side cases are."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from granheat.study.cluster import ParslCases, wait_message
+
+    cases = [(job[0], job[1], job[4]) for job in jobs]
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), TextColumn("{task.fields[left]}"),
+                  disable=not run.progress) as bar:
+        watch = _CaseWatch(run, bar, len(cases))
+        watch.say(wait_message(run.cluster))
+        failed = ParslCases(run.cluster, run.folder / "parsl", WATCH_SECONDS).run(
+            cases, watch)
+    if failed:
+        raise EngineError(f"{len(failed)} of {len(cases)} DEM cases did not finish (the "
+                          "others did; fix and run the study again to resume): "
                           + "; ".join(f"{f.name}: {m}" for f, m in failed.items()))
 
 
@@ -330,7 +381,7 @@ class _CaseWatch:
         self.total = bar.add_task("DEM cases", total=n_cases, left=self._left())
         self.cases: dict = {}   # folder -> (task, last phase)
 
-    def _say(self, text: str) -> None:
+    def say(self, text: str) -> None:
         if self.run.progress:
             self.bar.console.print(text)
 
@@ -349,7 +400,7 @@ class _CaseWatch:
             task, phase = self.cases[folder]
             self.bar.update(task, description=name, completed=done, total=done + left)
             if st["phase"] != phase:
-                self._say(f"{time.strftime('%H:%M')} {folder.name}: {st['phase']}, step "
+                self.say(f"{time.strftime('%H:%M')} {folder.name}: {st['phase']}, step "
                           f"{done}, frames {st['frames']}/{st['frames_wanted']}; DEM "
                           f"{self._left()}")
                 self.cases[folder] = (task, st["phase"])
@@ -358,7 +409,7 @@ class _CaseWatch:
     def _left(self) -> str:
         try:
             dem = estimate_seconds(self.run.study, self.run.ranks, self.run.workers,
-                                   self.run.folder)["dem"]
+                                   self.run.folder, self.run.cluster)["dem"]
         except (ConfigError, OSError):  # a case folder being set up: no estimate this time
             return "time left not known yet"
         left = f"{dem / 3600:.1f} h" if dem >= 7200 else f"{dem / 60:.0f} min"
@@ -368,7 +419,7 @@ class _CaseWatch:
         if folder in self.cases:
             self.bar.remove_task(self.cases.pop(folder)[0])
         self.bar.advance(self.total)
-        self._say(f"{time.strftime('%H:%M')} {folder.name}: {outcome}")
+        self.say(f"{time.strftime('%H:%M')} {folder.name}: {outcome}")
 
 
 # --------------------------------------------------------------------------- micromechanics

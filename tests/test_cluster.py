@@ -1,0 +1,249 @@
+"""The study's DEM cases on a cluster through Parsl (issue 26): CLUSTER.toml, the example
+files, and the executor on the real engine (HighThroughputExecutor with a LocalProvider:
+real interchange and worker processes, each case under ``mpirun -np 1``), with a worker
+killed mid-case and retried."""
+
+import json
+import os
+import shlex
+import shutil
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granheat.errors import ConfigError
+from granheat.study.cluster import read_cluster
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "docs" / "examples" / "cluster"
+
+
+def _write(tmp_path, text, name="cluster.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("text, key", [
+    ('provider = "slurm"\npartitoin = "x"\n', "partitoin"),
+    ('provider = "lsf"\n', "provider"),
+    ('provider = "slurm"\nranks_per_case = "8"\n', "ranks_per_case"),
+    ('provider = "slurm"\nranks_per_case = 0\n', "ranks_per_case"),
+    ('provider = "slurm"\nwalltime = "12h"\n', "walltime"),
+    ('provider = "slurm"\nwalltime = 3600\n', "walltime"),
+    ('provider = "slurm"\npartition = "x; rm -rf ~"\n', "partition"),
+    ('provider = "slurm"\naccount = "$(id)"\n', "account"),
+    ('provider = "slurm"\nlauncher = "aprun"\n', "launcher"),
+    ('provider = "slurm"\nnodes_per_case = 4\nranks_per_case = 2\n', "ranks_per_case"),
+    ('provider = "local"\nnodes_per_case = 2\nranks_per_case = 2\n', "nodes_per_case"),
+    ('provider = "slurm"\nworker_init = "module load x"\n', "worker_init"),
+    ('provider = "slurm"\nworker_init = ["module load \'x"]\n', "worker_init"),
+    ('provider = "slurm"\npython = "python3"\n', "python"),
+    ('provider = "slurm"\nmax_retries = -1\n', "max_retries"),
+])
+def test_a_bad_cluster_file_names_file_and_key(tmp_path, text, key):
+    path = _write(tmp_path, text)
+    with pytest.raises(ConfigError) as err:
+        read_cluster(path)
+    assert str(path) in str(err.value) and key in str(err.value)
+
+
+def test_the_command_line_refuses_a_bad_cluster_file_in_one_line(cli, tmp_path):
+    path = _write(tmp_path, 'provider = "slurm"\nwalltime = "1 day"\n')
+    out = tmp_path / "study"
+    code, _, err = cli("reproduce", "--preset", "quick", "--out", out, "--executor", "parsl",
+                       "--config", path)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert f"{path}: walltime" in err and not out.exists()
+    code, _, err = cli("reproduce", "--preset", "quick", "--out", out, "--executor", "parsl")
+    assert code == 2 and "--config" in err and not out.exists()
+
+
+def test_shell_syntax_in_the_file_reaches_no_shell_unquoted(tmp_path):
+    cluster = read_cluster(_write(tmp_path, 'provider = "slurm"\nworker_init = '
+                                  '["module load lammps; touch /tmp/x", "echo $HOME"]\n'))
+    lines = cluster.worker_init_text().splitlines()
+    assert lines[1:] == ["module load 'lammps;' touch /tmp/x", "echo '$HOME'"]
+    assert [shlex.split(line) for line in lines[1:]] == [list(c) for c in cluster.worker_init]
+    assert cluster.launch_words() == ["srun", "--nodes", "1", "--ntasks", "1"]
+
+
+@pytest.mark.parametrize("name", ["slurm", "pbs", "local"])
+def test_the_example_cluster_files_build_their_providers(name, tmp_path):
+    """Each example parses, and its Parsl provider and configuration are built (nothing is
+    submitted: the objects only)."""
+    pytest.importorskip("parsl")
+    from parsl.providers import LocalProvider, PBSProProvider, SlurmProvider
+
+    cluster = read_cluster(EXAMPLES / f"{name}.toml")
+    provider = cluster.provider_object()
+    expected = {"slurm": SlurmProvider, "pbs": PBSProProvider, "local": LocalProvider}[name]
+    assert isinstance(provider, expected)
+    if name != "local":
+        assert provider.walltime == cluster.walltime == "12:00:00"
+        assert provider.nodes_per_block == cluster.nodes_per_case
+        assert provider.max_blocks == cluster.parallel_cases == 10
+        assert "source /home/me/granheat-venv/bin/activate" in provider.worker_init
+    if name == "slurm":
+        assert (provider.partition, provider.account) == ("compute", "my-project")
+    if name == "pbs":
+        assert (provider.queue, provider.account) == ("workq", "my-project")
+        assert provider.cpus_per_node == 8
+    config = cluster.parsl_config(tmp_path / "runinfo")
+    assert config.retries == cluster.max_retries
+    assert config.executors[0].provider is not None
+
+
+def test_the_estimate_on_a_cluster_runs_the_cases_side_by_side(tmp_path, monkeypatch):
+    """Each case on the ranks its particles keep busy (all 4 here, with one particle a rank
+    enough), the stationary case after its source, the chains side by side: the longest
+    chain sets the DEM time. (The quick study: planning the paper's channels takes 2 s
+    each.)"""
+    from granheat.dem import presets
+    from granheat.study.config import preset_study
+    from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds, stop_source
+
+    monkeypatch.setattr(presets, "MIN_ATOMS_PER_RANK", 1)
+    study = preset_study("quick")
+    cluster = read_cluster(_write(tmp_path, 'provider = "slurm"\nranks_per_case = 4\n'
+                                  'nodes_per_case = 2\nparallel_cases = 10\n'))
+    here = estimate_seconds(study, workers=1)
+    there = estimate_seconds(study, cluster=cluster)
+    assert there["serial"] == pytest.approx(here["serial"] / 4)
+    chains = {}
+    for p, u, name in dem_runs(study):
+        r = dem_recipe(study, p, u)
+        forked = u == 0.0 and stop_source(study, p) is not None
+        key = stop_source(study, p) if forked else name
+        chains[key] = chains.get(key, 0.0) + presets.estimate_run_time(
+            r, steps=presets.estimated_steps(r, forked=forked)) / 4
+    assert len(chains) < len(dem_runs(study))  # a stationary case waits for its source
+    assert there["dem"] == pytest.approx(max(chains.values()))
+    assert there["side_by_side"] == len(chains)
+
+
+TINY_BED = {"kind": "bed", "seed": 3,
+            "geometry": {"width_dp": 4, "depth_dp": 4, "height_dp": 5},
+            "stiffness": {"modulus_factor": 1e-5},
+            "sampling": {"settle_energy": 1e-5, "frames": 6, "interval": 0.002,
+                         "checkpoint_frames": 1}}
+TINY_CHANNEL = {"kind": "channel", "seed": 2,
+                "geometry": {"width_dp": 5, "depth_dp": 5, "height_dp": 14},
+                "stiffness": {"modulus_factor": 1e-5}, "flow": {"velocity": "20 mm/s"},
+                "sampling": {"block_time": 0.03, "window": 4, "max_transient_time": 1.0,
+                             "frames": 3, "interval": 0.01, "checkpoint_frames": 3}}
+
+
+def _kill_worker_when(folder: Path, frames: int, timeout: float, killed: list) -> None:
+    """SIGKILL the Parsl worker process running the case in ``folder`` and the case's
+    processes below it (mpirun, its proxy, the rank: what a walltime kill or a lost node
+    does to them) once the case has checkpointed ``frames`` frames."""
+    import psutil
+
+    state = folder / "state.json"
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        try:
+            if json.loads(state.read_text())["frames"] >= frames:
+                break
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.05)
+    else:
+        return
+    for proc in psutil.process_iter(["cmdline"]):
+        cmd = proc.info["cmdline"] or []
+        if "granheat.dem.run" in cmd and str(folder) in cmd:
+            worker = proc
+            while worker.parent() is not None and not any(
+                    "process_worker_pool" in w for w in worker.parent().cmdline()):
+                worker = worker.parent()
+            tree = [worker] + worker.children(recursive=True)
+            for p in tree:
+                p.send_signal(signal.SIGKILL)
+            killed.append(json.loads(state.read_text())["frames"])
+            return
+
+
+@pytest.mark.slow
+def test_parsl_runs_cases_and_a_fork_and_retries_a_killed_worker(tmp_path):
+    """Two cases side by side through a HighThroughputExecutor on this machine, each under
+    ``mpirun -np 1``: a tiny channel, whose stopped fork starts when it is done, and a tiny
+    bed whose worker is killed after its second checkpointed frame. The bed's task is
+    retried, resumes from its checkpoint, and its frames equal those of an uninterrupted
+    run to the last bit; a second run of the same cases submits none of them."""
+    pytest.importorskip("parsl")
+    pytest.importorskip("psutil")
+    pytest.importorskip("lammps")
+    from granheat.dem.recipe import recipe_from_dict
+    from granheat.dem.run import run_recipe
+    from granheat.study.cluster import ParslCases
+    from granheat.study.steps import STOPPED_SAMPLING
+    from granheat.trajectory import read_frames
+
+    shutil.copy(EXAMPLES / "local.toml", tmp_path / "local.toml")
+    cluster = read_cluster(tmp_path / "local.toml")
+    bed, channel = recipe_from_dict(TINY_BED), recipe_from_dict(TINY_CHANNEL)
+    dem = tmp_path / "dem"
+    cases = [(channel, dem / "channel", None), (bed, dem / "bed", None),
+             (recipe_from_dict({**TINY_CHANNEL, "flow": {"velocity": "20 mm/s", "stop": True},
+                                "sampling": {**TINY_CHANNEL["sampling"], **STOPPED_SAMPLING}},
+                               name="channel-stopped"), dem / "stopped", dem / "channel")]
+    killed: list = []
+    killer = threading.Thread(target=_kill_worker_when, args=(dem / "bed", 2, 120, killed),
+                              daemon=True)
+    killer.start()
+    failed = ParslCases(cluster, tmp_path / "parsl", poll=1.0).run(cases)
+    killer.join(1)
+    assert failed == {}
+    assert killed and killed[0] < 6  # killed mid-case, then retried
+    reference = run_recipe(bed, tmp_path / "reference", progress=False)
+    a = list(read_frames(reference / "frames.h5"))
+    b = list(read_frames(dem / "bed" / "frames.h5"))
+    assert [f.step for f in b] == [f.step for f in a]
+    for fa, fb in zip(a, b, strict=True):
+        for name in ("positions", "velocities", "angular_velocities", "radii", "ids"):
+            assert np.array_equal(getattr(fa, name), getattr(fb, name)), name
+    source = json.loads((dem / "channel" / "state.json").read_text())
+    fork = json.loads((dem / "stopped" / "state.json").read_text())
+    assert source["phase"] == fork["phase"] == "done"
+    assert fork["forked_from"]["run"] == str((dem / "channel").resolve())
+    # the fork started from the source's last checkpoint: its source had finished
+    assert fork["forked_from"]["step"] == source["step"]
+    # a driver started again finds every case done and submits nothing
+    before = {p: p.stat().st_mtime_ns for p in dem.rglob("state.json")}
+    assert ParslCases(cluster, tmp_path / "parsl", poll=1.0).run(cases) == {}
+    assert {p: p.stat().st_mtime_ns for p in dem.rglob("state.json")} == before
+
+
+SLURM = shutil.which("slurmctld") and shutil.which("sbatch")
+
+
+@pytest.mark.skipif(not SLURM or not os.environ.get("GRANHEAT_SLURM_TEST"),
+                    reason="opt-in: a running slurmctld/slurmd on localhost and "
+                           "GRANHEAT_SLURM_TEST=1 (docs/reproduce.md)")
+def test_a_case_through_a_real_slurm(tmp_path):
+    """One tiny case through Slurm on localhost (a partition named by
+    ``GRANHEAT_SLURM_PARTITION``, default "debug"), ``srun`` or ``mpirun`` as
+    ``GRANHEAT_SLURM_LAUNCHER`` says (default mpirun: the wheel's MPICH)."""
+    import sys
+
+    from granheat.dem.recipe import recipe_from_dict
+    from granheat.study.cluster import ParslCases
+
+    partition = os.environ.get("GRANHEAT_SLURM_PARTITION", "debug")
+    launcher = os.environ.get("GRANHEAT_SLURM_LAUNCHER", "mpirun")
+    path = _write(tmp_path, f'provider = "slurm"\npartition = "{partition}"\n'
+                            f'walltime = "00:10:00"\nlauncher = "{launcher}"\n'
+                            f'parallel_cases = 1\npython = "{sys.executable}"\n')
+    cluster = read_cluster(path)
+    folder = tmp_path / "dem" / "bed"
+    assert ParslCases(cluster, tmp_path / "parsl", poll=2.0).run(
+        [(recipe_from_dict(TINY_BED), folder, None)]) == {}
+    assert json.loads((folder / "state.json").read_text())["phase"] == "done"
+    assert subprocess.run(["sacct", "-n", "-X", "-o", "State"], capture_output=True,
+                          text=True).returncode == 0
