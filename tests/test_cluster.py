@@ -247,3 +247,50 @@ def test_a_case_through_a_real_slurm(tmp_path):
     assert json.loads((folder / "state.json").read_text())["phase"] == "done"
     assert subprocess.run(["sacct", "-n", "-X", "-o", "State"], capture_output=True,
                           text=True).returncode == 0
+
+
+def test_the_dem_step_hands_sources_before_their_forks_to_parsl(tmp_path, monkeypatch):
+    """``reproduce --executor parsl``'s DEM step gives every case to
+    :class:`ParslCases` with its source (the stationary case after the flowing one it is
+    forked from) and reports the cases that failed in one error. A stand-in records what
+    it is given (the real one is tested above)."""
+    from granheat.errors import EngineError
+    from granheat.study import cluster as cluster_mod
+    from granheat.study.config import preset_study
+    from granheat.study.runner import StudyRun
+    from granheat.study.steps import step_dem
+
+    given = []
+
+    class Cases:
+        def __init__(self, cluster, run_dir, poll):
+            self.run_dir = run_dir
+
+        def run(self, cases, watch):
+            given.extend(cases)
+            return {cases[-1][1]: "exit code 1 after 3 retries at most"}
+
+    monkeypatch.setattr(cluster_mod, "ParslCases", Cases)
+    cluster = read_cluster(EXAMPLES / "local.toml")
+    run = StudyRun(preset_study("quick"), tmp_path, progress=False, cluster=cluster)
+    with pytest.raises(EngineError, match="1 of 2 DEM cases did not finish.*_0mm_s: exit"):
+        step_dem(run)
+    names = [folder.name for _, folder, _ in given]
+    sources = [None if source is None else source.name for _, _, source in given]
+    assert names[-1].endswith("_0mm_s") and sources[-1] == names[0]
+    assert sources[:-1] == [None] * (len(given) - 1)
+
+
+def test_status_reads_the_folders_and_needs_no_parsl(cli, tmp_path, monkeypatch):
+    """``--status`` with the cluster file, from anywhere the study folder is (another login
+    node): it reads the run folders and prints the estimate for the cluster; it does not
+    import Parsl."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "parsl", None)  # importing it would fail
+    code, out, err = cli("reproduce", "--preset", "quick", "--out", tmp_path / "study",
+                         "--executor", "parsl", "--config", EXAMPLES / "slurm.toml",
+                         "--status")
+    assert code == 0, err
+    assert "(slurm)" in out and "not started" in out
+    assert not (tmp_path / "study").exists()
