@@ -8,7 +8,6 @@ import os
 import shlex
 import shutil
 import signal
-import subprocess
 import threading
 import time
 from pathlib import Path
@@ -224,8 +223,7 @@ SLURM = shutil.which("slurmctld") and shutil.which("sbatch")
 
 
 @pytest.mark.skipif(not SLURM or not os.environ.get("GRANHEAT_SLURM_TEST"),
-                    reason="opt-in: a running slurmctld/slurmd on localhost and "
-                           "GRANHEAT_SLURM_TEST=1 (docs/reproduce.md)")
+                    reason="opt-in: sh tests/slurm/run-localhost.sh (docs/reproduce.md)")
 def test_a_case_through_a_real_slurm(tmp_path):
     """One tiny case through Slurm on localhost (a partition named by
     ``GRANHEAT_SLURM_PARTITION``, default "debug"), ``srun`` or ``mpirun`` as
@@ -245,8 +243,9 @@ def test_a_case_through_a_real_slurm(tmp_path):
     assert ParslCases(cluster, tmp_path / "parsl", poll=2.0).run(
         [(recipe_from_dict(TINY_BED), folder, None)]) == {}
     assert json.loads((folder / "state.json").read_text())["phase"] == "done"
-    assert subprocess.run(["sacct", "-n", "-X", "-o", "State"], capture_output=True,
-                          text=True).returncode == 0
+    scripts = [p for p in (tmp_path / "parsl").rglob("submit_scripts/parsl.*")
+               if p.suffix not in (".stdout", ".stderr")]
+    assert len(scripts) == 1 and f"#SBATCH --partition={partition}" in scripts[0].read_text()
 
 
 def test_the_dem_step_hands_sources_before_their_forks_to_parsl(tmp_path, monkeypatch):
