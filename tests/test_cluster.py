@@ -60,6 +60,9 @@ def test_the_command_line_refuses_a_bad_cluster_file_in_one_line(cli, tmp_path):
     assert f"{path}: walltime" in err and not out.exists()
     code, _, err = cli("reproduce", "--preset", "quick", "--out", out, "--executor", "parsl")
     assert code == 2 and "--config" in err and not out.exists()
+    code, _, err = cli("reproduce", "--preset", "quick", "--out", out, "--executor", "parsl",
+                       "--config", EXAMPLES / "local.toml", "--np", "4")
+    assert code == 2 and "--np" in err and "ranks_per_case" in err and not out.exists()
 
 
 def test_shell_syntax_in_the_file_reaches_no_shell_unquoted(tmp_path):
@@ -154,18 +157,23 @@ def _kill_worker_when(folder: Path, frames: int, timeout: float, killed: list) -
         time.sleep(0.05)
     else:
         return
-    for proc in psutil.process_iter(["cmdline"]):
-        cmd = proc.info["cmdline"] or []
-        if "granheat.dem.run" in cmd and str(folder) in cmd:
-            worker = proc
+    while time.time() < deadline:
+        try:
+            rank = next(p for p in psutil.process_iter(["cmdline"])
+                        if "granheat.dem.run" in (p.info["cmdline"] or [])
+                        and str(folder) in p.info["cmdline"])
+            worker = rank
             while worker.parent() is not None and not any(
                     "process_worker_pool" in w for w in worker.parent().cmdline()):
                 worker = worker.parent()
             tree = [worker] + worker.children(recursive=True)
-            for p in tree:
-                p.send_signal(signal.SIGKILL)
-            killed.append(json.loads(state.read_text())["frames"])
-            return
+        except (StopIteration, psutil.Error):  # between two processes: look again
+            time.sleep(0.05)
+            continue
+        for p in tree:
+            p.send_signal(signal.SIGKILL)
+        killed.append(json.loads(state.read_text())["frames"])
+        return
 
 
 @pytest.mark.slow

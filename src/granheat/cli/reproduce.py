@@ -46,6 +46,9 @@ def reproduce(
     if interim and status:
         raise ConfigError("give --interim or --status, not both")
     cluster = _cluster(executor, config, runs=not (status or interim))
+    if cluster is not None and np_ranks != 1:
+        raise ConfigError("--np: with --executor parsl each DEM case runs on the cluster "
+                          "file's ranks_per_case")
     run = StudyRun(study, out, workers=workers, ranks=np_ranks, inputs_text=text,
                    cluster=cluster)
     if status:

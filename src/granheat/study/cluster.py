@@ -123,8 +123,7 @@ class Cluster:
             if interchange.exists() else None,
             worker_logdir_root=str(run_dir))
         return Config(executors=[executor], retries=self.max_retries,
-                      retry_handler=_retry_cost, run_dir=str(run_dir), strategy="simple",
-                      initialize_logging=False)
+                      retry_handler=_retry_cost, run_dir=str(run_dir), strategy="simple")
 
 
 def _retry_cost(exc, task_record) -> float:
@@ -289,8 +288,13 @@ class ParslCases:
 def wait_message(cluster: Cluster) -> str:
     """The line printed when the DEM step hands its cases to Parsl."""
     return (f"{time.strftime('%H:%M')} DEM cases to Parsl ({cluster.provider}, "
-            f"{cluster.ranks_per_case} ranks on {cluster.nodes_per_case} node(s) each, "
-            f"{cluster.parallel_cases} at a time, {cluster.max_retries} retries)")
+            f"{_count(cluster.ranks_per_case, 'rank')} on "
+            f"{_count(cluster.nodes_per_case, 'node')} each, {cluster.parallel_cases} at a "
+            f"time, {_count(cluster.max_retries, 'retry', 'retries')})")
+
+
+def _count(n: int, one: str, many: str | None = None) -> str:
+    return f"{n} {one if n == 1 else many or one + 's'}"
 
 
 def parsl_missing() -> EngineError:
