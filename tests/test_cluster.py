@@ -301,3 +301,42 @@ def test_status_reads_the_folders_and_needs_no_parsl(cli, tmp_path, monkeypatch)
     assert code == 0, err
     assert "(slurm)" in out and "not started" in out
     assert not (tmp_path / "study").exists()
+
+
+@pytest.mark.skipif(not SLURM or not os.environ.get("GRANHEAT_SLURM_TEST"),
+                    reason="opt-in: sh tests/slurm/run-localhost.sh (docs/reproduce.md)")
+def test_a_case_cut_off_at_its_walltime_resumes_in_a_new_real_slurm_job(tmp_path,
+                                                                        monkeypatch):
+    """A case longer than its job's walltime (1 min, Slurm's least): Slurm kills the job,
+    Parsl finds its worker lost and submits the task again in a new job, which resumes from
+    the checkpoint; the frames come out whole, each step once. Parsl's heartbeat is
+    shortened so that the lost worker is noticed in seconds, not 2 min."""
+    import sys
+
+    from granheat.dem.recipe import recipe_from_dict
+    from granheat.study.cluster import Cluster, ParslCases
+    from granheat.trajectory import read_frames
+
+    original = Cluster.parsl_config
+
+    def quick_heartbeat(self, run_dir):
+        config = original(self, run_dir)
+        config.executors[0].heartbeat_period, config.executors[0].heartbeat_threshold = 2, 10
+        return config
+
+    monkeypatch.setattr(Cluster, "parsl_config", quick_heartbeat)
+    partition = os.environ.get("GRANHEAT_SLURM_PARTITION", "debug")
+    path = _write(tmp_path, f'provider = "slurm"\npartition = "{partition}"\n'
+                            'walltime = "00:01:00"\nlauncher = "mpirun"\nparallel_cases = 1\n'
+                            f'max_retries = 5\npython = "{sys.executable}"\n')
+    long_bed = recipe_from_dict({**TINY_BED, "sampling": {
+        **TINY_BED["sampling"], "frames": 3000, "interval": 0.01, "checkpoint_frames": 50}})
+    folder = tmp_path / "dem" / "bed"
+    start = time.time()
+    assert ParslCases(read_cluster(path), tmp_path / "parsl", poll=2.0).run(
+        [(long_bed, folder, None)]) == {}
+    scripts = [p for p in (tmp_path / "parsl").rglob("submit_scripts/parsl.*")
+               if p.suffix not in (".stdout", ".stderr")]
+    assert len(scripts) >= 2, f"one job did it all in {time.time() - start:.0f} s"
+    steps = [f.step for f in read_frames(folder / "frames.h5")]
+    assert len(steps) == 3000 and len(set(np.diff(steps))) == 1
