@@ -182,12 +182,13 @@ def test_parsl_runs_cases_and_a_fork_and_retries_a_killed_worker(tmp_path):
     ``mpirun -np 1``: a tiny channel, whose stopped fork starts when it is done, and a tiny
     bed whose worker is killed after its second checkpointed frame. The bed's task is
     retried, resumes from its checkpoint, and its frames equal those of an uninterrupted
-    run to the last bit; a second run of the same cases submits none of them."""
+    run to the last bit. A fourth case, whose folder holds another recipe's run, fails at
+    once and is not retried. A second run of the finished cases submits none of them."""
     pytest.importorskip("parsl")
     pytest.importorskip("psutil")
     pytest.importorskip("lammps")
     from granheat.dem.recipe import recipe_from_dict
-    from granheat.dem.run import run_recipe
+    from granheat.dem.run import prepare_run, run_recipe
     from granheat.study.cluster import ParslCases
     from granheat.study.steps import STOPPED_SAMPLING
     from granheat.trajectory import read_frames
@@ -200,13 +201,21 @@ def test_parsl_runs_cases_and_a_fork_and_retries_a_killed_worker(tmp_path):
              (recipe_from_dict({**TINY_CHANNEL, "flow": {"velocity": "20 mm/s", "stop": True},
                                 "sampling": {**TINY_CHANNEL["sampling"], **STOPPED_SAMPLING}},
                                name="channel-stopped"), dem / "stopped", dem / "channel")]
+    other = prepare_run(channel, dem / "other")  # a folder holding another recipe's run
+    (other / "state.json").write_text(json.dumps(
+        {"phase": "settle", "step": 0, "frames": 0, "blocks": []}))
+    cases.append((bed, other, None))
     killed: list = []
     killer = threading.Thread(target=_kill_worker_when, args=(dem / "bed", 2, 120, killed),
                               daemon=True)
     killer.start()
     failed = ParslCases(cluster, tmp_path / "parsl", poll=1.0).run(cases)
     killer.join(1)
-    assert failed == {}
+    # a case's own error is reported and not retried; the others run to their end
+    assert list(failed) == [other] and "another recipe" in failed[other]
+    log = (tmp_path / "parsl" / "000" / "parsl.log").read_text()
+    assert log.count("failed with exception of type ConfigError") == 1
+    cases.pop()
     assert killed and killed[0] < 6  # killed mid-case, then retried
     reference = run_recipe(bed, tmp_path / "reference", progress=False)
     a = list(read_frames(reference / "frames.h5"))
@@ -275,7 +284,7 @@ def test_the_dem_step_hands_sources_before_their_forks_to_parsl(tmp_path, monkey
 
         def run(self, cases, watch):
             given.extend(cases)
-            return {cases[-1][1]: "exit code 1 after 3 retries at most"}
+            return {cases[-1][1]: "exit code 1 in each of 4 tries"}
 
     monkeypatch.setattr(cluster_mod, "ParslCases", Cases)
     cluster = read_cluster(EXAMPLES / "local.toml")

@@ -645,17 +645,10 @@ def prepare_run(recipe: Recipe, out) -> Path:
     return out
 
 
-def mpirun_path() -> str:
-    """The ``mpirun`` that starts the ranks of a run: the one on ``PATH``, else the one
-    beside this Python (the mpich wheel of lammps[mpi] installs it there)."""
+def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
     mpirun = shutil.which("mpirun") or str(Path(sys.executable).parent / "mpirun")
     if not Path(mpirun).exists():
         raise EngineError("mpirun not found (it comes with the mpich wheel of lammps[mpi])")
-    return mpirun
-
-
-def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
-    mpirun = mpirun_path()
     env = dict(os.environ, LD_LIBRARY_PATH=library_path())
     cmd = [mpirun, "-np", str(int(np_ranks)), sys.executable, "-m", "granheat.dem.run",
            str(folder)] + ([] if progress else ["--quiet"])

@@ -32,7 +32,7 @@ LAUNCHERS = ("mpirun", "srun")
 #: exit code of the rank entry point on a case's own error (bad recipe, a run that blew up):
 #: retrying would fail the same way, so such a task is not retried
 CASE_ERROR_EXIT = 2
-_WALLTIME = re.compile(r"(\d{1,3}):([0-5]\d):([0-5]\d)")
+_WALLTIME = re.compile(r"\d{1,3}:[0-5]\d:[0-5]\d")
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")  # a partition, queue or account
 
 
@@ -56,12 +56,6 @@ class Cluster:
     max_retries: int
     parallel_cases: int
     python: str
-
-    @property
-    def walltime_seconds(self) -> int:
-        """The walltime of one case's job [s]."""
-        h, m, s = (int(x) for x in _WALLTIME.fullmatch(self.walltime).groups())
-        return 3600 * h + 60 * m + s
 
     def worker_init_text(self) -> str:
         """The shell lines run before a worker starts: ``python``'s folder first on
@@ -280,8 +274,10 @@ class ParslCases:
             err = self.run_dir / f"{folder.name}.err"
             lines = [ln for ln in err.read_text(errors="replace").splitlines() if ln.strip()] \
                 if err.is_file() else []
-            return (f"exit code {exc.exitcode} after {self.cluster.max_retries} retries at "
-                    f"most: {lines[-1] if lines else 'no output'} (all of it in {err})")
+            tries = ("" if exc.exitcode == CASE_ERROR_EXIT else
+                     f" in each of {1 + self.cluster.max_retries} tries")
+            return (f"exit code {exc.exitcode}{tries}: {lines[-1] if lines else 'no output'} "
+                    f"(all of it in {err})")
         return f"{type(exc).__name__}: {exc}"
 
 
