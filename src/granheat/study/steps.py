@@ -5,7 +5,8 @@ Outputs, relative to the study folder:
 - ``mpr/``: synthetic (or the user's) sweeps, the campaign manifest, ``results.csv``,
   ``summary.csv``, ``fig2.png``; ``figures/fig1d_*.png`` with ``fig1d.csv``;
   ``figures/figS9.png`` with ``figS9.csv``
-- ``dem/<particles>_<U>mm_s/``: one DEM run folder each (``frames.h5``)
+- ``dem/<particles>_<U>mm_s/``: one DEM run folder each (``frames.h5``); with
+  ``--executor parsl``, ``parsl/``: Parsl's run information and each case's output
 - ``micromechanics/``: ``profiles.csv``, ``summary.csv`` and the figures of Figs. 3d, 3e, 4a-c,
   5, S5, S11
 - ``conduction/``: ``keff.csv`` (bulk cube and near-wall slabs of every run, per
