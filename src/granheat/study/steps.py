@@ -131,7 +131,7 @@ def estimate_text(study, ranks: int = 1, workers: int = 1, folder=None, cluster=
     if cluster is not None:
         how = (f"{e['side_by_side']} side by side on up to {cluster.ranks_per_case} "
                f"rank{'s' if cluster.ranks_per_case > 1 else ''} each ({cluster.provider})")
-        one = "the ranks it uses"
+        one = "their ranks one after another"
     else:
         how = f"{ranks} ranks each" if ranks > 1 else f"{e['side_by_side']} side by side"
         one = "one rank"
