@@ -79,7 +79,7 @@ def estimated_steps(recipe: Recipe, forked: bool = False) -> int:
 
 #: The fewest particles per MPI rank at which a run is assumed to go faster with more ranks:
 #: LAMMPS's granular chute benchmark (32 000 spheres) ran at 86 % parallel efficiency on 4
-#: ranks (8 000 each), as granheat's paper channel did on 2 (24 500 each); below that no
+#: ranks (8 000 each), as granheat's paper channel did on 2 (24 700 each); below that no
 #: measurement here backs a speed-up. See docs/performance.md, "On a cluster".
 MIN_ATOMS_PER_RANK = 8000
 
