@@ -128,10 +128,12 @@ def test_the_estimate_on_a_cluster_runs_the_cases_side_by_side(tmp_path, monkeyp
     assert there["side_by_side"] == len(chains)
 
 
+# test_dem_run's tiny bed with 30 frames, each checkpointed: a settled bed samples its
+# frames in milliseconds each, so a kill after the second one needs the others to land
 TINY_BED = {"kind": "bed", "seed": 3,
             "geometry": {"width_dp": 4, "depth_dp": 4, "height_dp": 5},
             "stiffness": {"modulus_factor": 1e-5},
-            "sampling": {"settle_energy": 1e-5, "frames": 6, "interval": 0.002,
+            "sampling": {"settle_energy": 1e-5, "frames": 30, "interval": 0.002,
                          "checkpoint_frames": 1}}
 TINY_CHANNEL = {"kind": "channel", "seed": 2,
                 "geometry": {"width_dp": 5, "depth_dp": 5, "height_dp": 14},
@@ -216,7 +218,7 @@ def test_parsl_runs_cases_and_a_fork_and_retries_a_killed_worker(tmp_path):
     log = (tmp_path / "parsl" / "000" / "parsl.log").read_text()
     assert log.count("failed with exception of type ConfigError") == 1
     cases.pop()
-    assert killed and killed[0] < 6  # killed mid-case, then retried
+    assert killed and killed[0] < 30  # killed mid-case, then retried
     reference = run_recipe(bed, tmp_path / "reference", progress=False)
     a = list(read_frames(reference / "frames.h5"))
     b = list(read_frames(dem / "bed" / "frames.h5"))
@@ -349,3 +351,73 @@ def test_a_case_cut_off_at_its_walltime_resumes_in_a_new_real_slurm_job(tmp_path
     assert len(scripts) >= 2, f"one job did it all in {time.time() - start:.0f} s"
     steps = [f.step for f in read_frames(folder / "frames.h5")]
     assert len(steps) == 3000 and len(set(np.diff(steps))) == 1
+
+
+DRIVER = """
+import sys
+from pathlib import Path
+from granheat.dem.recipe import recipe_from_dict
+from granheat.study.cluster import ParslCases, read_cluster
+tmp, bed = Path(sys.argv[1]), recipe_from_dict({bed!r})
+ParslCases(read_cluster(tmp / "local.toml"), tmp / "parsl", poll=1.0).run(
+    [(bed, tmp / "dem" / "bed", None)])
+"""
+
+
+@pytest.mark.slow
+def test_a_driver_killed_mid_case_is_resumed_by_the_next(tmp_path):
+    """The driver and everything it started (interchange, worker pool, the case's ranks)
+    SIGKILLed after the case's second checkpointed frame, as when the machine of a local
+    run goes down; the same cases given to a new driver: the unfinished case is submitted
+    again and resumes from its checkpoint, its frames bitwise those of an uninterrupted
+    run."""
+    pytest.importorskip("parsl")
+    psutil = pytest.importorskip("psutil")
+    pytest.importorskip("lammps")
+    import sys
+
+    from granheat.dem.recipe import recipe_from_dict
+    from granheat.dem.run import run_recipe
+    from granheat.study.cluster import ParslCases
+    from granheat.trajectory import read_frames
+
+    shutil.copy(EXAMPLES / "local.toml", tmp_path / "local.toml")
+    folder = tmp_path / "dem" / "bed"
+    driver = psutil.Popen([sys.executable, "-c", DRIVER.format(bed=TINY_BED), str(tmp_path)])
+    state = folder / "state.json"
+    deadline = time.time() + 120
+    while time.time() < deadline and driver.poll() is None:
+        try:
+            if json.loads(state.read_text())["frames"] >= 2:
+                break
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.05)
+    everything = [driver] + driver.children(recursive=True) + [
+        p for p in psutil.process_iter(["cmdline"])
+        if any(str(tmp_path) in w for w in p.info["cmdline"] or [])]
+    for p in everything:
+        try:
+            tree = [p] + p.children(recursive=True)
+        except psutil.NoSuchProcess:  # killed with its parent already
+            continue
+        for q in tree:
+            try:
+                q.send_signal(signal.SIGKILL)
+            except psutil.NoSuchProcess:
+                pass
+    driver.wait()
+    frames = json.loads(state.read_text())["frames"]
+    assert 2 <= frames < 30
+    time.sleep(1)  # nothing of the first driver writes the folder any more
+    assert json.loads(state.read_text())["frames"] == frames
+    bed = recipe_from_dict(TINY_BED)
+    assert ParslCases(read_cluster(tmp_path / "local.toml"), tmp_path / "parsl",
+                      poll=1.0).run([(bed, folder, None)]) == {}
+    reference = run_recipe(bed, tmp_path / "reference", progress=False)
+    a = list(read_frames(reference / "frames.h5"))
+    b = list(read_frames(folder / "frames.h5"))
+    assert [f.step for f in b] == [f.step for f in a]
+    for fa, fb in zip(a, b, strict=True):
+        for name in ("positions", "velocities", "angular_velocities", "radii", "ids"):
+            assert np.array_equal(getattr(fa, name), getattr(fb, name)), name
