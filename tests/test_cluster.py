@@ -232,10 +232,11 @@ def test_parsl_runs_cases_and_a_fork_and_retries_a_killed_worker(tmp_path):
     assert fork["forked_from"]["run"] == str((dem / "channel").resolve())
     # the fork started from the source's last checkpoint: its source had finished
     assert fork["forked_from"]["step"] == source["step"]
-    # a driver started again finds every case done and submits nothing
+    # a driver started again finds every case done and submits nothing (starts no Parsl)
     before = {p: p.stat().st_mtime_ns for p in dem.rglob("state.json")}
     assert ParslCases(cluster, tmp_path / "parsl", poll=1.0).run(cases) == {}
     assert {p: p.stat().st_mtime_ns for p in dem.rglob("state.json")} == before
+    assert sorted(p.name for p in (tmp_path / "parsl").glob("0*")) == ["000"]
 
 
 SLURM = shutil.which("slurmctld") and shutil.which("sbatch")
@@ -421,3 +422,31 @@ def test_a_driver_killed_mid_case_is_resumed_by_the_next(tmp_path):
     for fa, fb in zip(a, b, strict=True):
         for name in ("positions", "velocities", "angular_velocities", "radii", "ids"):
             assert np.array_equal(getattr(fa, name), getattr(fb, name)), name
+
+
+def test_a_finished_folder_of_another_recipe_is_refused_without_parsl(tmp_path,
+                                                                      monkeypatch):
+    """A case whose folder says done is not submitted, but it must hold this case's recipe
+    (as the local executor checks): one of another recipe is reported, and so is the fork
+    of it, without starting Parsl (nothing is left to submit)."""
+    import sys
+
+    from granheat.dem.recipe import recipe_from_dict
+    from granheat.dem.run import prepare_run
+    from granheat.study.cluster import ParslCases
+
+    monkeypatch.setitem(sys.modules, "parsl", None)
+    monkeypatch.setitem(sys.modules, "parsl.app.app", None)
+    channel, bed = recipe_from_dict(TINY_CHANNEL), recipe_from_dict(TINY_BED)
+    folder = prepare_run(bed, tmp_path / "dem" / "channel")
+    (folder / "state.json").write_text(json.dumps(
+        {"phase": "done", "step": 1, "frames": 30, "blocks": []}))
+    cluster = read_cluster(EXAMPLES / "local.toml")
+    with pytest.raises(ImportError):  # Parsl is imported only when there is work
+        ParslCases(cluster, tmp_path / "parsl").run([(channel, folder, None),
+                                                     (bed, tmp_path / "dem" / "new", None)])
+    failed = ParslCases(cluster, tmp_path / "parsl").run(
+        [(channel, folder, None), (channel, tmp_path / "dem" / "stopped", folder)])
+    assert "another recipe" in failed[folder]
+    assert failed[tmp_path / "dem" / "stopped"] == "not run: its source failed"
+    assert not (tmp_path / "parsl").exists()

@@ -214,22 +214,35 @@ class ParslCases:
         """Run ``cases`` ((recipe, folder, source folder or None), sources before the cases
         forked from them) to the end; ``watch`` (:class:`granheat.study.steps._CaseWatch`
         or None) shows them. Returns {folder: why} of the cases that did not finish."""
+        from granheat.dem.status import run_phase
+        from granheat.study.steps import prepare_case
+
+        todo, failed = [], {}
+        for recipe, folder, source in cases:
+            if source in failed:
+                failed[folder] = "not run: its source failed"
+            elif (folder / "state.json").is_file() and run_phase(folder) == "done":
+                try:  # a finished folder is only checked to hold this case's recipe
+                    prepare_case(recipe, folder, source)
+                except GranheatError as exc:
+                    failed[folder] = str(exc)
+            else:
+                todo.append((recipe, folder, source))
+                continue
+            if watch is not None:
+                watch.finished(folder, f"FAILED: {failed[folder]}" if folder in failed
+                               else "done earlier")
+        if not todo:  # nothing to submit: no Parsl, no job
+            return failed
         import parsl
         from parsl.app.app import bash_app
-
-        from granheat.dem.status import run_phase
 
         self.run_dir.mkdir(parents=True, exist_ok=True)
         dfk = parsl.load(self.cluster.parsl_config(self.run_dir))
         try:
             app = bash_app(case_command, executors=["granheat-dem"])
             futures = {}
-            for recipe, folder, source in cases:
-                if folder.is_dir() and (folder / "state.json").is_file() \
-                        and run_phase(folder) == "done":
-                    if watch is not None:
-                        watch.finished(folder, "done earlier")
-                    continue
+            for recipe, folder, source in todo:
                 dep = futures.get(source)
                 name = str(self.run_dir / folder.name)
                 futures[folder] = app(str(folder), recipe,
@@ -237,7 +250,7 @@ class ParslCases:
                                       self.cluster.launch_words(), self.cluster.python,
                                       inputs=[dep] if dep is not None else [],
                                       stdout=name + ".out", stderr=name + ".err")
-            return self._wait(futures, watch)
+            return {**failed, **self._wait(futures, watch)}
         finally:
             dfk.cleanup()
             parsl.clear()
