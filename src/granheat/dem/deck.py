@@ -8,6 +8,7 @@ paths are files granheat names itself (checked by :func:`safe_path`), so no reci
 reach LAMMPS.
 """
 
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -80,8 +81,10 @@ class Plan:
         return -3.0 * self.diameter
 
 
+@functools.lru_cache(maxsize=64)
 def plan(recipe: Recipe) -> Plan:
-    """Derive the numbers of a run from ``recipe`` (pure)."""
+    """Derive the numbers of a run from ``recipe`` (pure, so cached: the random fill of the
+    paper's channel takes about 1.4 s, and estimates and status call this repeatedly)."""
     p, g, s = recipe.particles, recipe.geometry, recipe.stiffness
     d, dmax = p.diameter, p.max_diameter
     width, depth, height = g.width_dp * d, g.depth_dp * d, g.height_dp * d
