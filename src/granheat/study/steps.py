@@ -768,8 +768,13 @@ def step_comparison(run) -> None:
         colour = f"C{i}"
         if p in band:
             bu, lo, hi = band[p]
-            ax.fill_between(bu * 1e3, lo * 1e6, hi * 1e6, color=colour, alpha=0.15, lw=0,
-                            label=f"{p}: L_D, the readings of Eq. 4")
+            label = f"{p}: L_D, the readings of Eq. 4"
+            if len(bu) > 1:
+                ax.fill_between(bu * 1e3, lo * 1e6, hi * 1e6, color=colour, alpha=0.15, lw=0,
+                                label=label)
+            else:  # one flowing velocity: the range as a bar of its own
+                ax.bar(bu * 1e3, (hi - lo) * 1e6, bottom=lo * 1e6, width=0.1 * bu[0] * 1e3,
+                       color=colour, alpha=0.15, lw=0, label=label)
         if pts:
             u = np.array([r["U_m_s"] for r in pts]) * 1e3
             ax.errorbar(u, [r["L_D_m"] * 1e6 for r in pts],
@@ -791,6 +796,9 @@ def step_comparison(run) -> None:
         ax.set_title(ratio, fontsize=7)
     ax.set_xlabel("U (mm/s)")
     ax.set_ylabel("length (µm)")
+    speeds = {r["U_m_s"] for r in rows}
+    if len(speeds) == 1:  # one flowing velocity: an axis from 0, not a degenerate one
+        ax.set_xlim(0.0, 1.5e3 * speeds.pop())
     if rows or band:
         ax.legend(fontsize=6, frameon=False)
     fig.tight_layout()
