@@ -153,8 +153,8 @@ def test_remaining_run_time_counts_what_is_left(tmp_path):
     assert remaining_run_time(folder) == pytest.approx(
         (estimated_steps(recipe) - 50_000) * per_step)
     # the paper channel at 5 mm/s needed 13 blocks: past its estimate, only the frames count
-    write(phase="sample", step=619_632, blocks=[{"step": 0, "velocity": 5e-3}] * 13)
-    assert 619_632 > estimated_steps(recipe) - 50 * round(0.02 / plan.timestep)
+    late = estimated_steps(recipe) - 50 * round(0.02 / plan.timestep) + 1
+    write(phase="sample", step=late, blocks=[{"step": 0, "velocity": 5e-3}] * 13)
     assert remaining_run_time(folder) == pytest.approx(
         50 * round(0.02 / plan.timestep) * per_step)
     write(phase="done", step=1_052_932, frames=50)

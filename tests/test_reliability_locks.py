@@ -198,6 +198,9 @@ def test_a_checkpoint_whose_state_cannot_be_written_removes_its_restart(tmp_path
         def command(self, text):
             Path(text.split()[1]).write_bytes(b"a restart")
 
+        def note(self, text):  # a comment in in.lammps
+            pass
+
     def full(path, text):
         raise OutputError(f"{path}: cannot write (No space left on device)")
 

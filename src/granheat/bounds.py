@@ -79,6 +79,9 @@ SOLID_DENSITY = Bound(1.0, 1e5, "kg/m3", "a solid or bed density")
 GAP_TOLERANCE = Bound(0.0, 1e-3, "m", "a contact gap tolerance")
 #: a measured temperature amplitude or its uncertainty (sweep and detector-pair CSVs)
 TEMPERATURE_AMPLITUDE = Bound(1e-9, 1e4, "K", "a temperature amplitude")
+#: a sweep's standard deviation of the amplitude: any positive value (a lock-in record of a
+#: noise-free signal gives 1e-17 K), up to the amplitudes' bound
+TEMPERATURE_STD = Bound(0.0, 1e4, "K", "a temperature amplitude's standard deviation")
 #: a measured phase or its uncertainty (sweep CSV), up to ten turns
 PHASE = Bound(0.0, 3600.0, "deg", "a phase")
 #: a detector or reference voltage (detector-pair and lock-in CSVs)
@@ -90,7 +93,8 @@ RECORD_TIME = Bound(0.0, 1e8, "s", "a record time")
 NAMED = {"MODULUS": MODULUS, "PRESSURE": PRESSURE, "PARTICLE_DIAMETER": PARTICLE_DIAMETER,
          "PARTICLE_DENSITY": PARTICLE_DENSITY, "DEM_TIME": DEM_TIME,
          "SOLID_DENSITY": SOLID_DENSITY, "GAP_TOLERANCE": GAP_TOLERANCE,
-         "TEMPERATURE_AMPLITUDE": TEMPERATURE_AMPLITUDE, "PHASE": PHASE, "VOLTAGE": VOLTAGE,
+         "TEMPERATURE_AMPLITUDE": TEMPERATURE_AMPLITUDE,
+         "TEMPERATURE_STD": TEMPERATURE_STD, "PHASE": PHASE, "VOLTAGE": VOLTAGE,
          "RECORD_TIME": RECORD_TIME}
 
 

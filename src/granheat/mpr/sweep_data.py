@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from granheat.bounds import BY_UNIT, PHASE, TEMPERATURE_AMPLITUDE
+from granheat.bounds import BY_UNIT, PHASE, TEMPERATURE_AMPLITUDE, TEMPERATURE_STD
 from granheat.errors import ConfigError, DataError
 from granheat.inputs import read_text
 from granheat.outputs import write_text
@@ -350,7 +350,7 @@ def _convert(found: dict, where: str, detector_calibration) -> dict:
 
 #: the physical bound of each quantity of a sweep (docs/bounds.md)
 QUANTITY_BOUNDS = {"frequency": BY_UNIT["Hz"], "amplitude": TEMPERATURE_AMPLITUDE,
-                   "amplitude_std": TEMPERATURE_AMPLITUDE, "phase": PHASE,
+                   "amplitude_std": TEMPERATURE_STD, "phase": PHASE,
                    "phase_std": PHASE}
 
 
