@@ -450,3 +450,26 @@ def test_a_finished_folder_of_another_recipe_is_refused_without_parsl(tmp_path,
     assert "another recipe" in failed[folder]
     assert failed[tmp_path / "dem" / "stopped"] == "not run: its source failed"
     assert not (tmp_path / "parsl").exists()
+
+
+def test_a_case_task_runs_its_ranks_under_the_folder_lock(tmp_path):
+    """The task's command line holds the folder's lock file with flock(1), the lock of
+    granheat.locks (both flock(2)): while a granheat command holds the folder, the task's
+    ranks wait; once it is released they start."""
+    import subprocess
+    import sys
+
+    from granheat.dem.recipe import recipe_from_dict as recipe_of
+    from granheat.locks import LOCK, folder_lock
+    from granheat.study.cluster import case_command
+
+    folder = tmp_path / "bed"
+    line = case_command(str(folder), recipe_of(TINY_BED), None, ["true"], sys.executable)
+    words = shlex.split(line)
+    assert words[:2] == ["flock", str(folder / LOCK)] and (folder / "recipe.toml").is_file()
+    waiting = ["flock", str(folder / LOCK), "true"]
+    with folder_lock(folder):
+        held = subprocess.Popen(waiting)
+        time.sleep(1.0)
+        assert held.poll() is None  # still waiting for the lock
+    assert held.wait(timeout=30) == 0

@@ -190,13 +190,17 @@ def case_command(folder: str, recipe, source: str | None, launch: list[str], pyt
     """The body of a case's Parsl task, run on the worker: prepare the run folder
     (:func:`granheat.study.steps.prepare_case`: new, resumed or forked from ``source``) and
     return the command line that runs its ranks. ``inputs`` holds the source's future for a
-    fork (Parsl starts the task when it is done)."""
+    fork (Parsl starts the task when it is done). The ranks run under ``flock`` on the
+    folder's lock file (:mod:`granheat.locks`, the same flock(2) lock): a task resubmitted
+    by a restarted driver while the old job still runs the case waits for it, then finds
+    the run done; a ``granheat dem resume`` meanwhile is refused."""
     from granheat.dem.engine import library_path
+    from granheat.locks import LOCK
     from granheat.study.steps import prepare_case
 
     prepare_case(recipe, Path(folder), None if source is None else Path(source))
-    words = ["env", f"LD_LIBRARY_PATH={library_path()}", *launch, python, "-m",
-             "granheat.dem.run", folder, "--quiet"]
+    words = ["flock", str(Path(folder) / LOCK), "env", f"LD_LIBRARY_PATH={library_path()}",
+             *launch, python, "-m", "granheat.dem.run", folder, "--quiet"]
     return " ".join(shlex.quote(word) for word in words)
 
 
