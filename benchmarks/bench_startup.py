@@ -57,7 +57,10 @@ def tables(repeat: int = 5) -> list[Table]:
             "granheat --version": granheat + ["--version"],
             "granheat --help": granheat + ["--help"],
             "granheat mpr fit": granheat + ["mpr", "fit", "sweep.csv", "--case", "case.toml",
-                                            "--out", "fit.json"],
+                                            "--out", "fit.json", "--no-budget"],
+            # the default report adds the uncertainty budget (12 more fits)
+            "granheat mpr fit (with its budget)": granheat + [
+                "mpr", "fit", "sweep.csv", "--case", "case.toml", "--out", "fit.json"],
         }
         rows, baseline = [], None
         for name, argv in runs.items():

@@ -72,3 +72,20 @@ def test_units_ureg_is_the_one_registry():
 
     assert units.ureg is units.registry()
     assert units.ureg.Quantity("10 um").to("m").magnitude == pytest.approx(1e-5)
+
+
+def test_a_sweep_in_si_columns_is_read_without_pint(tmp_path):
+    """A sweep whose columns are in the SI units (frequency_Hz, amplitude_K) or in degrees
+    (phase_deg) loads no pint: its numbers, the unit factors and the bounds checks need
+    none (pint costs about 0.25 s of CPU). A header in mK must load it, which shows the
+    check can fail."""
+    si = tmp_path / "si.csv"
+    si.write_text("frequency_Hz,amplitude_K,amplitude_std_K,phase_deg\n"
+                  "0.1,1.5,0.01,-20\n1,0.5,0.01,-40\n10,0.1,0.01,-60\n")
+    milli = tmp_path / "mk.csv"
+    milli.write_text("Frequency (Hz),Amplitude (mK)\n0.1,1500\n1,500\n10,100\n")
+    code = ("import sys; from granheat.mpr.sweep_data import read_sweep; "
+            "read_sweep(sys.argv[1]); print('pint' in sys.modules)")
+    loaded = [subprocess.run([sys.executable, "-c", code, str(p)], capture_output=True,
+                             text=True, check=True).stdout.strip() for p in (si, milli)]
+    assert loaded == ["False", "True"]

@@ -75,13 +75,15 @@ def _unit(unit: str):
 
 def _parse(text: str, unit: str, where: str) -> float:
     """The quantity in ``text`` ("3480 kg/m^3", "300 degC", "0.5") in ``unit``."""
-    import pint
-
     match = _NUMBER.match(text)
     magnitude = float(match.group(1)) if match else 1.0
     rest = text[match.end():] if match else text
     if rest.lstrip().startswith("/"):  # "2/s": the number is the numerator
         rest = "1" + rest.lstrip()
+    if match and rest.strip() == unit.strip():  # already in the unit: no need of pint
+        return magnitude
+    import pint
+
     try:
         quantity = registry().Quantity(magnitude, _unit(rest))
     except Exception as exc:  # pint raises several unrelated types on bad text

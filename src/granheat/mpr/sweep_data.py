@@ -196,7 +196,10 @@ def parse_columns(text, where: str) -> dict[str, str]:
 
 def _unit_scale(unit: str, si: str, where: str) -> float:
     """The factor from ``unit`` to ``si`` for a difference (an amplitude in mK or degC is a
-    difference: its offset does not apply)."""
+    difference: its offset does not apply). Degrees to radians, the legacy columns' one
+    conversion, is exact here, so that a legacy sweep loads no pint."""
+    if (unit.strip(), si) == ("deg", "rad"):
+        return math.pi / 180.0
     return to_si(f"1 {unit}", si, where) - to_si(f"0 {unit}", si, where)
 
 
@@ -361,10 +364,13 @@ def _check_bounds(quantity: str, values, found: dict, where: str) -> None:
     if bound is None:
         return
     col = found.get(quantity, found.get("x", (None,)))[0]
+    # the phases' bound is in degrees, the SI phase in radians: scaled here, without pint
+    scale = 180.0 / math.pi if (SI[quantity], bound.unit) == ("rad", "deg") else 1.0
+    unit = None if scale != 1.0 else SI[quantity]
     for i, value in enumerate(values):
         row = col.row(i) if col is not None else "a row"
         name = col.header if quantity in found else quantity
-        bound.check(float(value), f"{where}: {row}: {name}", unit=SI[quantity],
+        bound.check(float(value) * scale, f"{where}: {row}: {name}", unit=unit,
                     error=DataError)
 
 
