@@ -1,5 +1,6 @@
 """The unit parser: every spelling of a power, linear time, a length limit, a short echo."""
 
+import math
 import time
 
 import pytest
@@ -58,3 +59,18 @@ def test_long_strings_answer_at_once_and_echo_little(n):
 def test_strings_up_to_the_limit_are_read():
     text = "1" + " " * (MAX_LENGTH - 3) + "mm"
     assert len(text) == MAX_LENGTH and to_si(text, "m", "x") == pytest.approx(1e-3)
+
+
+def test_the_factors_known_without_pint_are_pints():
+    """exact_factor's shortcuts (same unit, degrees and radians) give pint's own values."""
+    import pint
+
+    from granheat.units import exact_factor, to_si
+
+    ureg = pint.UnitRegistry()
+    for a, b in (("deg", "rad"), ("rad", "deg"), ("K", "K")):
+        assert exact_factor(a, b) == pytest.approx(ureg.Quantity(1.0, a).to(b).magnitude,
+                                                   rel=1e-15)
+    assert exact_factor("mK", "K") is None and exact_factor("degC", "K") is None
+    assert to_si("180 deg", "rad", "x") == pytest.approx(math.pi, rel=1e-15)
+    assert to_si("300 degC", "degC", "x") == 300.0

@@ -14,7 +14,7 @@ table; tests/test_bounds.py keeps it equal to this module.
 from dataclasses import dataclass
 
 from granheat.errors import ConfigError, GranheatError
-from granheat.units import _unit, echo, registry, to_si
+from granheat.units import _unit, echo, exact_factor, registry, to_si
 
 
 @dataclass(frozen=True)
@@ -33,8 +33,12 @@ class Bound:
         :class:`ConfigError`) naming ``where`` otherwise."""
         size = abs(value)
         if unit is not None and unit != self.unit:
-            quantity = registry().Quantity(value, _unit(unit))
-            size = abs(float(quantity.to(_unit(self.unit)).magnitude))
+            factor = exact_factor(unit, self.unit)
+            if factor is not None:
+                size *= factor
+            else:
+                quantity = registry().Quantity(value, _unit(unit))
+                size = abs(float(quantity.to(_unit(self.unit)).magnitude))
         if size != 0 and not self.low <= size <= self.high:
             shown = echo(raw) if isinstance(raw, str) else f"{value:g}"
             raise error(f"{where}: {shown} is outside the physical bounds of "

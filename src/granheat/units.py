@@ -48,6 +48,18 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
+#: factors between units that granheat converts without pint (the legacy sweep columns'
+#: degrees and the SI phase's radians)
+_EXACT = {("deg", "rad"): math.pi / 180.0, ("rad", "deg"): 180.0 / math.pi}
+
+
+def exact_factor(unit: str, to: str) -> float | None:
+    """The factor from ``unit`` to ``to`` where it is known without pint (the same unit, or
+    degrees and radians), else None. Multiplicative only: no offset unit is in it."""
+    unit, to = unit.strip(), to.strip()
+    return 1.0 if unit == to else _EXACT.get((unit, to))
+
+
 def echo(text: str) -> str:
     """``text`` quoted for an error message, cut to :data:`ECHO_LENGTH` characters."""
     if len(text) <= ECHO_LENGTH:
@@ -80,8 +92,9 @@ def _parse(text: str, unit: str, where: str) -> float:
     rest = text[match.end():] if match else text
     if rest.lstrip().startswith("/"):  # "2/s": the number is the numerator
         rest = "1" + rest.lstrip()
-    if match and rest.strip() == unit.strip():  # already in the unit: no need of pint
-        return magnitude
+    factor = exact_factor(rest, unit) if match else None
+    if factor is not None:  # no need of pint
+        return magnitude * factor
     import pint
 
     try:

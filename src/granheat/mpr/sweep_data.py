@@ -41,7 +41,7 @@ from granheat.errors import ConfigError, DataError
 from granheat.inputs import read_text
 from granheat.outputs import write_text
 from granheat.tomlconfig import Table
-from granheat.units import to_si
+from granheat.units import exact_factor, to_si
 
 REQUIRED = ("frequency_Hz", "amplitude_K")
 OPTIONAL = ("amplitude_std_K", "phase_deg", "phase_std_deg")
@@ -196,10 +196,11 @@ def parse_columns(text, where: str) -> dict[str, str]:
 
 def _unit_scale(unit: str, si: str, where: str) -> float:
     """The factor from ``unit`` to ``si`` for a difference (an amplitude in mK or degC is a
-    difference: its offset does not apply). Degrees to radians, the legacy columns' one
-    conversion, is exact here, so that a legacy sweep loads no pint."""
-    if (unit.strip(), si) == ("deg", "rad"):
-        return math.pi / 180.0
+    difference: its offset does not apply). A factor known without pint
+    (:func:`granheat.units.exact_factor`) loads none."""
+    factor = exact_factor(unit, si)
+    if factor is not None:
+        return factor
     return to_si(f"1 {unit}", si, where) - to_si(f"0 {unit}", si, where)
 
 
@@ -364,13 +365,10 @@ def _check_bounds(quantity: str, values, found: dict, where: str) -> None:
     if bound is None:
         return
     col = found.get(quantity, found.get("x", (None,)))[0]
-    # the phases' bound is in degrees, the SI phase in radians: scaled here, without pint
-    scale = 180.0 / math.pi if (SI[quantity], bound.unit) == ("rad", "deg") else 1.0
-    unit = None if scale != 1.0 else SI[quantity]
     for i, value in enumerate(values):
         row = col.row(i) if col is not None else "a row"
         name = col.header if quantity in found else quantity
-        bound.check(float(value) * scale, f"{where}: {row}: {name}", unit=unit,
+        bound.check(float(value), f"{where}: {row}: {name}", unit=SI[quantity],
                     error=DataError)
 
 
