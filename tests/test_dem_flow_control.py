@@ -5,9 +5,12 @@ import math
 import numpy as np
 import pytest
 
+from granheat.dem import deck
+from granheat.dem.contact import GRAVITY
 from granheat.dem.deck import conveyor_update
+from granheat.dem.recipe import recipe_from_dict
 from granheat.dem.run import steady
-from granheat.micromechanics.profiles import transit_velocity
+from granheat.trajectory import transit_velocity
 
 
 def test_transit_velocity_is_the_time_average_of_a_ringing_column():
@@ -159,3 +162,93 @@ def test_remaining_run_time_counts_what_is_left(tmp_path):
         50 * round(0.02 / plan.timestep) * per_step)
     write(phase="done", step=1_052_932, frames=50)
     assert remaining_run_time(folder) == 0.0
+
+
+def _seam_pairs(x, r, period, allowed):
+    """Brute force: pairs (i, j) overlapping by more than ``allowed`` through the seam."""
+    out = []
+    for i in range(len(x)):
+        for j in range(len(x)):
+            d = x[j] - x[i] + [0.0, 0.0, period]  # j's image one period above i
+            if i != j and r[i] + r[j] - np.linalg.norm(d) > allowed:
+                out.append((i, j))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_seam_deletions_leave_no_deep_overlap_through_the_seam(seed):
+    """deck.seam_overlaps against a brute-force search: after its deletions no pair
+    overlaps by more than ``allowed`` through the new seam, and pairs inside the slice
+    (which keep their contacts) cost no particle."""
+    rng = np.random.default_rng(seed)
+    period, r = 6e-3, np.full(60, 2e-4)
+    x = rng.uniform([0, 0, 0], [2e-3, 2e-3, period], (60, 3))
+    allowed = 1e-6
+    gone = deck.seam_overlaps(x, r, period, allowed)
+    keep = np.setdiff1d(np.arange(60), gone)
+    assert not _seam_pairs(x[keep], r[keep], period, allowed)
+    # each deletion was needed: a particle deleted overlaps someone through the seam
+    pairs = _seam_pairs(x, r, period, allowed)
+    assert all(any(k in p for p in pairs) for k in gone)
+    assert len(gone) <= len(pairs)
+
+
+def test_seam_deletion_takes_the_upper_particle_once_for_two_pairs():
+    r = np.full(3, 1e-4)
+    period = 1e-3
+    # a sits just below the top; b and c just above the bottom, both under a through the
+    # seam; b and c overlap each other inside the slice (kept)
+    x = np.array([[0.0, 0.0, period - 2e-5], [0.0, 0.0, 5e-5], [1.5e-4, 0.0, 5e-5]])
+    assert deck.seam_overlaps(x, r, period, 1e-6).tolist() == [0]
+    # a overlaps b and c by 1.3e-4 m through the seam: kept when that is allowed
+    assert deck.seam_overlaps(x, r, period, 1.5e-4).size == 0
+
+
+def test_drive_integral_step_converges_on_the_friction_of_a_plug():
+    """A plug of mass m in steady sliding feels g_eff = base - K (v - U) and the walls'
+    friction g_f, so it settles at v = U + (base - g_f) / K: the integral step moves base
+    by SERVO_DAMPING of the way to g_f each window, converging geometrically."""
+    k, u, g_f = 250.0, 0.01, 7.0
+    base = GRAVITY
+    for n in range(1, 30):
+        v = u + (base - g_f) / k
+        base = deck.drive_update(base, k, u, v)
+        assert abs(base - g_f) == pytest.approx((GRAVITY - g_f) * deck.SERVO_DAMPING ** n)
+    assert deck.drive_update(base, k, u, float("nan")) == base
+    assert deck.drive_update(1.0, k, u, 1.0) == 0.0  # kept within 0-3 g
+    assert deck.drive_update(1.0, k, u, -1.0) == pytest.approx(3 * GRAVITY)
+
+
+def test_period_servo_compresses_a_weak_bed_and_expands_a_strong_one():
+    delta = 2e-3
+    assert deck.compression_update(GRAVITY, delta) == 1.0
+    # Hertz: p ~ delta^1.5, so the overlap step (2/3) ln(g/base) delta, damped
+    strong = deck.compression_update(1.5 * GRAVITY, delta)
+    assert strong - 1 == pytest.approx(deck.SERVO_DAMPING * 2 / 3 * delta * math.log(1.5))
+    weak = deck.compression_update(0.8 * GRAVITY, delta)
+    assert weak - 1 == pytest.approx(deck.SERVO_DAMPING * 2 / 3 * delta * math.log(0.8))
+    # beyond twice the weight (a compaction overshoot), a coarse expansion
+    assert deck.compression_update(10 * GRAVITY, delta) == 1 + deck.COMPACTION_STEP / 4
+    # walls carrying under half the weight: the loose slice is compacted in fixed steps
+    assert deck.compression_update(0.3 * GRAVITY, delta) == 1 - deck.COMPACTION_STEP
+    # a jammed bed's base is static friction: held while below g, expanded above it
+    assert deck.compression_update(0.3 * GRAVITY, delta, moving=False) == 1.0
+    assert deck.compression_update(0.99 * GRAVITY, delta, moving=False) == 1.0
+    assert deck.compression_update(1.5 * GRAVITY, delta, moving=False) == (
+        1 + deck.COMPACTION_STEP / 4)
+
+
+def test_periodic_cut_and_drive_are_numbers_only():
+    recipe = recipe_from_dict({"kind": "channel", "geometry": {"spanwise": "walls"},
+                               "flow": {"velocity": "10 mm/s", "driving": "body-force"}})
+    pl = deck.plan(recipe)
+    cmds = deck.periodic_commands(recipe, pl, 1e-3, 9e-3, np.array([7, 3]))
+    assert cmds[-1] == "change_box all z final 0.001 0.009 boundary f f p units box"
+    assert "group seam id 7 3" in cmds
+    drive = deck.drive_commands(recipe, pl, 9.0)
+    # K = U / (SERVO_TIME D_p)
+    k = 0.01 / (deck.SERVO_TIME * pl.diameter)
+    assert deck.servo_gain(recipe, pl) == pytest.approx(k)
+    assert drive[1] == (f"variable drive_a equal 9.81-v_drive_base+{k:.12g}"
+                        "*(-vcm(all,z)-0.01)")
+    assert "fix floor" not in " ".join(deck.interaction_commands(recipe, pl, floor=False))

@@ -59,6 +59,12 @@ def test_unknown_keys_and_out_of_range_values_are_errors(tmp_path):
         recipe_from_dict({"kind": "channel", "sampling": {"window": 3}})
     with pytest.raises(ConfigError, match="flow.stop: expected true or false"):
         recipe_from_dict({"kind": "channel", "flow": {"stop": "yes"}})
+    with pytest.raises(ConfigError, match="flow.driving: expected one of 'conveyor', "
+                       "'body-force'"):
+        recipe_from_dict({"kind": "channel", "flow": {"driving": "gate"}})
+    # a flow-periodic channel has no outlet to shut
+    with pytest.raises(ConfigError, match='flow.stop: .* only driving = "conveyor"'):
+        recipe_from_dict({"kind": "channel", "flow": {"stop": True, "driving": "body-force"}})
 
 
 def test_unsafe_run_paths_are_refused(tmp_path):

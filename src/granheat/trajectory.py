@@ -20,6 +20,7 @@ and ``metadata["wall_axis"]`` name the flow and wall-normal axes (0, 1, 2 = x, y
 """
 
 import json
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +58,24 @@ class Frame:
 _OPTIONAL = {"velocity": "velocities", "angular_velocity": "angular_velocities",
              "contact_pairs": "contact_pairs", "contact_overlap": "contact_overlap",
              "contact_force": "contact_force"}
+
+
+def transit_velocity(start_ids, start_s, end_ids, end_s, seconds: float,
+                     length: float | None = None) -> float:
+    """Mean velocity along a lab axis [m/s] of the particles ``start_ids`` (positions
+    ``start_s`` [m] on that axis) over ``seconds`` [s], from their positions ``end_s`` at
+    the end, matched by id (particles missing at the end are skipped). ``length`` [m]: the
+    box length of a periodic axis, displacements taken as the minimum image (they must be
+    under half of it). NaN when no particle is in both sets. The mean displacement over the
+    time is the exact time average of the mean velocity, which snapshots only sample."""
+    common, i0, i1 = np.intersect1d(start_ids, end_ids, assume_unique=True,
+                                    return_indices=True)
+    if len(common) == 0:
+        return math.nan
+    d = np.asarray(end_s, float)[i1] - np.asarray(start_s, float)[i0]
+    if length is not None:
+        d = d - length * np.round(d / length)
+    return float(np.mean(d) / seconds)
 
 
 def write_frames(path, frames, metadata: dict, *, append: bool = False) -> None:

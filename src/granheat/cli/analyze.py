@@ -74,7 +74,7 @@ def _walls(specs):
 
 
 def _windows(specs):
-    from granheat.micromechanics.wall_frame import axis_index
+    from granheat.axes import axis_index
     from granheat.units import to_si
 
     window = {}

@@ -95,7 +95,7 @@ def wall_gap(
     --model voxel the jump comes from the resolved voxel solution instead of the network."""
     import numpy as np
 
-    from granheat.conduction.network import axis_index
+    from granheat.axes import axis_index
     from granheat.conduction.properties import bed_properties
     from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resistance
     from granheat.errors import ConfigError
@@ -114,7 +114,7 @@ def wall_gap(
              for t in temperature.split(",") if t.strip()]
     u = argument(velocity, "m/s", "--velocity")
     bed = read_packing(packing)
-    axis = axis_index(direction)
+    axis = axis_index(direction, "direction")
     d_p = float(np.mean(2.0 * bed.radii))
     walls = [w.position for w in bed.walls if w.axis == axis]  # the order of the result
     margin = interior * d_p

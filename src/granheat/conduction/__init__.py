@@ -11,7 +11,8 @@ Three models behind one call, :func:`effective_conductivity`:
 
 import math
 
-from granheat.conduction.network import ThermalNetwork, axis_index
+from granheat.axes import axis_index
+from granheat.conduction.network import ThermalNetwork
 from granheat.conduction.properties import BedProperties, bed_properties
 from granheat.conduction.result import KeffResult
 from granheat.conduction.voxel import VoxelConduction
@@ -37,7 +38,7 @@ def effective_conductivity(packing: Packing, temperature: float, direction="y",
     if model not in MODELS:
         raise ConfigError(f"model {model!r}: expected one of {', '.join(MODELS)}")
     props = properties if properties is not None else bed_properties(temperature, particles)
-    axis = axis_index(direction)
+    axis = axis_index(direction, "direction")
     if model == "network":
         return ThermalNetwork(props, **options).compute(packing, axis).result
     if model == "voxel":

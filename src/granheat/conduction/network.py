@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from granheat.axes import axis_index
 from granheat.conduction.conductance import (
     body_resistance,
     contact_conductance,
@@ -57,17 +58,6 @@ from granheat.packing import Packing, Wall
 DIRECT_LIMIT = 20_000
 #: the same for particle networks (:class:`ThermalNetwork`): measured crossover 300-1,000
 NETWORK_DIRECT_LIMIT = 500
-_AXES = {"x": 0, "y": 1, "z": 2, 0: 0, 1: 1, 2: 2}
-
-
-def axis_index(direction) -> int:
-    """0, 1 or 2 for ``direction`` given as "x", "y", "z" or an integer."""
-    key = direction.lower() if isinstance(direction, str) else direction
-    if key not in _AXES:
-        raise ConfigError(f"direction {direction!r}: expected x, y or z")
-    return _AXES[key]
-
-
 @dataclass(frozen=True)
 class Graph:
     """A conduction network: ``n`` nodes, edges ``i``-``j`` with ``conductance`` [W/K] and
@@ -439,7 +429,7 @@ def pair_network(packing: Packing, props: BedProperties, *, cutoff: float = 0.5,
         int(np.sum(gaps < 0.0)))
 
 
-__all__ = ["Graph", "PairNetwork", "Solution", "axis_index", "facet_radii", "neighbour_counts",
+__all__ = ["Graph", "PairNetwork", "Solution", "facet_radii", "neighbour_counts",
            "pair_network",
            "solve_fixed", "solve_periodic"]
 
@@ -511,7 +501,7 @@ class ThermalNetwork:
     def compute(self, packing: Packing, direction="y") -> "ThermalNetwork":
         from granheat.conduction.result import KeffResult
 
-        axis = axis_index(direction)
+        axis = axis_index(direction, "direction")
         walls = [w for w in packing.walls if w.axis == axis] if self.wall_boundary else []
         real = len(walls)
         if len({w.normal for w in walls}) < real:

@@ -16,7 +16,8 @@ surface staircase makes the error first order in h; :func:`convergence_study` me
 
 import numpy as np
 
-from granheat.conduction.network import Graph, axis_index, solve_fixed, solve_periodic
+from granheat.axes import axis_index
+from granheat.conduction.network import Graph, solve_fixed, solve_periodic
 from granheat.errors import ConfigError
 from granheat.packing import Packing
 
@@ -174,7 +175,7 @@ class VoxelConduction:
     def compute(self, packing: Packing, direction="y") -> "VoxelConduction":
         from granheat.conduction.result import KeffResult
 
-        axis = axis_index(direction)
+        axis = axis_index(direction, "direction")
         spacing_target = 2.0 * float(np.mean(packing.radii)) / self.resolution
         solid = voxelise(packing, spacing_target, self.subsamples)
         shape = np.array(solid.shape)

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from granheat.conduction.network import ThermalNetwork, axis_index
+from granheat.axes import axis_index
+from granheat.conduction.network import ThermalNetwork
 from granheat.conduction.properties import BedProperties, bed_properties
 from granheat.errors import ConfigError, DataError
 from granheat.packing import Packing
@@ -131,7 +132,7 @@ def voxel_wall_resistance(packing: Packing, k_solid: float, k_gas: float, direct
 def _walls_and_window(packing: Packing, direction, interior):
     """The axis, the two walls across it as (index into ``packing.walls``, wall) and the
     interior window (near, far) [m], checked."""
-    axis = axis_index(direction)
+    axis = axis_index(direction, "direction")
     walls = [(k, w) for k, w in enumerate(packing.walls) if w.axis == axis]
     if len(walls) != 2 or {w.normal for _, w in walls} != {1, -1}:
         raise ConfigError("wall_resistance: the sample needs a wall at both faces along "

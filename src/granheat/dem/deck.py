@@ -159,17 +159,20 @@ def box_commands(recipe: Recipe, pl: Plan) -> list[str]:
             f"create_box {num(ntypes)} box"]
 
 
-def interaction_commands(recipe: Recipe, pl: Plan) -> list[str]:
-    """Contacts, walls, gravity, integrator and time step (new run and restart alike)."""
+def interaction_commands(recipe: Recipe, pl: Plan, floor: bool = True) -> list[str]:
+    """Contacts, walls, gravity, integrator and time step (new run and restart alike);
+    ``floor`` False after a restart of a flow-periodic channel (no wall across a periodic
+    axis)."""
     law_w = pl.wall_law.lammps_args()
     cmds = [f"neighbor {num(0.5 * pl.diameter)} bin", "neigh_modify delay 0",
             "pair_style granular", f"pair_coeff * * {pl.pair_law.lammps_args()}",
             f"fix side all wall/gran granular {law_w} xplane 0 {num(pl.width)}",
-            f"fix floor all wall/gran granular {law_w} zplane 0 NULL",
             f"fix gravity all gravity {num(contact.GRAVITY)} vector 0 0 -1",
             "fix integrate all nve/sphere", f"timestep {num(pl.timestep)}",
             "compute kinetic all ke", "compute rotational all erotate/sphere",
             "thermo_style custom step atoms c_kinetic", "thermo 0"]
+    if floor:
+        cmds.insert(5, f"fix floor all wall/gran granular {law_w} zplane 0 NULL")
     if recipe.kind == "channel":
         # evaporate/deposit change the atom count; run.DemRun checks the count itself
         cmds.append("thermo_modify lost ignore")
@@ -412,6 +415,137 @@ def stopped_commands() -> list[str]:
     """After a restart of a stopped channel (following :func:`interaction_commands`): no
     floor plane (particles lie below it) and the frozen layer held again."""
     return ["unfix floor", "fix freeze frozen freeze"]
+
+
+#: time constant of the body-force servo in passage times D_p/U [-]: it holds the bed's
+#: mean velocity over each passage and leaves the faster particle fluctuations to the flow
+SERVO_TIME = 0.1
+SERVO_DAMPING = 0.5  # fraction of the measured offset the integral step removes [-]
+COMPACTION_STEP = 1e-2  # strain of the period per window while the walls carry < g/2 [-]
+
+
+def seam_overlaps(positions, radii, period: float, allowed: float) -> np.ndarray:
+    """Indices of particles to delete so that no pair overlaps by more than ``allowed``
+    [m] across the seam of a slice made periodic along z with ``period`` [m] (positions
+    (N, 3) [m] inside the slice, z from its bottom; ``radii`` [m]). Only pairs that touch
+    through the seam are considered (those inside the slice keep their contacts); of each
+    such pair the upper particle goes, pairs taken deepest first, so that no particle is
+    deleted for a pair whose partner is already gone."""
+    from scipy.spatial import cKDTree
+
+    x = np.asarray(positions, float)
+    r = np.asarray(radii, float)
+    reach = 2.0 * float(r.max())
+    low = np.flatnonzero(x[:, 2] < reach)
+    high = np.flatnonzero(x[:, 2] > period - reach)
+    if len(low) == 0 or len(high) == 0:
+        return np.empty(0, np.int64)
+    shifted = x[high] - [0.0, 0.0, period]
+    pairs = cKDTree(x[low]).query_ball_point(shifted, reach)
+    found = []
+    for k, near in enumerate(pairs):
+        for j in near:
+            a, b = high[k], low[j]
+            depth = r[a] + r[b] - float(np.linalg.norm(shifted[k] - x[b]))
+            if depth > allowed:
+                found.append((depth, a, b))
+    gone: set[int] = set()
+    for _, a, b in sorted(found, reverse=True):
+        if a not in gone and b not in gone:
+            gone.add(int(a))
+    return np.array(sorted(gone), np.int64)
+
+
+def periodic_commands(recipe: Recipe, pl: Plan, bottom: float, top: float,
+                      seam_ids) -> list[str]:
+    """Make the settled bed of a ``driving = "body-force"`` channel flow-periodic: remove
+    the floor, delete the particles outside ``bottom`` < z < ``top`` [m] and those with
+    ids ``seam_ids`` (:func:`seam_overlaps`), and make the box that slice, periodic along
+    z (ids are kept, so that trajectories stay matched)."""
+    y = "p" if recipe.geometry.spanwise == "periodic" else "f"
+    cmds = ["unfix floor",
+            f"region outside block INF INF INF INF {num(bottom)} {num(top)} side out "
+            "units box",
+            "delete_atoms region outside compress no", "region outside delete"]
+    ids = [num(int(i)) for i in seam_ids]
+    if ids:
+        cmds += [f"group seam id {' '.join(ids)}", "delete_atoms group seam compress no",
+                 "group seam delete"]
+    return cmds + [f"change_box all z final {num(bottom)} {num(top)} boundary f {y} p "
+                   "units box"]
+
+
+def servo_gain(recipe: Recipe, pl: Plan) -> float:
+    """Proportional gain K [1/s] of the body-force servo: 1 / (SERVO_TIME D_p / U)."""
+    return recipe.flow.velocity / (SERVO_TIME * pl.diameter)
+
+
+def drive_commands(recipe: Recipe, pl: Plan, base: float) -> list[str]:
+    """The body force of a flow-periodic channel, servo-controlled to U.
+
+    Per unit mass the downward acceleration is g_eff = ``base`` - K (v_down - U), where
+    v_down = -vcm(all, z) is the bed's mean downward velocity [m/s] at the step and K
+    :func:`servo_gain`; ``fix addforce`` adds m (g - g_eff) upwards to the weight m g that
+    ``fix gravity`` applies, so the bed feels g_eff. ``base`` [m/s2] is the integral part,
+    set by :func:`drive_update` from each control window: in steady flow the walls'
+    friction carries m g_eff.
+    """
+    k, u, g = servo_gain(recipe, pl), recipe.flow.velocity, contact.GRAVITY
+    return [drive_command(base),
+            f"variable drive_a equal {num(g)}-v_drive_base+{num(k)}*(-vcm(all,z)-{num(u)})",
+            "variable drive_z atom mass*v_drive_a",
+            "fix drive all addforce 0.0 0.0 v_drive_z"]
+
+
+def drive_command(base: float) -> str:
+    """Set the integral part of the drive [m/s2] (an equal-style variable)."""
+    return f"variable drive_base equal {num(float(base))}"
+
+
+def drive_update(base: float, gain: float, target: float, measured: float) -> float:
+    """Next integral part [m/s2] of the drive: with a proportional servo of ``gain`` K
+    [1/s] the steady velocity sits at U + (base - g_fric) / K, so the step
+    ``-SERVO_DAMPING K (measured - target)`` [m/s] moves ``base`` towards the friction's
+    g_fric; kept within 0-3 g. A window without a measured velocity (NaN) leaves it."""
+    if not math.isfinite(measured):
+        return base
+    step = base - SERVO_DAMPING * gain * (measured - target)
+    return min(max(step, 0.0), 3.0 * contact.GRAVITY)
+
+
+def compression_update(base: float, overlap_fraction: float, moving: bool = True) -> float:
+    """Scale factor [-] of a flow-periodic channel's period for the next window, so that
+    the walls come to carry the bed's weight: in steady flow the walls' friction carries
+    m g_eff, and g_eff is the drive's integral part ``base`` [m/s2]; the friction grows
+    with the wall's normal stress p, and Hertz contacts give p ~ delta^(3/2), so a step of
+    the overlap delta by (2/3) ln(g / base) delta moves p by the factor that makes base = g.
+    The period is scaled by that strain (``overlap_fraction`` delta / D_p [-], the plan's
+    typical overlap), damped by SERVO_DAMPING, the ratio g / base kept within 0.5-2:
+    compressed where the friction is too weak (base < g), expanded where it is too strong.
+    Where the walls carry less than half the weight (a poured bed looser than the flow's
+    critical state, or a slice loosened by the cut: its contacts may not percolate) the
+    period shrinks by COMPACTION_STEP instead, and where they carry over twice the weight
+    it grows by a quarter of that: a Hertz step from a stress near zero is too small to
+    jam a loose bed, and one from a compaction overshoot too small to undo it.
+
+    ``moving`` False (the bed's velocity under half of U: jammed): ``base`` then measures
+    static friction, not what sliding walls carry, so the period is held while the
+    velocity servo's integral part rises, and grows by the coarse step once base > g (the
+    walls hold more than the weight: the bed was compacted past the flow's state)."""
+    ratio = base / contact.GRAVITY
+    if not moving:
+        return 1.0 + 0.25 * COMPACTION_STEP if ratio > 1.0 else 1.0
+    if ratio < 0.5:
+        return 1.0 - COMPACTION_STEP
+    if ratio > 2.0:
+        return 1.0 + 0.25 * COMPACTION_STEP
+    return 1.0 + SERVO_DAMPING * 2.0 / 3.0 * overlap_fraction * math.log(ratio)
+
+
+def compress_command(factor: float) -> str:
+    """Scale the period of a flow-periodic channel by ``factor`` [-] about its centre,
+    the particles moved with it (affine)."""
+    return f"change_box all z scale {num(float(factor))} remap units box"
 
 
 def balance_commands() -> list[str]:

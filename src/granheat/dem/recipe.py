@@ -25,6 +25,8 @@ SPANWISE = ("periodic", "walls")
 #: particle jittered: the settled bed keeps no trace of the lattice, the default) or
 #: ``"lattice"`` (one simple cubic lattice; the settled bed remembers its spacing).
 FILLS = ("random", "lattice")
+#: how a channel's flow is driven (:class:`Flow`)
+DRIVINGS = ("conveyor", "body-force")
 
 
 @dataclass(frozen=True)
@@ -112,12 +114,22 @@ class Flow:
     place, :func:`granheat.dem.deck.stop_commands`), stop the feed, let the bed come to rest
     and sample it as a stationary bed: a bed with the packing history of the flow, the
     stationary reference of the flowing cases (a bed poured from the fill lattice is looser,
-    docs/dem.md)."""
+    docs/dem.md).
+
+    ``driving``: ``"conveyor"`` (the outlet and feed above) or ``"body-force"``: once the
+    bed has settled, a slice of it between 3 D_p above the outlet layer and 3 D_p below the
+    surface is made periodic along the flow (the rest deleted, with the floor and the
+    feed) and driven by a uniform body force servo-controlled to ``velocity``
+    (:func:`granheat.dem.deck.periodic_commands`, :func:`granheat.dem.deck.drive_commands`):
+    a channel without an outlet, whose weight the walls carry, to tell the outlet's
+    kinematics from the wall's (docs/reproduce.md, experiment E4). ``stop`` needs the
+    conveyor."""
 
     velocity: float
     outlet_dp: float
     feed_dp: float
     stop: bool = False
+    driving: str = "conveyor"
 
 
 @dataclass(frozen=True)
@@ -277,8 +289,12 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
                                          maximum=100),
                     feed_dp=f.quantity("feed_dp", "dimensionless", 4.0, positive=True,
                                        maximum=100),
-                    stop=f.boolean("stop", False))
+                    stop=f.boolean("stop", False),
+                    driving=f.choice("driving", DRIVINGS, "conveyor"))
         f.finish()
+        if flow.stop and flow.driving != "conveyor":
+            raise ConfigError(f"{f.where('stop')}: a channel stops by shutting its outlet; "
+                              'only driving = "conveyor" has one')
     elif table.has("flow"):
         raise ConfigError(f"{table.where('flow')}: only a channel recipe has a flow table")
     r = table.table("sampling", {})

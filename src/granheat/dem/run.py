@@ -51,9 +51,8 @@ from granheat.dem.recipe import Recipe, load_recipe, recipe_from_dict, recipe_to
 from granheat.dem.state import read_state
 from granheat.errors import ConfigError
 from granheat.locks import folder_lock
-from granheat.micromechanics.profiles import transit_velocity
 from granheat.outputs import atomic_path, file_mode, write_text
-from granheat.trajectory import Frame, count_frames, write_frames
+from granheat.trajectory import Frame, count_frames, transit_velocity, write_frames
 
 STATE = "state.json"
 RECIPE = "recipe.toml"
@@ -160,6 +159,17 @@ class DemRun:
         return self.plan.timestep
 
     @property
+    def _period(self) -> tuple[float, float] | None:
+        """Bottom and top [m] of the box of a flow-periodic channel once its bed is cut
+        (``driving = "body-force"``), else None."""
+        span = self.state.get("period")
+        return tuple(span) if span else None
+
+    @property
+    def _body_force(self) -> bool:
+        return self.recipe.flow is not None and self.recipe.flow.driving == "body-force"
+
+    @property
     def _flowing(self) -> bool:
         """A channel whose outlet is open (not yet stopped)."""
         return self.recipe.kind == "channel" and self.state.get("stopped_step") is None
@@ -177,9 +187,10 @@ class DemRun:
         self.session.command(f"run {deck.num(int(steps))} pre {pre} post no")
         self.state["step"] = self.session.step
         n = self.session.natoms
-        if n < 0.9 * self.plan.n_particles:
+        expected = self.state.get("particles") or self.plan.n_particles
+        if n < 0.9 * expected:
             raise EngineError(f"step {self.state['step']}: {n} particles left of "
-                              f"{self.plan.n_particles} (atoms lost through the box or the "
+                              f"{expected} (atoms lost through the box or the "
                               "outflow outran the feed)")
 
     def _gather(self):
@@ -195,7 +206,10 @@ class DemRun:
     def _section_limits(self) -> tuple[float, float]:
         """Bottom and top [m] of the measurement section along the flow axis: 3 D_p above
         the outlet layer (the floor of a bed) and 3 D_p below the settled surface, clear of
-        the conveyor, the feed and the free surface."""
+        the conveyor, the feed and the free surface; the whole box of a flow-periodic
+        channel."""
+        if self._period:
+            return self._period
         d = self.plan.diameter
         top = (self.state["surface"] or self.plan.bed_height) - 3 * d
         return self.plan.outlet_top + 3 * d, top
@@ -217,12 +231,14 @@ class DemRun:
     def _transit(self, start, end, steps: int) -> float:
         """Time-averaged section velocity [m/s] between the gathers ``start`` and ``end``,
         ``steps`` apart, positive downwards: the
-        :func:`~granheat.micromechanics.profiles.transit_velocity` of the particles in the
+        :func:`~granheat.trajectory.transit_velocity` of the particles in the
         measurement section at the start, a time average that the elastic ringing of the
         soft column does not bias (docs/dem.md, "Stationarity")."""
         mask, _ = self._section(start)
+        span = self._period
         return -transit_velocity(start["id"][mask], start["x"][mask, 2], end["id"],
-                                 end["x"][:, 2], steps * self.dt)
+                                 end["x"][:, 2], steps * self.dt,
+                                 length=span[1] - span[0] if span else None)
 
     def _section_stats(self, g):
         """Mean velocity along the flow (+ downwards) [m/s] and solid fraction [-] of the
@@ -236,7 +252,8 @@ class DemRun:
     def _metadata(self) -> dict:
         r, pl = self.recipe, self.plan
         return {"recipe": recipe_to_data(r), "walls": deck.walls(r, pl),
-                "floor": {"axis": 2, "position": 0.0, "normal": 1},
+                "floor": None if self._period else {"axis": 2, "position": 0.0, "normal": 1},
+                "driving": r.flow.driving if r.flow else None,
                 "flow_axis": 2, "wall_axis": 0, "gravity": [0.0, 0.0, -9.81],
                 "engine": "LAMMPS", "lammps_version": self.session.version,
                 "granheat_version": __version__,
@@ -259,9 +276,10 @@ class DemRun:
                                  "from the overlap (no damping, no tangential part)"}
 
     def _frame(self, g, contacts: bool) -> Frame:
-        box = np.array([[0.0, 0.0, self.plan.box_bottom],
-                        [self.plan.width, self.plan.depth, self.plan.box_top]])
-        periodic = np.array([False, self.recipe.geometry.spanwise == "periodic", False])
+        bottom, top = self._period or (self.plan.box_bottom, self.plan.box_top)
+        box = np.array([[0.0, 0.0, bottom], [self.plan.width, self.plan.depth, top]])
+        periodic = np.array([False, self.recipe.geometry.spanwise == "periodic",
+                             self._period is not None])
         extra = {}
         if contacts:
             pairs, overlap, normal = contacts_of(g["x"], g["radius"], box, periodic)
@@ -413,8 +431,11 @@ class DemRun:
         s = self.session
         if self.state["restart"]:
             s.run(deck.restart_commands(self.folder / self.state["restart"]))
-            s.run(deck.interaction_commands(r, pl))
-            if self.state["interval"] and self.state["phase"] in ("transient", "stop", "sample"):
+            s.run(deck.interaction_commands(r, pl, floor=self._period is None))
+            if self._period and self.state["phase"] in ("transient", "sample"):
+                s.run(deck.drive_commands(r, pl, self.state["drive_base"]))
+            elif self.state["interval"] and self.state["phase"] in ("transient", "stop",
+                                                                    "sample"):
                 self._flow_on(self.state["interval"])
             if self.state.get("stopped_step") is not None:
                 s.run(deck.stopped_commands())
@@ -467,7 +488,22 @@ class DemRun:
 
     def _control(self, u: float, phi: float) -> None:
         """Adjust the conveyor speed to the measured bed velocity ``u`` [m/s] of the last
-        window, and the feed to the new outflow."""
+        window, and the feed to the new outflow; in a flow-periodic channel the drive's
+        integral part (:func:`~granheat.dem.deck.drive_update`)."""
+        if self._period:
+            base = deck.drive_update(self.state["drive_base"],
+                                     deck.servo_gain(self.recipe, self.plan),
+                                     self.recipe.flow.velocity, u)
+            self.state["drive_base"] = base
+            self.session.command(deck.drive_command(base))
+            factor = deck.compression_update(base, self.plan.typical_overlap
+                                             / self.plan.diameter,
+                                             moving=u > 0.5 * self.recipe.flow.velocity)
+            self.session.command(deck.compress_command(factor))
+            bottom, top = self._period
+            centre, half = 0.5 * (bottom + top), 0.5 * factor * (top - bottom)
+            self.state["period"] = [centre - half, centre + half]
+            return
         speed = deck.conveyor_update(self.state["conveyor_speed"], self.recipe.flow.velocity,
                                      u)
         self.state["conveyor_speed"] = speed
@@ -508,12 +544,32 @@ class DemRun:
             if self.state["surface"] < pl.outlet_top + 8 * pl.diameter:
                 raise ConfigError("geometry.height_dp: the settled bed is too short for a "
                                   "measurement section between outlet and surface")
-            self._flow_on(self._interval_for(phi))
+            if self._body_force:
+                self._cut_periodic(g)
+            else:
+                self._flow_on(self._interval_for(phi))
             self.state["flow_start_step"] = self.session.step
             self.state["phase"] = "transient"
         else:
             self.state["phase"] = "sample"
         self._checkpoint()
+
+    def _cut_periodic(self, g) -> None:
+        """Make the settled bed (gathered ``g``) a flow-periodic channel: keep the
+        measurement section, delete the particles that would overlap through the new seam
+        by more than twice the typical overlap (:func:`~granheat.dem.deck.seam_overlaps`),
+        and start the servo-controlled body force from base = g (the weight alone)."""
+        bottom, top = self._section_limits()
+        inside = (g["x"][:, 2] > bottom) & (g["x"][:, 2] < top)
+        xyz = g["x"][inside] - [0.0, 0.0, bottom]
+        seam = deck.seam_overlaps(xyz, g["radius"][inside], top - bottom,
+                                  2.0 * self.plan.typical_overlap)
+        self.session.run(deck.periodic_commands(self.recipe, self.plan, bottom, top,
+                                                g["id"][inside][seam]))
+        self.state.update(period=[bottom, top], particles=int(self.session.natoms),
+                          drive_base=deck.contact.GRAVITY, seam_deleted=int(len(seam)))
+        self.session.run(deck.drive_commands(self.recipe, self.plan, self.state["drive_base"]))
+        self._fixes_changed = True
 
     def _transient(self, bar) -> None:
         r = self.recipe
@@ -525,24 +581,30 @@ class DemRun:
         while True:
             start = self._gather()
             first = self.session.step
-            snapshots, fractions = [], []
+            snapshots, fractions, moved = [], [], []
             for _ in range(max(1, block // sub)):
                 self._advance(sub)
                 end = self._gather()
                 u, phi = self._section_stats(end)
                 snapshots.append(u)
                 fractions.append(phi)
-            u = self._transit(start, end, self.session.step - first)
+                if self._period:  # sub-block by sub-block: a block's travel may exceed
+                    moved.append(self._transit(start, end, sub))  # half the period
+                    start = end
+            u = (float(np.mean(moved)) if self._period
+                 else self._transit(start, end, self.session.step - first))
             phi = float(np.mean(fractions))
             self.state["blocks"].append({"step": self.session.step, "velocity": u,
                                          "snapshot_velocity": float(np.mean(snapshots)),
-                                         "solid_fraction": phi})
+                                         "solid_fraction": phi,
+                                         **({"drive_base": self.state["drive_base"]}
+                                            if self._period else {})})
             elapsed = self.session.step - self.state["flow_start_step"]
             bar.update(task, elapsed, f"U = {u * 1e3:.2f} mm/s")
             recent = self.state["blocks"][-s.window:]
             if (len(self.state["blocks"]) >= 2 * s.window and
                     steady(recent, r.flow.velocity, s.tolerance,
-                           s.packing_tolerance)):
+                           s.packing_tolerance) and self._weight_carried(recent)):
                 self.state["phase"] = "stop" if r.flow.stop else "sample"
                 self.state["steady_step"] = self.session.step
                 self._checkpoint()
@@ -554,6 +616,16 @@ class DemRun:
                                   f"{s.max_transient_time} s: last block velocities "
                                   f"{[round(b['velocity'] * 1e3, 2) for b in recent]} mm/s "
                                   f"vs target {r.flow.velocity * 1e3:.2f} mm/s")
+
+    def _weight_carried(self, blocks) -> bool:
+        """True unless the channel is flow-periodic and the drive's integral part of the
+        ``blocks`` (the g_eff the walls' friction carries) is not yet within
+        ``sampling.tolerance`` of g on average (the period's servo,
+        :func:`~granheat.dem.deck.compression_update`, has not converged)."""
+        if not self._period:
+            return True
+        base = np.mean([b["drive_base"] for b in blocks])
+        return abs(base / deck.contact.GRAVITY - 1.0) < self.recipe.sampling.tolerance
 
     def _stop(self, bar) -> None:
         """A stopped channel (``flow.stop``): shut the outlet of the steady flow (once), let

@@ -53,6 +53,7 @@ from granheat.micromechanics.kinetic_theory import (
 )
 from granheat.micromechanics.slab_volume import binned_solid_volume
 from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_window
+from granheat.trajectory import transit_velocity
 
 # per-particle columns of the moment arrays
 _Q = ("vx", "vy", "vz", "e_trans", "e_rot", "coordination", "wx", "wy", "wz")
@@ -232,24 +233,6 @@ class ProfileResult:
             out[name] = self.value(name)
             out[f"{name}_err"] = self.error(name)
         return out
-
-
-def transit_velocity(start_ids, start_s, end_ids, end_s, seconds: float,
-                     length: float | None = None) -> float:
-    """Mean velocity along a lab axis [m/s] of the particles ``start_ids`` (positions
-    ``start_s`` [m] on that axis) over ``seconds`` [s], from their positions ``end_s`` at
-    the end, matched by id (particles missing at the end are skipped). ``length`` [m]: the
-    box length of a periodic axis, displacements taken as the minimum image (they must be
-    under half of it). NaN when no particle is in both sets. The mean displacement over the
-    time is the exact time average of the mean velocity, which snapshots only sample."""
-    common, i0, i1 = np.intersect1d(start_ids, end_ids, assume_unique=True,
-                                    return_indices=True)
-    if len(common) == 0:
-        return math.nan
-    d = np.asarray(end_s, float)[i1] - np.asarray(start_s, float)[i0]
-    if length is not None:
-        d = d - length * np.round(d / length)
-    return float(np.mean(d) / seconds)
 
 
 def _fluctuation_energy(energy_mean, v_mean, m2, n, components=slice(None)):

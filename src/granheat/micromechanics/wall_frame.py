@@ -13,18 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from granheat.axes import AXES, axis_index
 from granheat.errors import ConfigError, DataError
-
-AXES = "xyz"
-
-
-def axis_index(axis, where: str) -> int:
-    """0, 1 or 2 from an int or one of 'x', 'y', 'z'."""
-    if isinstance(axis, str) and axis.lower() in AXES:
-        return AXES.index(axis.lower())
-    if isinstance(axis, (int, np.integer)) and 0 <= int(axis) <= 2:
-        return int(axis)
-    raise ConfigError(f"{where}: axis {axis!r} must be 0, 1, 2 or x, y, z")
 
 
 @dataclass(frozen=True)
