@@ -10,6 +10,8 @@ Thin commands over :mod:`granheat.mpr.fit`, :mod:`~granheat.mpr.calibration`,
 import dataclasses
 import json
 import math
+import os
+import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -71,6 +73,25 @@ def _si_unit(name: str) -> str:
     return si_unit(name)
 
 
+#: the variables by which a user chooses OpenBLAS's threads (OpenBLAS reads the first set)
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+def _one_blas_thread_at_load() -> None:
+    """Let OpenBLAS start with one thread in this process, unless the user chose a number.
+
+    A fit's dense algebra is on a Jacobian of some 20 x 2 values, too small for OpenBLAS to
+    use its threads; yet each OpenBLAS that loads (numpy's, and scipy's own copy) starts one
+    thread per core, which spin while they wait for work: 0.03-0.05 s of CPU for each on
+    the 2-core development machine, 0.1 s of the 0.6 s of a whole ``granheat mpr fit``, and
+    more with more cores. The results are the same to the last bit. OpenBLAS reads the
+    variable when it loads, so this acts only before numpy is imported: in the command's own
+    process, not in a Python session that has imported numpy already."""
+    if "numpy" not in sys.modules and not any(os.environ.get(v)
+                                              for v in BLAS_THREAD_VARIABLES):
+        os.environ["OPENBLAS_NUM_THREADS"] = "1"
+
+
 def fit_command(
     data: str = typer.Argument(..., help="Sweep file: CSV (frequency_Hz, amplitude_K, ... or "
                                          "'Frequency (Hz)', 'R [uV]'...), LabOne CSV/HDF5, "
@@ -105,6 +126,7 @@ def fit_command(
                                       "(paper)."),
 ):
     """Fit case parameters (default k_eff and D_air) to a measured sweep."""
+    _one_blas_thread_at_load()
     from granheat.mpr.case import read_case
     from granheat.mpr.fit import fit_sweep
     from granheat.mpr.sweep_data import read_sweep
