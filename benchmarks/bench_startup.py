@@ -27,11 +27,12 @@ from pathlib import Path
 
 from performance_tables import Row, Table
 
+from granheat.cli.mpr_inverse import BLAS_THREAD_VARIABLES
+
 # targets of issue 27 [s of CPU]
 TARGETS = {"granheat --help": 0.3, "granheat --version": 0.3, "granheat mpr fit": 0.6}
 
 
-BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
 
 #: one ``granheat mpr fit`` in stages: (name, statement), timed in this order in one process
 FIT_STAGES = (
@@ -134,7 +135,7 @@ def stage_rows(fit_args, cwd, pycache: Path, repeat: int) -> tuple[Row, ...]:
     started with a thread per core would add to ``import numpy, scipy.optimize``. The
     children run without the user's BLAS thread settings, with one OpenBLAS thread as the
     command sets it."""
-    plain = {k: v for k, v in child_env(pycache).items() if k not in BLAS_THREADS}
+    plain = {k: v for k, v in child_env(pycache).items() if k not in BLAS_THREAD_VARIABLES}
     one = plain | {"OPENBLAS_NUM_THREADS": "1"}
     fit_stages(fit_args, cwd, one)  # writes the bytecode
     runs = [fit_stages(fit_args, cwd, one) for _ in range(repeat)]

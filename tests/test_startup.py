@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 import granheat
+from granheat.cli.mpr_inverse import BLAS_THREAD_VARIABLES as BLAS_THREADS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -24,7 +25,6 @@ HEAVY = ("pint", "scipy", "matplotlib", "h5py", "CoolProp", "lammps", "pyamg", "
 #: in SI columns needs none (rich renders help; pint reads units; the rest read other files)
 NOT_FOR_A_FIT = ("pint", "matplotlib", "h5py", "CoolProp", "pandas", "lammps", "pyamg",
                  "nptdms", "rich")
-BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
 
 
 def _import_cpu(module: str) -> float:
@@ -186,8 +186,8 @@ def test_fit_costs_at_most_twice_importing_scipy_optimize(fit_inputs):
     # The baseline is the library the fit cannot do without: `import scipy.optimize` (with
     # numpy) is 0.3 s of CPU, 60-70 % of a whole `granheat mpr fit` process (0.45-0.5 s).
     # The rest is typer with pydantic (0.08 s), granheat's modules (0.03 s; 0.07 s where
-    # bytecode is not written) and the fit (0.035 s). Measured: ratios 1.44-1.65 (best of 3
-    # each, interleaved, 12 times at load 2-5.7 on 2 cores, no bytecode written); with pint
+    # bytecode is not written) and the fit (0.035 s). Measured: ratios 1.44-1.69 (best of 3
+    # each, interleaved, 16 times at load 2-5.7 on 2 cores, no bytecode written); with pint
     # in the fit's path, as before it read SI columns without it, 1.92-2.21; matplotlib
     # (0.5 s) would make it about 3. The module test above catches those two for certain;
     # this one catches other costs of their size (about 0.15 s and more).

@@ -82,11 +82,12 @@ def _one_blas_thread_at_load() -> None:
 
     A fit's dense algebra is on a Jacobian of some 20 x 2 values, too small for OpenBLAS to
     use its threads; yet each OpenBLAS that loads (numpy's, and scipy's own copy) starts one
-    thread per core, which spin while they wait for work: 0.03-0.05 s of CPU for each on
-    the 2-core development machine, 0.1 s of the 0.6 s of a whole ``granheat mpr fit``, and
-    more with more cores. The results are the same to the last bit. OpenBLAS reads the
-    variable when it loads, so this acts only before numpy is imported: in the command's own
-    process, not in a Python session that has imported numpy already."""
+    thread per core, which spin while they wait for work: on the 2-core development machine
+    0.05-0.13 s of the 0.55-0.63 s of CPU of a whole ``granheat mpr fit`` (the less, the
+    busier the other core), and more with more cores. The results are the same to the last
+    bit. OpenBLAS reads the variable when it loads, so this acts only before numpy is
+    imported: in the command's own process, not in a Python session that has imported numpy
+    already."""
     if "numpy" not in sys.modules and not any(os.environ.get(v)
                                               for v in BLAS_THREAD_VARIABLES):
         os.environ["OPENBLAS_NUM_THREADS"] = "1"
