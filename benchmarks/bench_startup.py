@@ -17,6 +17,7 @@ sources (about 0.04 s of a fit).
 """
 
 import argparse
+import json
 import os
 import resource
 import statistics
@@ -31,8 +32,6 @@ from granheat.cli.mpr_inverse import BLAS_THREAD_VARIABLES
 
 # targets of issue 27 [s of CPU]
 TARGETS = {"granheat --help": 0.3, "granheat --version": 0.3, "granheat mpr fit": 0.6}
-
-
 
 #: one ``granheat mpr fit`` in stages: (name, statement), timed in this order in one process
 FIT_STAGES = (
@@ -57,10 +56,10 @@ def child_cpu(argv, cwd=None, env=None) -> float:
     return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def child_env(pycache: Path, **extra) -> dict:
-    """This process's environment with bytecode written to ``pycache``, plus ``extra``."""
+def child_env(pycache: Path) -> dict:
+    """This process's environment with bytecode written to ``pycache``."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    return env | {"PYTHONPYCACHEPREFIX": str(pycache)} | extra
+    return env | {"PYTHONPYCACHEPREFIX": str(pycache)}
 
 
 def fit_stages(argv_tail, cwd, env) -> list[tuple[str, float]]:
@@ -70,8 +69,6 @@ def fit_stages(argv_tail, cwd, env) -> list[tuple[str, float]]:
     for _, statement in FIT_STAGES:
         lines += [statement, "t.append(time.process_time())"]
     lines.append("print(json.dumps([b - a for a, b in zip([0.0] + t, t)]))")
-    import json
-
     out = subprocess.run([sys.executable, "-c", "\n".join(lines), *argv_tail], cwd=cwd,
                          env=env, check=True, capture_output=True, text=True).stdout
     names = ["interpreter start (`python -c`)"] + [name for name, _ in FIT_STAGES]
@@ -145,8 +142,10 @@ def stage_rows(fit_args, cwd, pycache: Path, repeat: int) -> tuple[Row, ...]:
     rows = [Row.now(name, f"{t:.3f} s", f"{t / total:.0%}") for name, t in medians]
     rows.append(Row.now("total (to the end of the command)", f"{total:.3f} s", "100%"))
     both = [sys.executable, "-c", "import numpy, scipy.optimize"]
-    threaded = statistics.median(child_cpu(both, cwd=cwd, env=plain) for _ in range(repeat))
-    single = statistics.median(child_cpu(both, cwd=cwd, env=one) for _ in range(repeat))
+    pairs = [(child_cpu(both, cwd=cwd, env=plain), child_cpu(both, cwd=cwd, env=one))
+             for _ in range(repeat)]  # interleaved
+    threaded = statistics.median(p[0] for p in pairs)
+    single = statistics.median(p[1] for p in pairs)
     rows.append(Row.now(f"not spent: OpenBLAS with one thread per core ({os.cpu_count()}), "
                         "numpy's and scipy's, would add", f"{threaded - single:+.3f} s",
                         f"{(threaded - single) / total:+.0%}"))
