@@ -169,9 +169,12 @@ def test_fit_starts_openblas_with_one_thread_unless_the_user_chose(fit_inputs):
     """Each OpenBLAS (numpy's and scipy's) starts one thread per core, which spin at load
     (0.1 s of a fit's 0.6 s on 2 cores) and do nothing for a 20 x 2 Jacobian; the fit starts
     them with one thread. A number the user set is kept: that run shows the check can fail."""
-    assert _fit_in_fresh_interpreter(fit_inputs, _user_env())["threads"] == [1, 1]
+    threads = _fit_in_fresh_interpreter(fit_inputs, _user_env())["threads"]
+    if not threads:
+        pytest.skip("numpy and scipy use no OpenBLAS here")
+    assert set(threads) == {1}, threads  # numpy's and scipy's, or one that both share
     chosen = _fit_in_fresh_interpreter(fit_inputs, _user_env(OPENBLAS_NUM_THREADS="2"))
-    assert chosen["threads"] == [2, 2]
+    assert set(chosen["threads"]) == {2}, chosen["threads"]
 
 
 def _child_cpu(argv: list[str]) -> float:
