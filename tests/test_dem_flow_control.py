@@ -215,27 +215,25 @@ def test_drive_integral_step_converges_on_the_friction_of_a_plug():
         base = deck.drive_update(base, k, u, v)
         assert abs(base - g_f) == pytest.approx((GRAVITY - g_f) * deck.SERVO_DAMPING ** n)
     assert deck.drive_update(base, k, u, float("nan")) == base
-    assert deck.drive_update(1.0, k, u, 1.0) == 0.0  # kept within 0-3 g
-    assert deck.drive_update(1.0, k, u, -1.0) == pytest.approx(3 * GRAVITY)
+    assert deck.drive_update(1.0, k, u, 1.0) == 0.0  # kept within 0-10 g
+    assert deck.drive_update(1.0, k, u, -1.0) == pytest.approx(10 * GRAVITY)
+    # what the walls carried over a window is the window mean of g_eff (linear in v)
+    assert deck.carried(5.0, k, u, u + 0.001) == pytest.approx(5.0 - 0.25)
 
 
-def test_period_servo_compresses_a_weak_bed_and_expands_a_strong_one():
-    delta = 2e-3
-    assert deck.compression_update(GRAVITY, delta) == 1.0
-    # Hertz: p ~ delta^1.5, so the overlap step (2/3) ln(g/base) delta, damped
-    strong = deck.compression_update(1.5 * GRAVITY, delta)
-    assert strong - 1 == pytest.approx(deck.SERVO_DAMPING * 2 / 3 * delta * math.log(1.5))
-    weak = deck.compression_update(0.8 * GRAVITY, delta)
-    assert weak - 1 == pytest.approx(deck.SERVO_DAMPING * 2 / 3 * delta * math.log(0.8))
-    # beyond twice the weight (a compaction overshoot), a coarse expansion
-    assert deck.compression_update(10 * GRAVITY, delta) == 1 + deck.COMPACTION_STEP / 4
-    # walls carrying under half the weight: the loose slice is compacted in fixed steps
-    assert deck.compression_update(0.3 * GRAVITY, delta) == 1 - deck.COMPACTION_STEP
-    # a jammed bed's base is static friction: held while below g, expanded above it
-    assert deck.compression_update(0.3 * GRAVITY, delta, moving=False) == 1.0
-    assert deck.compression_update(0.99 * GRAVITY, delta, moving=False) == 1.0
-    assert deck.compression_update(1.5 * GRAVITY, delta, moving=False) == (
-        1 + deck.COMPACTION_STEP / 4)
+def test_stress_servo_raises_the_stress_of_weak_walls_and_holds_a_jammed_bed():
+    p, n = 50.0, deck.STRESS_DAMPING
+    assert deck.stress_update(p, GRAVITY, moving=True) == p
+    # walls carrying half the weight: the target rises by 2 ** STRESS_DAMPING
+    assert deck.stress_update(p, 0.5 * GRAVITY, True) == pytest.approx(p * 2 ** n)
+    assert deck.stress_update(p, 1.44 * GRAVITY, True) == pytest.approx(p / 1.44 ** n)
+    # the ratio is kept within 0.5-2: nothing carried is treated as half
+    assert deck.stress_update(p, 0.0, True) == deck.stress_update(p, 0.5 * GRAVITY, True)
+    assert deck.stress_update(p, 30.0, True) == pytest.approx(p / 2 ** n)
+    assert deck.stress_update(p, float("nan"), True) == p
+    # a jammed bed's friction is static: held while below g, lowered above it
+    assert deck.stress_update(p, 0.3 * GRAVITY, moving=False) == p
+    assert deck.stress_update(p, 1.5 * GRAVITY, moving=False) == pytest.approx(0.8 * p)
 
 
 def test_periodic_cut_and_drive_are_numbers_only():
@@ -252,3 +250,8 @@ def test_periodic_cut_and_drive_are_numbers_only():
     assert drive[1] == (f"variable drive_a equal 9.81-v_drive_base+{k:.12g}"
                         "*(-vcm(all,z)-0.01)")
     assert "fix floor" not in " ".join(deck.interaction_commands(recipe, pl, floor=False))
+    # the barostat's bulk modulus is the Hertz bed's, 1.5 p / (delta / D_p)
+    modulus = 1.5 * pl.bed_pressure * pl.diameter / pl.typical_overlap
+    assert deck.barostat_commands(pl, 40.0) == [
+        f"fix period all press/berendsen z 40 40 {deck.BAROSTAT_STEPS * pl.timestep:.12g} "
+        f"modulus {modulus:.12g} dilate all"]

@@ -65,6 +65,11 @@ def test_unknown_keys_and_out_of_range_values_are_errors(tmp_path):
     # a flow-periodic channel has no outlet to shut
     with pytest.raises(ConfigError, match='flow.stop: .* only driving = "conveyor"'):
         recipe_from_dict({"kind": "channel", "flow": {"stop": True, "driving": "body-force"}})
+    with pytest.raises(ConfigError, match="flow.axial_stress: only a flow-periodic channel"):
+        recipe_from_dict({"kind": "channel", "flow": {"axial_stress": "50 Pa"}})
+    with pytest.raises(ConfigError, match="flow.axial_stress"):
+        recipe_from_dict({"kind": "channel", "flow": {"axial_stress": -5,
+                                                      "driving": "body-force"}})
 
 
 def test_unsafe_run_paths_are_refused(tmp_path):

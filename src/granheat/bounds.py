@@ -71,6 +71,8 @@ BY_UNIT = {b.unit: b for b in (
 MODULUS = Bound(1e3, 1e13, "Pa", "a Young's modulus")
 #: a gas pressure
 PRESSURE = Bound(1.0, 1e8, "Pa", "a gas pressure")
+#: a stress in a granular bed (a flow-periodic channel's axial stress)
+BED_STRESS = Bound(1e-3, 1e9, "Pa", "a granular stress")
 #: a DEM particle's diameter
 PARTICLE_DIAMETER = Bound(1e-6, 0.1, "m", "a DEM particle diameter")
 #: a DEM particle's density
@@ -94,7 +96,8 @@ VOLTAGE = Bound(0.0, 1e4, "V", "a detector voltage")
 RECORD_TIME = Bound(0.0, 1e8, "s", "a record time")
 
 #: the named bounds, for the docs table
-NAMED = {"MODULUS": MODULUS, "PRESSURE": PRESSURE, "PARTICLE_DIAMETER": PARTICLE_DIAMETER,
+NAMED = {"MODULUS": MODULUS, "PRESSURE": PRESSURE, "BED_STRESS": BED_STRESS,
+         "PARTICLE_DIAMETER": PARTICLE_DIAMETER,
          "PARTICLE_DENSITY": PARTICLE_DENSITY, "DEM_TIME": DEM_TIME,
          "SOLID_DENSITY": SOLID_DENSITY, "GAP_TOLERANCE": GAP_TOLERANCE,
          "TEMPERATURE_AMPLITUDE": TEMPERATURE_AMPLITUDE,

@@ -70,6 +70,7 @@ class Plan:
     n_particles: int  # particles created
     outlet_top: float  # top of the removal layer [m]
     particle_mass: float  # mass of a particle of the mean volume [kg]
+    bed_pressure: float  # Janssen estimate of the stress in the bed [Pa]
 
     @property
     def cross_section(self) -> float:
@@ -128,7 +129,7 @@ def plan(recipe: Recipe) -> Plan:
                 wall_law=wall_law, typical_overlap=overlap, rayleigh_time=t_r, hertz_time=t_c,
                 timestep=dt, lattice=a, n_particles=len(fill),
                 outlet_top=outlet_top,
-                particle_mass=p.density * p.mean_volume)
+                particle_mass=p.density * p.mean_volume, bed_pressure=pressure)
 
 
 def walls(recipe: Recipe, pl: Plan) -> list[dict]:
@@ -418,10 +419,16 @@ def stopped_commands() -> list[str]:
 
 
 #: time constant of the body-force servo in passage times D_p/U [-]: it holds the bed's
-#: mean velocity over each passage and leaves the faster particle fluctuations to the flow
-SERVO_TIME = 0.1
+#: mean velocity (one degree of freedom) as firmly as the conveyor holds its layer, so
+#: that the frictional plug cannot stick and slip (with 0.1 D_p/U a 6 x 5 D_p channel
+#: jammed and broke free in turn, its block velocities 0-60 mm/s around 20 mm/s); K dt is
+#: about 0.1 at the studies' stiffness, well inside the integrator's stability
+SERVO_TIME = 1e-3
 SERVO_DAMPING = 0.5  # fraction of the measured offset the integral step removes [-]
-COMPACTION_STEP = 1e-2  # strain of the period per window while the walls carry < g/2 [-]
+#: exponent of the stress servo's step [-]: the walls' normal stress lags the axial stress
+#: the barostat sets
+STRESS_DAMPING = 0.25
+BAROSTAT_STEPS = 200  # damping time of the period's barostat in time steps [-]
 
 
 def seam_overlaps(positions, radii, period: float, allowed: float) -> np.ndarray:
@@ -510,42 +517,44 @@ def drive_update(base: float, gain: float, target: float, measured: float) -> fl
     if not math.isfinite(measured):
         return base
     step = base - SERVO_DAMPING * gain * (measured - target)
-    return min(max(step, 0.0), 3.0 * contact.GRAVITY)
+    return min(max(step, 0.0), 10.0 * contact.GRAVITY)
 
 
-def compression_update(base: float, overlap_fraction: float, moving: bool = True) -> float:
-    """Scale factor [-] of a flow-periodic channel's period for the next window, so that
-    the walls come to carry the bed's weight: in steady flow the walls' friction carries
-    m g_eff, and g_eff is the drive's integral part ``base`` [m/s2]; the friction grows
-    with the wall's normal stress p, and Hertz contacts give p ~ delta^(3/2), so a step of
-    the overlap delta by (2/3) ln(g / base) delta moves p by the factor that makes base = g.
-    The period is scaled by that strain (``overlap_fraction`` delta / D_p [-], the plan's
-    typical overlap), damped by SERVO_DAMPING, the ratio g / base kept within 0.5-2:
-    compressed where the friction is too weak (base < g), expanded where it is too strong.
-    Where the walls carry less than half the weight (a poured bed looser than the flow's
-    critical state, or a slice loosened by the cut: its contacts may not percolate) the
-    period shrinks by COMPACTION_STEP instead, and where they carry over twice the weight
-    it grows by a quarter of that: a Hertz step from a stress near zero is too small to
-    jam a loose bed, and one from a compaction overshoot too small to undo it.
+def carried(base: float, gain: float, target: float, measured: float) -> float:
+    """The acceleration [m/s2] the walls' friction carried over a window: the mean of
+    g_eff = base - K (v_down - U) over it, ``measured`` its mean velocity [m/s] (g_eff is
+    linear in v_down, so the window mean is exact); NaN without a measured velocity."""
+    return base - gain * (measured - target)
 
-    ``moving`` False (the bed's velocity under half of U: jammed): ``base`` then measures
-    static friction, not what sliding walls carry, so the period is held while the
-    velocity servo's integral part rises, and grows by the coarse step once base > g (the
-    walls hold more than the weight: the bed was compacted past the flow's state)."""
-    ratio = base / contact.GRAVITY
+
+def barostat_commands(pl: Plan, target: float) -> list[str]:
+    """Hold the axial stress sigma_zz of a flow-periodic channel at ``target`` [Pa]: a
+    Berendsen barostat on the periodic z (``fix press/berendsen``, the particles dilated
+    with the box every step; its pressure is the virial of the contacts plus the kinetic
+    part, the walls and the body forces excluded). Damping time BAROSTAT_STEPS time steps;
+    the bulk modulus is the Hertz bed's, dp/d(strain) = (3/2) p / (delta / D_p), at the
+    plan's bed pressure and typical overlap delta."""
+    modulus = 1.5 * pl.bed_pressure / (pl.typical_overlap / pl.diameter)
+    return ["fix period all press/berendsen z "
+            f"{num(float(target))} {num(float(target))} {num(BAROSTAT_STEPS * pl.timestep)} "
+            f"modulus {num(modulus)} dilate all"]
+
+
+def stress_update(target: float, carried_: float, moving: bool) -> float:
+    """Next axial stress target [Pa] of a flow-periodic channel, so that its walls come to
+    carry the bed's weight: the walls' friction carried ``carried_`` [m/s2] per unit mass
+    over the last window (:func:`carried`); that friction grows with the walls' normal
+    stress, which follows the axial one, so the target is scaled by
+    (g / carried) ** STRESS_DAMPING, the ratio kept within 0.5-2. ``moving`` False (the
+    bed's velocity under half of U: jammed): the friction is then static, not what
+    sliding walls carry, so the target is held while it is <= g and lowered by 20 % while
+    it is > g (the walls hold more than the weight)."""
+    ratio = carried_ / contact.GRAVITY
+    if not math.isfinite(ratio):
+        return target
     if not moving:
-        return 1.0 + 0.25 * COMPACTION_STEP if ratio > 1.0 else 1.0
-    if ratio < 0.5:
-        return 1.0 - COMPACTION_STEP
-    if ratio > 2.0:
-        return 1.0 + 0.25 * COMPACTION_STEP
-    return 1.0 + SERVO_DAMPING * 2.0 / 3.0 * overlap_fraction * math.log(ratio)
-
-
-def compress_command(factor: float) -> str:
-    """Scale the period of a flow-periodic channel by ``factor`` [-] about its centre,
-    the particles moved with it (affine)."""
-    return f"change_box all z scale {num(float(factor))} remap units box"
+        return 0.8 * target if ratio > 1.0 else target
+    return target * min(max(ratio, 0.5), 2.0) ** -STRESS_DAMPING
 
 
 def balance_commands() -> list[str]:

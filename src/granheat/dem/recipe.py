@@ -120,16 +120,18 @@ class Flow:
     bed has settled, a slice of it between 3 D_p above the outlet layer and 3 D_p below the
     surface is made periodic along the flow (the rest deleted, with the floor and the
     feed) and driven by a uniform body force servo-controlled to ``velocity``
-    (:func:`granheat.dem.deck.periodic_commands`, :func:`granheat.dem.deck.drive_commands`):
-    a channel without an outlet, whose weight the walls carry, to tell the outlet's
-    kinematics from the wall's (docs/reproduce.md, experiment E4). ``stop`` needs the
-    conveyor."""
+    (:func:`granheat.dem.deck.periodic_commands`, :func:`granheat.dem.deck.drive_commands`),
+    its axial stress held at ``axial_stress`` [Pa] (default: the plan's Janssen estimate)
+    by a barostat on the period (:func:`granheat.dem.deck.barostat_commands`): a channel
+    without an outlet, to tell the outlet's kinematics from the wall's (docs/reproduce.md,
+    experiment E4). ``stop`` needs the conveyor."""
 
     velocity: float
     outlet_dp: float
     feed_dp: float
     stop: bool = False
     driving: str = "conveyor"
+    axial_stress: float | None = None
 
 
 @dataclass(frozen=True)
@@ -290,8 +292,13 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
                     feed_dp=f.quantity("feed_dp", "dimensionless", 4.0, positive=True,
                                        maximum=100),
                     stop=f.boolean("stop", False),
-                    driving=f.choice("driving", DRIVINGS, "conveyor"))
+                    driving=f.choice("driving", DRIVINGS, "conveyor"),
+                    axial_stress=f.quantity("axial_stress", "Pa", None, positive=True,
+                                            bound=bounds.BED_STRESS))
         f.finish()
+        if flow.axial_stress is not None and flow.driving != "body-force":
+            raise ConfigError(f"{f.where('axial_stress')}: only a flow-periodic channel "
+                              '(driving = "body-force") is held at an axial stress')
         if flow.stop and flow.driving != "conveyor":
             raise ConfigError(f"{f.where('stop')}: a channel stops by shutting its outlet; "
                               'only driving = "conveyor" has one')
@@ -353,5 +360,5 @@ def recipe_to_data(recipe: Recipe) -> dict:
             "geometry": asdict(g), "stiffness": asdict(s),
             "sampling": {k: v for k, v in asdict(r).items() if v is not None}}  # (TOML: no None)
     if recipe.flow is not None:
-        data["flow"] = asdict(recipe.flow)
+        data["flow"] = {k: v for k, v in asdict(recipe.flow).items() if v is not None}
     return data

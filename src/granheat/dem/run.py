@@ -166,6 +166,12 @@ class DemRun:
         return tuple(span) if span else None
 
     @property
+    def _axial_stress(self) -> float:
+        """The axial stress [Pa] a flow-periodic channel is held at: ``flow.axial_stress``,
+        else the plan's Janssen estimate of the bed's stress."""
+        return self.recipe.flow.axial_stress or self.plan.bed_pressure
+
+    @property
     def _body_force(self) -> bool:
         return self.recipe.flow is not None and self.recipe.flow.driving == "body-force"
 
@@ -186,6 +192,9 @@ class DemRun:
         self._fixes_changed = False
         self.session.command(f"run {deck.num(int(steps))} pre {pre} post no")
         self.state["step"] = self.session.step
+        if self._period:  # the barostat moves the period's ends
+            lo, hi = self.session.lmp.extract_box()[:2]
+            self.state["period"] = [float(lo[2]), float(hi[2])]
         n = self.session.natoms
         expected = self.state.get("particles") or self.plan.n_particles
         if n < 0.9 * expected:
@@ -433,7 +442,8 @@ class DemRun:
             s.run(deck.restart_commands(self.folder / self.state["restart"]))
             s.run(deck.interaction_commands(r, pl, floor=self._period is None))
             if self._period and self.state["phase"] in ("transient", "sample"):
-                s.run(deck.drive_commands(r, pl, self.state["drive_base"]))
+                s.run(deck.drive_commands(r, pl, self.state["drive_base"])
+                      + deck.barostat_commands(pl, self.state["stress_target"]))
             elif self.state["interval"] and self.state["phase"] in ("transient", "stop",
                                                                     "sample"):
                 self._flow_on(self.state["interval"])
@@ -491,18 +501,17 @@ class DemRun:
         window, and the feed to the new outflow; in a flow-periodic channel the drive's
         integral part (:func:`~granheat.dem.deck.drive_update`)."""
         if self._period:
-            base = deck.drive_update(self.state["drive_base"],
-                                     deck.servo_gain(self.recipe, self.plan),
-                                     self.recipe.flow.velocity, u)
+            k, target_u = deck.servo_gain(self.recipe, self.plan), self.recipe.flow.velocity
+            carried = deck.carried(self.state["drive_base"], k, target_u, u)
+            self.state["carried"] = carried
+            base = deck.drive_update(self.state["drive_base"], k, target_u, u)
             self.state["drive_base"] = base
             self.session.command(deck.drive_command(base))
-            factor = deck.compression_update(base, self.plan.typical_overlap
-                                             / self.plan.diameter,
-                                             moving=u > 0.5 * self.recipe.flow.velocity)
-            self.session.command(deck.compress_command(factor))
-            bottom, top = self._period
-            centre, half = 0.5 * (bottom + top), 0.5 * factor * (top - bottom)
-            self.state["period"] = [centre - half, centre + half]
+            target = deck.stress_update(self.state["stress_target"], carried,
+                                        moving=u > 0.5 * target_u)
+            if target != self.state["stress_target"]:
+                self.state["stress_target"] = target
+                self.session.run(["unfix period", *deck.barostat_commands(self.plan, target)])
             return
         speed = deck.conveyor_update(self.state["conveyor_speed"], self.recipe.flow.velocity,
                                      u)
@@ -558,7 +567,8 @@ class DemRun:
         """Make the settled bed (gathered ``g``) a flow-periodic channel: keep the
         measurement section, delete the particles that would overlap through the new seam
         by more than twice the typical overlap (:func:`~granheat.dem.deck.seam_overlaps`),
-        and start the servo-controlled body force from base = g (the weight alone)."""
+        start the servo-controlled body force from base = g (the weight alone) and hold
+        the axial stress (:func:`~granheat.dem.deck.barostat_commands`)."""
         bottom, top = self._section_limits()
         inside = (g["x"][:, 2] > bottom) & (g["x"][:, 2] < top)
         xyz = g["x"][inside] - [0.0, 0.0, bottom]
@@ -567,8 +577,10 @@ class DemRun:
         self.session.run(deck.periodic_commands(self.recipe, self.plan, bottom, top,
                                                 g["id"][inside][seam]))
         self.state.update(period=[bottom, top], particles=int(self.session.natoms),
-                          drive_base=deck.contact.GRAVITY, seam_deleted=int(len(seam)))
-        self.session.run(deck.drive_commands(self.recipe, self.plan, self.state["drive_base"]))
+                          drive_base=deck.contact.GRAVITY, seam_deleted=int(len(seam)),
+                          stress_target=self._axial_stress)
+        self.session.run(deck.drive_commands(self.recipe, self.plan, self.state["drive_base"])
+                         + deck.barostat_commands(self.plan, self.state["stress_target"]))
         self._fixes_changed = True
 
     def _transient(self, bar) -> None:
@@ -597,7 +609,10 @@ class DemRun:
             self.state["blocks"].append({"step": self.session.step, "velocity": u,
                                          "snapshot_velocity": float(np.mean(snapshots)),
                                          "solid_fraction": phi,
-                                         **({"drive_base": self.state["drive_base"]}
+                                         **({"drive_base": self.state["drive_base"],
+                                             "carried": self.state.get("carried", math.nan),
+                                             "stress_target": self.state["stress_target"],
+                                             "period": self.state["period"]}
                                             if self._period else {})})
             elapsed = self.session.step - self.state["flow_start_step"]
             bar.update(task, elapsed, f"U = {u * 1e3:.2f} mm/s")
@@ -618,14 +633,15 @@ class DemRun:
                                   f"vs target {r.flow.velocity * 1e3:.2f} mm/s")
 
     def _weight_carried(self, blocks) -> bool:
-        """True unless the channel is flow-periodic and the drive's integral part of the
-        ``blocks`` (the g_eff the walls' friction carries) is not yet within
-        ``sampling.tolerance`` of g on average (the period's servo,
-        :func:`~granheat.dem.deck.compression_update`, has not converged)."""
+        """True unless the channel is flow-periodic and the acceleration the walls'
+        friction carried over the ``blocks`` (:func:`~granheat.dem.deck.carried`) is not
+        yet steady at g by the velocity's test (:func:`steady`: the window mean within
+        ``sampling.tolerance`` of g, its halves not drifting apart): the axial stress
+        servo (:func:`~granheat.dem.deck.stress_update`) has not converged."""
         if not self._period:
             return True
-        base = np.mean([b["drive_base"] for b in blocks])
-        return abs(base / deck.contact.GRAVITY - 1.0) < self.recipe.sampling.tolerance
+        return steady([{"velocity": b["carried"]} for b in blocks], deck.contact.GRAVITY,
+                      self.recipe.sampling.tolerance, None)
 
     def _stop(self, bar) -> None:
         """A stopped channel (``flow.stop``): shut the outlet of the steady flow (once), let
