@@ -253,13 +253,10 @@ def test_too_few_points(case1d):
 
 
 def test_plot_fit(case1d, tmp_path):
-    import matplotlib.pyplot as plt
-
     res = fit_sweep(synthetic(case1d, seed=9), case1d, rtol=1e-6)
     ax = res.plot_fit()
     assert ax.get_xlabel() == "" and len(ax.figure.axes) == 2  # residual panel below
     assert len(ax.lines) >= 1
-    plt.close(ax.figure)
 
 
 def test_an_uncertainty_is_a_percentage_of_the_value_or_an_si_number():
@@ -319,8 +316,6 @@ def test_result_json_round_trip(case1d, tmp_path):
 
 
 def test_fit_figure_has_a_phase_panel_and_the_legend_in_um(case1d):
-    import matplotlib.pyplot as plt
-
     res = fit_sweep(synthetic(case1d, seed=5), case1d, use_phase=True, rtol=1e-6)
     ax = res.plot_fit()
     fig = ax.figure
@@ -334,10 +329,8 @@ def test_fit_figure_has_a_phase_panel_and_the_legend_in_um(case1d):
     d, e = res["d_air"] * 1e6, res.stderr_of("d_air") * 1e6
     assert f"d_air = {d:.2f} ± {e:.2f} µm" in legend and "k_eff = " in legend
     assert "chi^2_{red}" in ax.get_title() and "condition" in ax.get_title()
-    plt.close(fig)
     amp_only = fit_sweep(synthetic(case1d, seed=5), case1d, rtol=1e-6).plot_fit()
     assert len(amp_only.figure.axes) == 2
-    plt.close(amp_only.figure)
 
 
 def test_repr_html_and_dataframe(case1d, monkeypatch):

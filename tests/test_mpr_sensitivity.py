@@ -84,8 +84,6 @@ def test_d_optimal_exchange_finds_the_brute_force_optimum():
 
 
 def test_case_parameters_table_and_figure():
-    import matplotlib.pyplot as plt
-
     case = paper_case("hsp-40-70", 573.15, 0.010)
     paths = case_parameters(case)
     assert "bed.velocity" in paths and "layers.air_gap.thickness" in paths
@@ -94,7 +92,6 @@ def test_case_parameters_table_and_figure():
     assert s.to_csv().splitlines()[0].startswith("frequency_Hz,S_amplitude[k_eff]")
     ax = plot_sensitivity(s)
     assert len(ax.lines) >= 2
-    plt.close(ax.figure)
 
 
 def test_sensitivity_dataframe_matches_its_csv():

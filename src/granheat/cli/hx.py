@@ -35,15 +35,12 @@ def _write(out: Path, name: str, summary: dict, figures: dict) -> None:
 
 
 def _rating_figures(rating):
-    import matplotlib.pyplot as plt
-
     from granheat.hx.figures import plot_heat_transfer_coefficient, plot_temperature
 
     figures = {}
     for filename, plot in (("h_x.png", plot_heat_transfer_coefficient),
                            ("T_x.png", plot_temperature)):
-        fig, ax = plt.subplots(figsize=(5.5, 4.0))
-        plot(rating, ax)
+        fig = plot(rating).figure
         fig.tight_layout()
         figures[filename] = fig
     return figures
@@ -85,8 +82,6 @@ def size_command(design_file: Path = _DESIGN,
 def sensitivity_command(design_file: Path = _DESIGN,
                         out: Path = _OUT, method: str = _METHOD, points: int = _POINTS):
     """Sensitivity of h, T_out (and the length, given [size]) to D_air and k_eff."""
-    import matplotlib.pyplot as plt
-
     from granheat.hx.design import paper_d_air
     from granheat.hx.figures import plot_sensitivity
     from granheat.hx.sensitivity import default_gaps, sensitivity
@@ -113,8 +108,7 @@ def sensitivity_command(design_file: Path = _DESIGN,
         result = sensitivity(design, gaps, target=target, method=method, points=points,
                              progress=advance)
     typer.echo(result.report())
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    plot_sensitivity(result, axes)
+    fig = plot_sensitivity(result)[0].figure
     fig.tight_layout()
     _write(out, "sensitivity", {"target_K": target, "cases": result.table()},
            {"sensitivity.png": fig})

@@ -132,11 +132,7 @@ def fit_command(
             result.to_json(out)
             typer.echo(f"wrote {out}")
         if plot:
-            import matplotlib.pyplot as plt
-
-            ax = result.plot_fit()
-            save_figure(ax.figure, plot)
-            plt.close(ax.figure)
+            save_figure(result.plot_fit().figure, plot)
             typer.echo(f"wrote {plot}")
     for w in result.warnings:
         typer.echo(f"warning: {w}", err=True)
@@ -354,13 +350,13 @@ def sensitivity_command(
             write_text(out, sens.to_csv())
             typer.echo(f"wrote {out}")
         if plot:
-            import matplotlib.pyplot as plt
+            from matplotlib.figure import Figure
 
-            fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+            fig = Figure(figsize=(10, 4))
+            axes = fig.subplots(1, 2)
             plot_sensitivity(sens, axes[0])
             plot_sensitivity(sens, axes[1], phase=True)
             save_figure(fig, plot)
-            plt.close(fig)
             typer.echo(f"wrote {plot}")
     if design and from_result:
         opt = design_from_result(previous, design, fmin, fmax, noise=rel, **options)

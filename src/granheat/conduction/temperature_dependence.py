@@ -77,13 +77,10 @@ def plot_keff_temperature(sweep: TemperatureSweep, ax=None, *, reference=None):
     """k_eff against T [degC] for each sample, in the form of Fig. 3c (bulk beside near
     wall). ``reference``: optional (label, temperatures [K], values [W/m/K]) drawn as a
     dashed line (e.g. ZBS, or measured values). Returns the axes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(4.5, 3.5))
+        ax = Figure(figsize=(4.5, 3.5)).subplots()
     markers = "osD^v"
     for s, label in enumerate(sweep.labels):
         ax.plot(sweep.temperatures - 273.15, sweep.values[s], marker=markers[s % 5],

@@ -1,28 +1,25 @@
-"""Figures of a rating and of the sensitivity study (matplotlib, Agg backend).
+"""Figures of a rating and of the sensitivity study.
 
-Each function takes a result and an optional axes and returns the axes; save with
+Each function takes a result and an optional axes and returns the axes (without one, on a
+new :class:`matplotlib.figure.Figure`, outside pyplot); save with
 :func:`granheat.outputs.save_figure`.
 """
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from granheat.hx.channel import Rating  # noqa: E402
-from granheat.hx.correlations import (  # noqa: E402
+from granheat.hx.channel import Rating
+from granheat.hx.correlations import (
     penetration_local_h,
     sullivan_sabersky_mean_h,
 )
-from granheat.hx.sensitivity import Sensitivity  # noqa: E402
-from granheat.materials import air  # noqa: E402
+from granheat.hx.sensitivity import Sensitivity
+from granheat.materials import air
 
 
 def _axes(ax):
     if ax is None:
-        _, ax = plt.subplots(figsize=(5.5, 4.0))
+        ax = Figure(figsize=(5.5, 4.0)).subplots()
     return ax
 
 
@@ -65,7 +62,7 @@ def plot_sensitivity(result: Sensitivity, axes=None):
     (b) against the k_eff factor per gap: the maximum wall temperature (wall flux), the
     length needed (a target given) or the mean h."""
     if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(10, 4))
+        axes = Figure(figsize=(10, 4)).subplots(1, 2)
     ax_h, ax_k = axes
     labels = list(dict.fromkeys(c.label for c in result.cases))
     for label in labels:

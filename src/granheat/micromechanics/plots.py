@@ -4,19 +4,15 @@ Each ``plot_x(analyses, ax=None) -> ax`` takes a list of :class:`RunAnalysis` (o
 run, labelled with its bed velocity) and draws with error bars; :func:`save_all` writes them.
 """
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from granheat.outputs import save_figure  # noqa: E402
+from granheat.outputs import save_figure
 
 
 def _axes(ax):
     if ax is None:
-        _, ax = plt.subplots(figsize=(4.5, 3.4), layout="constrained")
+        ax = Figure(figsize=(4.5, 3.4), layout="constrained").subplots()
     return ax
 
 
@@ -45,7 +41,7 @@ def plot_coordination(analyses, axes=None):
     """Fig. 3e: (a) mean coordination number against bed velocity, (b) its distribution
     per run (the contact criterion in the title); returns both axes."""
     if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(8, 3.2), layout="constrained")
+        axes = Figure(figsize=(8, 3.2), layout="constrained").subplots(1, 2)
     u = [a.velocity * 1e3 for a in analyses]
     z = [a.profiles.mean_coordination() for a in analyses]
     axes[0].errorbar(u, [v for v, _ in z], yerr=[e for _, e in z], fmt="s-", capsize=2)
@@ -68,7 +64,7 @@ def plot_coordination(analyses, axes=None):
 def plot_fluctuation_and_diffusivity(analyses, axes=None):
     """Figs. 4a-b: v'_y (left axis) and D_yy (right) against y / D_p; returns both axes."""
     if axes is None:
-        _, ax1 = plt.subplots(figsize=(5, 3.4), layout="constrained")
+        ax1 = Figure(figsize=(5, 3.4), layout="constrained").subplots()
         ax2 = ax1.twinx()
     else:
         ax1, ax2 = axes
@@ -145,7 +141,7 @@ def plot_kinetic_energy(analyses, axes=None):
     (without the mean flow and the streamwise scatter) and (d) the rotational energy about
     the bin's mean spin. Returns the four axes."""
     if axes is None:
-        _, axes = plt.subplots(2, 2, figsize=(8, 6.2), layout="constrained")
+        axes = Figure(figsize=(8, 6.2), layout="constrained").subplots(2, 2)
     axes = np.ravel(axes)
     _profile(analyses, "E_trans", axes[0], ylabel="E_k,t per particle (J)")
     _profile(analyses, "E_rot", axes[1], ylabel="E_k,r per particle (J)")
@@ -172,7 +168,5 @@ def save_all(analyses, folder, suffix: str = ".png") -> list:
     for name, make in makers.items():
         out = make(analyses)
         first = out[0] if isinstance(out, (tuple, list, np.ndarray)) else out
-        fig = first.figure
-        paths.append(save_figure(fig, folder / f"{name}{suffix}"))
-        plt.close(fig)
+        paths.append(save_figure(first.figure, folder / f"{name}{suffix}"))
     return paths

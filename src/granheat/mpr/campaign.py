@@ -351,10 +351,7 @@ def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
     temperature (mean over replicates +- its combined standard error ``stderr`` of
     :func:`summarise`: the fits' own errors and the replicates' scatter), one column per
     material. Returns the figure."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     rows = [r for r in summary if r["fit"] == kind]
     materials = sorted({r["material"] or "" for r in rows})
@@ -362,8 +359,8 @@ def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
     if not params:
         params = sorted({r["parameter"] for r in rows})
     if fig is None:
-        fig, axes = plt.subplots(len(params), len(materials), squeeze=False,
-                                 figsize=(4.5 * len(materials), 3.2 * len(params)))
+        fig = Figure(figsize=(4.5 * len(materials), 3.2 * len(params)))
+        axes = fig.subplots(len(params), len(materials), squeeze=False)
     else:
         axes = np.array(fig.axes).reshape(len(params), len(materials))
     for col, mat in enumerate(materials):
@@ -399,13 +396,8 @@ def write_outputs(campaign: Campaign, outcome: dict) -> dict:
         paths["failures"] = write_text(out / "failures.txt", "".join(
             f"{k}: {v}\n" for k, v in outcome["failures"].items()))
     if summary:
-        import matplotlib.pyplot as plt
-
-        fig = plot_campaign(summary)
-        paths["figure"] = save_figure(fig, out / "fig2.png")
-        plt.close(fig)
+        paths["figure"] = save_figure(plot_campaign(summary), out / "fig2.png")
         if any(r["fit"] == "global" for r in summary):
-            fig = plot_campaign(summary, kind="global")
-            paths["figure_global"] = save_figure(fig, out / "fig2-global.png")
-            plt.close(fig)
+            paths["figure_global"] = save_figure(plot_campaign(summary, kind="global"),
+                                                 out / "fig2-global.png")
     return paths

@@ -583,16 +583,13 @@ class FitResult:
         second column with the phase. The legend gives the fitted values with their
         standard errors (lengths in µm), the title chi2_red and the condition number.
         Returns the amplitude axes."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure
 
         phase = self.use_phase
         if ax is None:
-            fig, axes = plt.subplots(2, 2 if phase else 1, figsize=(10 if phase else 5.5, 5.5),
-                                     sharex=True, squeeze=False,
-                                     gridspec_kw={"height_ratios": [3, 1]})
+            fig = Figure(figsize=(10 if phase else 5.5, 5.5))
+            axes = fig.subplots(2, 2 if phase else 1, sharex=True, squeeze=False,
+                                gridspec_kw={"height_ratios": [3, 1]})
             ax, residual_ax = axes[0, 0], axes[1, 0]
             if phase:
                 phase_ax, phase_residual_ax = axes[0, 1], axes[1, 1]

@@ -504,13 +504,10 @@ def fv_surface_profile(case: Case, frequency: float,
 
 def plot_surface_profile(profile: SurfaceProfile, ax=None):
     """Amplitude |theta_s| [K] and phase [deg] of the surface phasor along the flow, x in mm."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(5, 3.5))
+        ax = Figure(figsize=(5, 3.5)).subplots()
     x_mm = profile.x * 1e3
     ax.plot(x_mm, np.abs(profile.theta), "k-", label="|theta_s|")
     ax.set_xlabel("x along the flow [mm]")

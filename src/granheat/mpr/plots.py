@@ -1,11 +1,7 @@
 """Figures of the forward model in the paper's form (Fig. 1d: |theta_s| vs 1/sqrt(omega))."""
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import numpy as np  # noqa: E402
-from matplotlib import pyplot as plt  # noqa: E402
+import numpy as np
+from matplotlib.figure import Figure
 
 
 def inverse_sqrt_omega(frequencies) -> np.ndarray:
@@ -17,7 +13,7 @@ def plot_sweeps(sweeps, labels, ax=None, *, title: str | None = None):
     """|theta_s| [K] against 1/sqrt(omega) [s^0.5] for several :class:`Sweep` results, one
     line each (Fig. 1d form); the upper axis gives the frequency in Hz. Returns the axes."""
     if ax is None:
-        _, ax = plt.subplots(figsize=(5.5, 4.2))
+        ax = Figure(figsize=(5.5, 4.2)).subplots()
     for s, label in zip(sweeps, labels, strict=True):
         x = inverse_sqrt_omega(s.frequencies)
         order = np.argsort(x)

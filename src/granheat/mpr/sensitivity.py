@@ -144,13 +144,10 @@ def plot_sensitivity(sens: Sensitivity, ax=None, names=("k_eff", "d_air"), *,
                      phase: bool = False, others: bool = True):
     """Sensitivity vs frequency in the form of Fig. S9: the ``names`` highlighted, the other
     parameters thin and grey when ``others``; amplitude (Eq. S9) or ``phase`` [rad]."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(5.5, 4))
+        ax = Figure(figsize=(5.5, 4)).subplots()
     data = sens.phase if phase else sens.amplitude
     wanted = [resolve(n) for n in names]
     for j, path in enumerate(sens.paths):

@@ -103,15 +103,12 @@ def plot_sweeps_and_fits(study: Study, sweeps_dir: Path, entries: list[dict], fi
                          particles: str, temperature: float, ax=None):
     """Fig. 1d / S8: |theta_s| vs 1/sqrt(omega), data (mean +- std over replicates) and the
     model at the fitted k_eff and D_air, one colour per velocity. Returns the axes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from granheat.mpr.sweep_data import read_sweep
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(5.5, 4.2))
+        ax = Figure(figsize=(5.5, 4.2)).subplots()
     for u in study.mpr.velocities:
         files = [e for e in entries if e["material"] == particles
                  and math.isclose(e["temperature"], temperature)

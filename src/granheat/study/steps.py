@@ -167,8 +167,6 @@ def step_mpr(run) -> None:
 
 
 def _fig1d(run, sweeps: Path, entries, summary) -> None:
-    import matplotlib.pyplot as plt
-
     from granheat.study.measurements import fitted_values, plot_sweeps_and_fits
 
     fitted = fitted_values(summary)
@@ -178,7 +176,6 @@ def _fig1d(run, sweeps: Path, entries, summary) -> None:
         for t in run.study.mpr.temperatures:
             ax = plot_sweeps_and_fits(run.study, sweeps, entries, fitted, p, t)
             save_figure(ax.figure, figures / f"fig1d_{p}_{t - 273.15:.0f}C.png")
-            plt.close(ax.figure)
             for u in run.study.mpr.velocities:
                 fit = fitted.get((p, round(t, 3), round(u, 6)), {})
                 rows.append({"particles": p, "temperature_K": t, "velocity_m_s": u,
@@ -190,6 +187,8 @@ def _fig1d(run, sweeps: Path, entries, summary) -> None:
 def _figs9(run, summary) -> None:
     """Fig. S9 for the first particle type: the sensitivities at the paper's reported k_eff
     and D_air, or at the fitted ones for particles the paper did not measure."""
+    from matplotlib.figure import Figure
+
     from granheat.mpr.presets import PARTICLES, paper_case
     from granheat.mpr.sensitivity import plot_sensitivity, sensitivities
     from granheat.study.measurements import fitted_values
@@ -199,10 +198,9 @@ def _figs9(run, summary) -> None:
     fitted = fitted_values(summary) if p not in PARTICLES else {}
     u = 0.010 if 0.010 in study.mpr.velocities else max(study.mpr.velocities)
     rows = []
-    import matplotlib.pyplot as plt
-
     temps = study.mpr.temperatures
-    fig, axes = plt.subplots(1, len(temps), figsize=(4.2 * len(temps), 3.6), squeeze=False)
+    fig = Figure(figsize=(4.2 * len(temps), 3.6))
+    axes = fig.subplots(1, len(temps), squeeze=False)
     freqs = np.geomspace(0.03, 10.0, 16)  # the range of Fig. S9
     for ax, t in zip(axes[0], temps, strict=True):
         fit = fitted.get((p, round(t, 3), round(u, 6)), {})
@@ -218,7 +216,6 @@ def _figs9(run, summary) -> None:
                          "S_d_air": sens.column("d_air")[i]})
     fig.tight_layout()
     save_figure(fig, run.folder / "figures" / "figS9.png")
-    plt.close(fig)
     write_text(run.folder / "figS9.csv", _csv(rows))
 
 
@@ -714,10 +711,7 @@ def _wall_axis(folder: Path) -> int:
 def step_comparison(run) -> None:
     """Fig. 3c (k_eff of DEM samples vs the MPR fits, against U) and Fig. 4d (L_D against the
     measured D_air increment)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from granheat.study.claims import read_csv
 
@@ -762,7 +756,8 @@ def step_comparison(run) -> None:
                              "dD_air_m": du - d0, "dD_air_m_err": math.hypot(eu, e0),
                              "notes": r.get("notes", "")})
     band = _reading_band(folder / "micromechanics" / "readings.csv")
-    fig, ax = plt.subplots(figsize=(5, 3.8))
+    fig = Figure(figsize=(5, 3.8))
+    ax = fig.subplots()
     for i, p in enumerate(study.particles):
         pts = [r for r in rows if r["particles"] == p]
         colour = f"C{i}"
@@ -803,7 +798,6 @@ def step_comparison(run) -> None:
         ax.legend(fontsize=6, frameon=False)
     fig.tight_layout()
     save_figure(fig, folder / "figures" / "fig4d.png")
-    plt.close(fig)
     write_text(folder / "fig4d.csv", _csv(rows, ["particles", "U_m_s", "L_D_m", "L_D_m_err",
                                                  "L_D_msd_m", "L_D_msd_m_err", "dD_air_m",
                                                  "dD_air_m_err", "dD_air_packing_m",
@@ -857,7 +851,7 @@ def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> 
     sample)) beside the MPR fits, one panel per particle type: against U at the lowest
     conduction temperature (``against`` "U": Fig. 3c) or, beyond the paper, the bed at
     rest against T ("T"). Writes ``figures/NAME.png`` and ``NAME.csv``."""
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     study = run.study
     t_ref = min(study.conduction.temperatures)
@@ -872,8 +866,8 @@ def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> 
         def at(u, t):
             return t if u == 0.0 else None
     rows = []
-    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
-                             squeeze=False)
+    fig = Figure(figsize=(5 * len(study.particles), 4.6))
+    axes = fig.subplots(1, len(study.particles), squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
         series = [(f"DEM {sample}", f"DEM + network, {sample}", marker, color,
                    sorted((x, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
@@ -919,8 +913,7 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
     and frames) against U at ``t_ref`` [K], beside the MPR fits (beyond the paper):
     ``figures/wall_gap.png`` and ``wall_gap.csv``. Returns {(particles, U [m/s]): (mean
     [m], standard error [m])}."""
-    import matplotlib.pyplot as plt
-
+    from matplotlib.figure import Figure
 
     study, folder = run.study, run.folder
     means = {**_extra_means(folder / "conduction" / "wall_resistance.csv", "D_air_m",
@@ -937,8 +930,8 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
               "D_air_std": _num(r["std"])} for r in mpr
              if r["fit"] == "individual" and r["parameter"] == "d_air"
              and math.isclose(float(r["temperature_K"]), t_ref)]
-    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
-                             squeeze=False)
+    fig = Figure(figsize=(5 * len(study.particles), 4.6))
+    axes = fig.subplots(1, len(study.particles), squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
         for source, marker, color in (("DEM packing", "v-", "C0"), ("MPR fit", "^-", "C1"),
                                       ("DEM through the MPR model", "P--", "C5")):
@@ -973,11 +966,8 @@ def _panel(ax, xlabel: str, ylabel: str, title: str) -> None:
 
 def _save_figure_and_table(fig, folder: Path, name: str, rows, columns) -> None:
     """figures/NAME.png and the data behind it, NAME.csv."""
-    import matplotlib.pyplot as plt
-
     fig.tight_layout()
     save_figure(fig, folder / "figures" / f"{name}.png")
-    plt.close(fig)
     write_text(folder / f"{name}.csv", _csv(rows, columns))
 
 
