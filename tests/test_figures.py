@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 SRC = Path(__file__).parent.parent / "src" / "granheat"
@@ -87,3 +88,92 @@ def test_no_library_module_selects_a_backend_or_imports_pyplot(pattern):
     """The CLI needs no backend either: a Figure saves through its own canvas."""
     found = [str(p.relative_to(SRC)) for p in SRC.rglob("*.py") if pattern in p.read_text()]
     assert found == []
+
+
+@pytest.mark.parametrize("values, expected", [
+    ([10.0, 10.0], (-0.75, 15.75)),       # one velocity [mm/s]: 0 to 1.5 U, 5 % margins
+    ([300.0], (-22.5, 472.5)),            # one temperature [degC]
+    ([0.0009], (-0.05, 1.05)),            # a bed at rest, measured: 0 to at_least
+    ([-4.0], (-6.3, 0.3)),
+])
+def test_a_lone_value_gets_an_axis_from_zero(values, expected):
+    from matplotlib.figure import Figure
+
+    from granheat.plotting import span_from_zero
+
+    ax = Figure().subplots()
+    ax.plot(values, values, "o")
+    span_from_zero(ax, values)
+    span_from_zero(ax, values, "y")
+    assert ax.get_xlim() == pytest.approx(expected) and ax.get_ylim() == pytest.approx(expected)
+
+
+def test_several_values_keep_matplotlibs_axis():
+    from matplotlib.figure import Figure
+
+    from granheat.plotting import span_from_zero
+
+    ax = Figure().subplots()
+    ax.plot([5.0, 10.0], [1.0, 2.0], "o")
+    before = ax.get_xlim()
+    span_from_zero(ax, [5.0, 10.0, float("nan")])
+    assert ax.get_xlim() == before
+
+
+def test_fig2_with_one_velocity_has_an_axis_from_zero():
+    from granheat.mpr.campaign import plot_campaign
+
+    rows = [{"fit": "individual", "material": "hsp-40-70", "temperature_K": t,
+             "velocity_m_s": 0.01, "parameter": p, "mean": v, "stderr": 0.01 * v}
+            for t in (573.15, 923.15) for p, v in (("k_eff", 0.3), ("d_air", 3e-5))]
+    for ax in plot_campaign(rows).axes:
+        assert ax.get_xlim() == pytest.approx((-0.75, 15.75))
+
+
+@pytest.fixture(scope="module")
+def flowing_run(tmp_path_factory):
+    """The analysis of a lattice carried downward (-z) at 10 mm/s."""
+    from granheat.micromechanics import AnalysisOptions, ContactCriterion, analyze_run
+
+    folder = lattice_run(tmp_path_factory.mktemp("lattice") / "run")
+    return analyze_run(folder, AnalysisOptions(contacts=ContactCriterion(gap_tolerance=1e-12),
+                                               msd_max_lag=3, n_blocks=3))
+
+
+def test_figS5_plots_the_downward_flow_as_a_positive_speed(flowing_run):
+    """Fig. S5 as in the paper: the bed flows down (v_z = -10 mm/s in the lab) and the curve
+    reads +10 mm/s, with the run's U dotted at the same height."""
+    from granheat.micromechanics.plots import plot_velocity
+
+    lab = flowing_run.profiles.value("v_mean_z")  # NaN in the bins between lattice planes
+    # bin means of 1 mm/s fluctuations over tens of particles and 12 frames: within 5 %
+    assert lab[np.isfinite(lab)] == pytest.approx(-0.01, rel=0.05)
+    ax = plot_velocity([flowing_run])
+    curve, u_line = np.asarray(ax.lines[0].get_ydata()), ax.lines[-1].get_ydata()
+    assert curve[np.isfinite(lab)] == pytest.approx(-1e3 * lab[np.isfinite(lab)], rel=1e-12)
+    assert u_line[0] == pytest.approx(10.0, rel=1e-6)
+
+
+def test_figures_against_U_with_one_run_start_at_zero(flowing_run):
+    from granheat.micromechanics.plots import (
+        plot_air_gap,
+        plot_coordination,
+        plot_first_layer_diffusivity,
+    )
+
+    for ax in (plot_first_layer_diffusivity([flowing_run]), plot_air_gap([flowing_run]),
+               plot_coordination([flowing_run])[0]):
+        assert ax.get_xlim() == pytest.approx((-0.75, 15.75), rel=1e-6), ax.get_xlabel()
+
+
+def test_fig4ab_has_one_legend_for_both_axes_below_them(flowing_run):
+    """Circles (v'_y, left axis) and squares (D_yy, right axis) in one legend, outside the
+    axes where neither axis's data can hide it."""
+    from granheat.micromechanics.plots import plot_fluctuation_and_diffusivity
+
+    ax1, ax2 = plot_fluctuation_and_diffusivity([flowing_run])
+    legend = ax1.get_legend()
+    assert ax2.get_legend() is None
+    assert [t.get_text().split(",")[0] for t in legend.get_texts()] == ["v'_y", "D_yy"]
+    ax1.figure.draw_without_rendering()
+    assert legend.get_window_extent().y1 < ax1.get_window_extent().y0

@@ -8,6 +8,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from granheat.outputs import save_figure
+from granheat.plotting import span_from_zero
 
 
 def _axes(ax):
@@ -47,6 +48,7 @@ def plot_coordination(analyses, axes=None):
     axes[0].errorbar(u, [v for v, _ in z], yerr=[e for _, e in z], fmt="s-", capsize=2)
     axes[0].set_xlabel("U (mm/s)")
     axes[0].set_ylabel("average coordination number")
+    span_from_zero(axes[0], u)
     width = 0.8 / max(len(analyses), 1)
     for k, a in enumerate(analyses):
         counts, fraction = a.profiles.coordination_distribution()
@@ -64,20 +66,26 @@ def plot_coordination(analyses, axes=None):
 def plot_fluctuation_and_diffusivity(analyses, axes=None):
     """Figs. 4a-b: v'_y (left axis) and D_yy (right) against y / D_p; returns both axes."""
     if axes is None:
-        ax1 = Figure(figsize=(5, 3.4), layout="constrained").subplots()
+        ax1 = Figure(figsize=(5.5, 4.2), layout="constrained").subplots()
         ax2 = ax1.twinx()
     else:
         ax1, ax2 = axes
     for a in analyses:
         r = a.profiles
         line = ax1.errorbar(r.y_dp, r.value("v_fluct_y") * 1e3, yerr=r.error("v_fluct_y") * 1e3,
-                            fmt="o-", ms=2.5, lw=1, capsize=1.5, label=f"v'_y {_label(a)}")
+                            fmt="o-", ms=2.5, lw=1, capsize=1.5, label=f"v'_y, {_label(a)}")
         ax2.errorbar(r.y_dp, r.value("D_yy") * 1e9, yerr=r.error("D_yy") * 1e9, fmt="s--",
-                     ms=2.5, lw=1, capsize=1.5, color=line[0].get_color(), alpha=0.7)
+                     ms=2.5, lw=1, capsize=1.5, color=line[0].get_color(), alpha=0.7,
+                     label=f"D_yy, {_label(a)}")
     ax1.set_xlabel("y / D_p")
     ax1.set_ylabel("v'_y (mm/s), circles")
     ax2.set_ylabel("D_yy (10⁻⁹ m²/s), squares")
-    ax1.legend(fontsize=7)
+    # one legend for the series of both axes, below them: inside, the right axis's data
+    # would be drawn over it
+    h1, l1 = ax1.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax1.legend(h1 + h2, l1 + l2, fontsize=7, frameon=False, loc="upper center",
+               bbox_to_anchor=(0.5, -0.16), ncol=2)
     return ax1, ax2
 
 
@@ -97,6 +105,7 @@ def plot_first_layer_diffusivity(analyses, ax=None):
                     label="mean-square displacement")
     ax.set_xlabel("U (mm/s)")
     ax.set_ylabel("first-layer D_yy (10⁻⁹ m²/s)")
+    span_from_zero(ax, u)
     ax.legend(fontsize=7)
     return ax
 
@@ -119,6 +128,7 @@ def plot_air_gap(analyses, ax=None):
                     capsize=2, label="D_air(0) + L_D")
     ax.set_xlabel("U (mm/s)")
     ax.set_ylabel("length (µm)")
+    span_from_zero(ax, u)
     ax.legend(fontsize=7)
     return ax
 
@@ -131,8 +141,21 @@ def plot_p_center(analyses, ax=None):
 
 
 def plot_velocity(analyses, ax=None):
-    """Fig. S5: mean flow velocity against y / D_p (the plug-flow check)."""
-    return _profile(analyses, "v_mean_z", ax, scale=1e3, ylabel="flow velocity (mm/s)")
+    """Fig. S5: the flow velocity against y / D_p (the plug-flow check) as in the paper, a
+    speed in the direction of each run's mean flow (the bed's downward flow reads positive,
+    where the flow axis ``v_mean_z`` keeps the lab's sign), each run's bed velocity U dotted."""
+    ax = _axes(ax)
+    for a in analyses:
+        r = a.profiles
+        v, err = r.value("v_mean_z") * 1e3, r.error("v_mean_z") * 1e3
+        along = -1.0 if np.nanmean(v) < 0 else 1.0
+        line = ax.errorbar(r.y_dp, along * v, yerr=err, fmt="o-", ms=2.5, lw=1, capsize=1.5,
+                           label=_label(a))
+        ax.axhline(a.velocity * 1e3, color=line[0].get_color(), lw=0.7, ls=":")
+    ax.set_xlabel("y / D_p")
+    ax.set_ylabel("speed along the mean flow (mm/s)")
+    ax.legend(fontsize=7)
+    return ax
 
 
 def plot_kinetic_energy(analyses, axes=None):

@@ -353,6 +353,8 @@ def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
     material. Returns the figure."""
     from matplotlib.figure import Figure
 
+    from granheat.plotting import span_from_zero
+
     rows = [r for r in summary if r["fit"] == kind]
     materials = sorted({r["material"] or "" for r in rows})
     params = [p for p in ("k_eff", "d_air") if any(r["parameter"] == p for r in rows)]
@@ -367,16 +369,19 @@ def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
         for row, par in enumerate(params):
             ax = axes[row, col]
             sel = [r for r in rows if (r["material"] or "") == mat and r["parameter"] == par]
+            shown = []  # the velocities drawn [mm/s]
             for t in sorted({r["temperature_K"] for r in sel if r["temperature_K"] is not None}):
                 pts = sorted((r for r in sel if r["temperature_K"] == t),
                              key=lambda r: r["velocity_m_s"])
                 u = np.array([r["velocity_m_s"] for r in pts]) * 1e3
+                shown.extend(u)
                 scale = 1e6 if par == "d_air" else 1.0
                 m = np.array([r["mean"] for r in pts]) * scale
                 s = np.array([r["stderr"] for r in pts]) * scale
                 ax.errorbar(u, m, yerr=np.nan_to_num(s), fmt="o-", ms=4, capsize=2,
                             label=f"{t - 273.15:.0f} °C")
             ax.set_xlabel("U [mm/s]")
+            span_from_zero(ax, shown)
             ax.set_ylabel(r"$k_{eff}$ [W/m/K]" if par == "k_eff" else
                           r"$D_{air}$ [µm]" if par == "d_air" else par)
             ax.set_title(mat, fontsize=9)

@@ -28,6 +28,7 @@ import numpy as np
 from granheat.errors import ConfigError, EngineError, GranheatError
 from granheat.outputs import csv_text as _csv
 from granheat.outputs import save_figure, write_text
+from granheat.plotting import span_from_zero
 
 
 def _case_name(particles: str, velocity: float) -> str:
@@ -756,7 +757,7 @@ def step_comparison(run) -> None:
                              "dD_air_m": du - d0, "dD_air_m_err": math.hypot(eu, e0),
                              "notes": r.get("notes", "")})
     band = _reading_band(folder / "micromechanics" / "readings.csv")
-    fig = Figure(figsize=(5, 3.8))
+    fig = Figure(figsize=(5, 4.8))
     ax = fig.subplots()
     for i, p in enumerate(study.particles):
         pts = [r for r in rows if r["particles"] == p]
@@ -791,11 +792,10 @@ def step_comparison(run) -> None:
         ax.set_title(ratio, fontsize=7)
     ax.set_xlabel("U (mm/s)")
     ax.set_ylabel("length (µm)")
-    speeds = {r["U_m_s"] for r in rows}
-    if len(speeds) == 1:  # one flowing velocity: an axis from 0, not a degenerate one
-        ax.set_xlim(0.0, 1.5e3 * speeds.pop())
+    span_from_zero(ax, [r["U_m_s"] * 1e3 for r in rows]
+                   + [u * 1e3 for bu, _, _ in band.values() for u in bu])
     if rows or band:
-        ax.legend(fontsize=6, frameon=False)
+        ax.legend(fontsize=6, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.2))
     fig.tight_layout()
     save_figure(fig, folder / "figures" / "fig4d.png")
     write_text(folder / "fig4d.csv", _csv(rows, ["particles", "U_m_s", "L_D_m", "L_D_m_err",
@@ -878,10 +878,12 @@ def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> 
                       and r["parameter"] == "k_eff"
                       and (x := at(float(r["velocity_m_s"]), float(r["temperature_K"])))
                       is not None)
+        drawn = []
         for source, label, marker, color, pts in series + [("MPR fit", "MPR fit", "^-", "C4",
                                                             fits)]:
             rows += [{"particles": p, "source": source, column: x, "k_eff": k,
                       "k_eff_std": e} for x, k, e in pts]
+            drawn += [shown(x) for x, _, _ in pts]
             if pts:
                 x, k, e = np.array(pts).T
                 ax.errorbar(shown(x), k, yerr=np.nan_to_num(e), fmt=marker, color=color,
@@ -890,6 +892,7 @@ def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> 
             _velocity_panel(ax, r"$k_{eff}$ (W/m/K)", p, t_ref)
         else:
             _panel(ax, "T (°C)", r"$k_{eff}$ (W/m/K)", f"{p}, bed at rest")
+        span_from_zero(ax, drawn)
     _save_figure_and_table(fig, run.folder, name, rows,
                            ["particles", "source", column, "k_eff", "k_eff_std"])
 
@@ -943,6 +946,7 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
                             color=color, capsize=2,
                             label={"DEM packing": "R_NW k_air of the DEM packing"}.get(
                                 source, source))
+        span_from_zero(ax, [r["U_m_s"] * 1e3 for r in rows if r["particles"] == p])
         _velocity_panel(ax, r"$D_{air}$ (µm)", p, t_ref)
     _save_figure_and_table(fig, folder, "wall_gap", rows,
                            ["particles", "source", "U_m_s", "D_air_m", "D_air_std"])
