@@ -6,7 +6,9 @@ so the report is one file that opens anywhere and the numbers can be checked.
 
 import base64
 import html
+import math
 import platform
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -51,33 +53,114 @@ def versions() -> dict:
     return out
 
 
+#: The units the report's tables show: (pattern of a CSV column name without its ``_err`` or
+#: ``_std`` ending, unit, factor from SI, offset); the first match wins, and a column that
+#: matches none is shown as written (SI or dimensionless).
+DISPLAY_UNITS = (
+    (r"tau(_m_s)?", "s", 1.0, 0.0),  # summary.csv's passage time D_p/U [s]
+    (r".*_per_s", "1/s", 1.0, 0.0),
+    (r".*_m_s", "mm/s", 1e3, 0.0),
+    (r".*v_fluct_[xyz]", "mm/s", 1e3, 0.0),
+    (r".*temperature_K", "°C", 1.0, -273.15),
+    (r"R_NW(_m2K_W)?", "m²K/W", 1.0, 0.0),
+    (r"d?D_air(_m)?|.*_m", "µm", 1e6, 0.0),
+    (r".*D_yy.*", "10⁻⁹ m²/s", 1e9, 0.0),
+    (r"k_(eff|interior|network|voxel|first_.*)", "W/m/K", 1.0, 0.0),
+    (r".*E_(trans|rot).*", "J", 1.0, 0.0),
+    (r".*_s", "s", 1.0, 0.0),
+)
+
+#: The units of the MPR summary's values, given per row by its ``parameter``.
+PARAMETER_UNITS = {"d_air": ("µm", 1e6), "k_eff": ("W/m/K", 1.0)}
+PARAMETER_VALUES = ("mean", "std", "stderr_fit", "stderr_scatter", "stderr")
+
+_ERROR = re.compile(r"_(err|std)$")
+_UNIT_SUFFIX = re.compile(r"_(m_s|m2K_W|m|K)(?=(_err|_std)?$)")
+_INTEGER = re.compile(r"[+-]?\d+")
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def display_unit(column: str) -> tuple[str, float, float]:
+    """(unit, factor, offset) that show the CSV ``column`` [SI] as the report does
+    (:data:`DISPLAY_UNITS`); ("", 1, 0) for a column shown as written."""
+    base = _ERROR.sub("", column)
+    for pattern, unit, factor, offset in DISPLAY_UNITS:
+        if re.fullmatch(pattern, base):
+            # an error has the unit's scale, not its zero
+            return unit, factor, offset if base == column else 0.0
+    return "", 1.0, 0.0
+
+
+def format_number(value: float, digits: int = 4) -> str:
+    """``value`` to ``digits`` significant figures, positional from 10⁻³ to 10⁶ and as
+    m×10ⁿ beyond; NaN as "—"."""
+    if math.isnan(value):
+        return "—"
+    if math.isinf(value) or value == 0:
+        return f"{value:g}".replace("inf", "∞")
+    exponent = math.floor(math.log10(abs(value)))
+    if -3 <= exponent < 6:
+        return f"{value:.{max(digits - 1 - exponent, 0)}f}"
+    mantissa = value / 10.0**exponent
+    if round(abs(mantissa), digits - 1) >= 10:  # 9.9996 rounds up to the next exponent
+        mantissa, exponent = mantissa / 10, exponent + 1
+    return f"{mantissa:.{digits - 1}f}×10{str(exponent).translate(_SUPERSCRIPT)}"
+
+
+def _cell(text: str, factor: float, offset: float, digits: int) -> str:
+    if _INTEGER.fullmatch(text.strip()) and (factor, offset) == (1.0, 0.0):  # counts
+        return f"<td class='num'>{text.strip()}</td>"
+    try:
+        value = float(text)
+    except ValueError:
+        return f"<td class='text'>{html.escape(text)}</td>"
+    return f"<td class='num'>{format_number(value * factor + offset, digits)}</td>"
+
+
 def _csv_table(path: Path, max_rows: int = 60) -> str:
+    """The CSV file as an HTML table in display units (the unit under each header, the CSV's
+    name on hover): values to 4 significant figures, errors (``_err``, ``_std``, ``std``,
+    ``stderr*``) to 2; the MPR summary's values in the unit of each row's parameter."""
     import csv
 
     with path.open(newline="") as handle:
         rows = list(csv.reader(handle))
     if not rows:
         return "<p>(empty)</p>"
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in rows[0])
+    names = rows[0]
+    by_parameter = "parameter" in names
+    units = [display_unit(c) if not (by_parameter and c in PARAMETER_VALUES)
+             else ("", 1.0, 0.0) for c in names]
+    digits = [2 if _ERROR.search(c) or c.startswith(("std", "stderr")) else 4 for c in names]
+    head = []
+    for c, (unit, _, _) in zip(names, units, strict=True):
+        shown = _UNIT_SUFFIX.sub("", c) if unit else c
+        head.append(f"<th title='{html.escape(c)}'>{html.escape(shown)}"
+                    + (f"<br>({html.escape(unit)})" if unit else "") + "</th>")
+        if by_parameter and c == "parameter":
+            head.append("<th>unit</th>")
     body = []
     for row in rows[1:max_rows + 1]:
+        parameter = row[names.index("parameter")] if by_parameter else None
+        row_unit, row_factor = PARAMETER_UNITS.get(parameter, ("SI", 1.0))
         cells = []
-        for c in row:
-            try:
-                c = f"{float(c):.4g}"
-            except ValueError:
-                pass
-            cells.append(f"<td>{html.escape(c)}</td>")
+        for c, text, (_, factor, offset), n in zip(names, row, units, digits, strict=True):
+            if by_parameter and c in PARAMETER_VALUES:
+                factor = row_factor
+            cells.append(_cell(text, factor, offset, n))
+            if by_parameter and c == "parameter":
+                cells.append(f"<td class='text'>{html.escape(row_unit)}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
     more = (f"<p>… {len(rows) - 1 - max_rows} more rows in the CSV.</p>"
             if len(rows) - 1 > max_rows else "")
-    return f"<table><tr>{head}</tr>{''.join(body)}</table>{more}"
+    return f"<table class='data'><tr>{''.join(head)}</tr>{''.join(body)}</table>{more}"
 
 
 STYLE = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
 table{border-collapse:collapse;font-size:12px;margin:0.5em 0}
 td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}
-th{background:#f0f0f0}.holds{color:#060;font-weight:bold}
+th{background:#f0f0f0}td.num{white-space:nowrap}td.text{text-align:left}
+table.data th{font-weight:normal;vertical-align:bottom}.holds{color:#060;font-weight:bold}
 .does-not-hold{color:#a00;font-weight:bold}.inconclusive{color:#a60;font-weight:bold}
 .not-testable-here{color:#777}
 figure{display:inline-block;margin:0.5em;vertical-align:top;max-width:520px}
