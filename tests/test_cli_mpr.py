@@ -1,5 +1,7 @@
 """The command line of the forward model: simulate, case files, errors, demo."""
 
+import contextlib
+import io
 import subprocess
 import sys
 
@@ -130,14 +132,38 @@ def test_version_and_help(capsys):
     assert code == 0 and "--preset" in out
 
 
-def test_demo_prints_and_writes_figures_and_report(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    """``granheat demo`` run once: (its output folder, exit code, what it printed)."""
+    folder = tmp_path_factory.mktemp("demo")
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        try:
+            main(["demo", "--out", str(folder)])
+            code = 0
+        except SystemExit as exc:
+            code = exc.code
+    return folder, code, printed.getvalue()
+
+
+def test_demo_prints_and_writes_figures_and_report(demo):
     """The README's first command: forward-model figure, then the short study's report."""
-    code, out, _ = run(["demo", "--out", str(tmp_path)], capsys)
+    folder, code, out = demo
     assert code == 0 and "HSP 40/70" in out and "claims" in out
-    assert (tmp_path / "fig1d_forward.png").stat().st_size > 1000
-    rows = (tmp_path / "fig1d_forward.csv").read_text().splitlines()
+    assert (folder / "fig1d_forward.png").stat().st_size > 1000
+    rows = (folder / "fig1d_forward.csv").read_text().splitlines()
     assert len(rows) == 1 + 4 * 10
-    assert (tmp_path / "study" / "report.html").stat().st_size > 10000
+    assert (folder / "study" / "report.html").stat().st_size > 10000
+
+
+def test_demo_report_passes_a_look_in_a_browser(demo, browser):
+    """The demo's report (one temperature) in headless Chromium: every figure loads at its
+    PNG's size, no table number breaks over two lines, the figures' band is not blank."""
+    look = browser(demo[0] / "study" / "report.html")
+    assert len(look["images"]) >= 14 and all(i["loaded"] for i in look["images"])
+    assert [(i["width"], i["height"]) for i in look["images"]] == look["decoded"]
+    assert look["numbers"] > 500 and look["wrapped"] == []
+    assert look["figure_ink"] > 0.01
 
 
 def test_exit_codes_of_commands_reach_the_shell(capsys):

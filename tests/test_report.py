@@ -1,4 +1,5 @@
-"""The study's HTML report: tables in display units and significant figures."""
+"""The study's HTML report: tables in display units and significant figures, and a look in
+a real browser (headless Chromium) at a report made here from small results."""
 
 import math
 
@@ -88,3 +89,15 @@ def test_tables_show_display_units_and_significant_figures(tmp_path):
     assert "e-0" not in tables  # no raw SI floats
     assert "td.num{white-space:nowrap}" in page
 
+
+def test_report_passes_a_look_in_a_browser(tmp_path, browser):
+    """Headless Chromium loads every embedded figure at the size the PNG has, lays out no
+    number over two lines (the report's CSS keeps each on one; without it the old raw
+    floats broke at their minus sign), and the screenshot's figure band is not blank: the
+    two figures ink 3 % of it, two blank figures with their captions 0.2 %."""
+    look = browser(_report(tmp_path))
+    assert [i["loaded"] for i in look["images"]] == [True, True]
+    assert [(i["width"], i["height"]) for i in look["images"]] == look["decoded"]
+    assert all(i["shown"] > 300 for i in look["images"])
+    assert look["numbers"] >= 20 and look["wrapped"] == []
+    assert look["figure_ink"] > 0.01

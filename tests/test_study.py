@@ -180,6 +180,18 @@ def test_quick_study_report_has_every_figure_and_table(quick_study):
         assert table in parser.links
 
 
+def test_quick_study_report_passes_a_look_in_a_browser(quick_study, browser):
+    """In headless Chromium every figure of the report loads at its PNG's size and shows at
+    the report's width, no number of its tables breaks over two lines, and the figures'
+    band of the page is not blank (a report of two blank figures inks 0.2 % of it)."""
+    look = browser(quick_study.folder / "report.html")
+    assert len(look["images"]) >= 15 and all(i["loaded"] for i in look["images"])
+    assert [(i["width"], i["height"]) for i in look["images"]] == look["decoded"]
+    assert all(i["shown"] > 300 for i in look["images"])
+    assert look["numbers"] > 1000 and look["wrapped"] == []
+    assert look["figure_ink"] > 0.01
+
+
 def test_keff_temperature_figure_is_the_stationary_bed_beside_the_fits_at_rest(quick_study):
     """keff_T.csv: per source a point at each temperature; the MPR rows are the fits at
     U = 0 of mpr/summary.csv, and the DEM rows are the stationary run's means (the bulk
