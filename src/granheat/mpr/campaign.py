@@ -351,10 +351,9 @@ def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
     temperature (mean over replicates +- its combined standard error ``stderr`` of
     :func:`summarise`: the fits' own errors and the replicates' scatter), one column per
     material. Returns the figure."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from granheat.plotting import span_from_zero
 
     rows = [r for r in summary if r["fit"] == kind]
     materials = sorted({r["material"] or "" for r in rows})
@@ -362,24 +361,27 @@ def plot_campaign(summary: list[dict], fig=None, kind: str = "individual"):
     if not params:
         params = sorted({r["parameter"] for r in rows})
     if fig is None:
-        fig, axes = plt.subplots(len(params), len(materials), squeeze=False,
-                                 figsize=(4.5 * len(materials), 3.2 * len(params)))
+        fig = Figure(figsize=(4.5 * len(materials), 3.2 * len(params)))
+        axes = fig.subplots(len(params), len(materials), squeeze=False)
     else:
         axes = np.array(fig.axes).reshape(len(params), len(materials))
     for col, mat in enumerate(materials):
         for row, par in enumerate(params):
             ax = axes[row, col]
             sel = [r for r in rows if (r["material"] or "") == mat and r["parameter"] == par]
+            shown = []  # the velocities drawn [mm/s]
             for t in sorted({r["temperature_K"] for r in sel if r["temperature_K"] is not None}):
                 pts = sorted((r for r in sel if r["temperature_K"] == t),
                              key=lambda r: r["velocity_m_s"])
                 u = np.array([r["velocity_m_s"] for r in pts]) * 1e3
+                shown.extend(u)
                 scale = 1e6 if par == "d_air" else 1.0
                 m = np.array([r["mean"] for r in pts]) * scale
                 s = np.array([r["stderr"] for r in pts]) * scale
                 ax.errorbar(u, m, yerr=np.nan_to_num(s), fmt="o-", ms=4, capsize=2,
                             label=f"{t - 273.15:.0f} °C")
             ax.set_xlabel("U [mm/s]")
+            span_from_zero(ax, shown)
             ax.set_ylabel(r"$k_{eff}$ [W/m/K]" if par == "k_eff" else
                           r"$D_{air}$ [µm]" if par == "d_air" else par)
             ax.set_title(mat, fontsize=9)
@@ -399,13 +401,8 @@ def write_outputs(campaign: Campaign, outcome: dict) -> dict:
         paths["failures"] = write_text(out / "failures.txt", "".join(
             f"{k}: {v}\n" for k, v in outcome["failures"].items()))
     if summary:
-        import matplotlib.pyplot as plt
-
-        fig = plot_campaign(summary)
-        paths["figure"] = save_figure(fig, out / "fig2.png")
-        plt.close(fig)
+        paths["figure"] = save_figure(plot_campaign(summary), out / "fig2.png")
         if any(r["fit"] == "global" for r in summary):
-            fig = plot_campaign(summary, kind="global")
-            paths["figure_global"] = save_figure(fig, out / "fig2-global.png")
-            plt.close(fig)
+            paths["figure_global"] = save_figure(plot_campaign(summary, kind="global"),
+                                                 out / "fig2-global.png")
     return paths

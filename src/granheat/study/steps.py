@@ -28,6 +28,7 @@ import numpy as np
 from granheat.errors import ConfigError, EngineError, GranheatError
 from granheat.outputs import csv_text as _csv
 from granheat.outputs import save_figure, write_text
+from granheat.plotting import span_from_zero
 
 
 def _case_name(particles: str, velocity: float) -> str:
@@ -167,8 +168,6 @@ def step_mpr(run) -> None:
 
 
 def _fig1d(run, sweeps: Path, entries, summary) -> None:
-    import matplotlib.pyplot as plt
-
     from granheat.study.measurements import fitted_values, plot_sweeps_and_fits
 
     fitted = fitted_values(summary)
@@ -178,7 +177,6 @@ def _fig1d(run, sweeps: Path, entries, summary) -> None:
         for t in run.study.mpr.temperatures:
             ax = plot_sweeps_and_fits(run.study, sweeps, entries, fitted, p, t)
             save_figure(ax.figure, figures / f"fig1d_{p}_{t - 273.15:.0f}C.png")
-            plt.close(ax.figure)
             for u in run.study.mpr.velocities:
                 fit = fitted.get((p, round(t, 3), round(u, 6)), {})
                 rows.append({"particles": p, "temperature_K": t, "velocity_m_s": u,
@@ -190,6 +188,8 @@ def _fig1d(run, sweeps: Path, entries, summary) -> None:
 def _figs9(run, summary) -> None:
     """Fig. S9 for the first particle type: the sensitivities at the paper's reported k_eff
     and D_air, or at the fitted ones for particles the paper did not measure."""
+    from matplotlib.figure import Figure
+
     from granheat.mpr.presets import PARTICLES, paper_case
     from granheat.mpr.sensitivity import plot_sensitivity, sensitivities
     from granheat.study.measurements import fitted_values
@@ -199,10 +199,9 @@ def _figs9(run, summary) -> None:
     fitted = fitted_values(summary) if p not in PARTICLES else {}
     u = 0.010 if 0.010 in study.mpr.velocities else max(study.mpr.velocities)
     rows = []
-    import matplotlib.pyplot as plt
-
     temps = study.mpr.temperatures
-    fig, axes = plt.subplots(1, len(temps), figsize=(4.2 * len(temps), 3.6), squeeze=False)
+    fig = Figure(figsize=(4.2 * len(temps), 3.6))
+    axes = fig.subplots(1, len(temps), squeeze=False)
     freqs = np.geomspace(0.03, 10.0, 16)  # the range of Fig. S9
     for ax, t in zip(axes[0], temps, strict=True):
         fit = fitted.get((p, round(t, 3), round(u, 6)), {})
@@ -218,7 +217,6 @@ def _figs9(run, summary) -> None:
                          "S_d_air": sens.column("d_air")[i]})
     fig.tight_layout()
     save_figure(fig, run.folder / "figures" / "figS9.png")
-    plt.close(fig)
     write_text(run.folder / "figS9.csv", _csv(rows))
 
 
@@ -714,10 +712,7 @@ def _wall_axis(folder: Path) -> int:
 def step_comparison(run) -> None:
     """Fig. 3c (k_eff of DEM samples vs the MPR fits, against U) and Fig. 4d (L_D against the
     measured D_air increment)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from granheat.study.claims import read_csv
 
@@ -762,7 +757,8 @@ def step_comparison(run) -> None:
                              "dD_air_m": du - d0, "dD_air_m_err": math.hypot(eu, e0),
                              "notes": r.get("notes", "")})
     band = _reading_band(folder / "micromechanics" / "readings.csv")
-    fig, ax = plt.subplots(figsize=(5, 3.8))
+    fig = Figure(figsize=(5, 4.8))
+    ax = fig.subplots()
     for i, p in enumerate(study.particles):
         pts = [r for r in rows if r["particles"] == p]
         colour = f"C{i}"
@@ -796,14 +792,12 @@ def step_comparison(run) -> None:
         ax.set_title(ratio, fontsize=7)
     ax.set_xlabel("U (mm/s)")
     ax.set_ylabel("length (µm)")
-    speeds = {r["U_m_s"] for r in rows}
-    if len(speeds) == 1:  # one flowing velocity: an axis from 0, not a degenerate one
-        ax.set_xlim(0.0, 1.5e3 * speeds.pop())
+    span_from_zero(ax, [r["U_m_s"] * 1e3 for r in rows]
+                   + [u * 1e3 for bu, _, _ in band.values() for u in bu])
     if rows or band:
-        ax.legend(fontsize=6, frameon=False)
+        ax.legend(fontsize=6, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.2))
     fig.tight_layout()
     save_figure(fig, folder / "figures" / "fig4d.png")
-    plt.close(fig)
     write_text(folder / "fig4d.csv", _csv(rows, ["particles", "U_m_s", "L_D_m", "L_D_m_err",
                                                  "L_D_msd_m", "L_D_msd_m_err", "dD_air_m",
                                                  "dD_air_m_err", "dD_air_packing_m",
@@ -857,7 +851,7 @@ def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> 
     sample)) beside the MPR fits, one panel per particle type: against U at the lowest
     conduction temperature (``against`` "U": Fig. 3c) or, beyond the paper, the bed at
     rest against T ("T"). Writes ``figures/NAME.png`` and ``NAME.csv``."""
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     study = run.study
     t_ref = min(study.conduction.temperatures)
@@ -872,8 +866,8 @@ def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> 
         def at(u, t):
             return t if u == 0.0 else None
     rows = []
-    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
-                             squeeze=False)
+    fig = Figure(figsize=(5 * len(study.particles), 4.6))
+    axes = fig.subplots(1, len(study.particles), squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
         series = [(f"DEM {sample}", f"DEM + network, {sample}", marker, color,
                    sorted((x, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
@@ -884,10 +878,12 @@ def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> 
                       and r["parameter"] == "k_eff"
                       and (x := at(float(r["velocity_m_s"]), float(r["temperature_K"])))
                       is not None)
+        drawn = []
         for source, label, marker, color, pts in series + [("MPR fit", "MPR fit", "^-", "C4",
                                                             fits)]:
             rows += [{"particles": p, "source": source, column: x, "k_eff": k,
                       "k_eff_std": e} for x, k, e in pts]
+            drawn += [shown(x) for x, _, _ in pts]
             if pts:
                 x, k, e = np.array(pts).T
                 ax.errorbar(shown(x), k, yerr=np.nan_to_num(e), fmt=marker, color=color,
@@ -896,6 +892,7 @@ def _keff_figure(run, mpr: list[dict], means: dict, name: str, against: str) -> 
             _velocity_panel(ax, r"$k_{eff}$ (W/m/K)", p, t_ref)
         else:
             _panel(ax, "T (°C)", r"$k_{eff}$ (W/m/K)", f"{p}, bed at rest")
+        span_from_zero(ax, drawn)
     _save_figure_and_table(fig, run.folder, name, rows,
                            ["particles", "source", column, "k_eff", "k_eff_std"])
 
@@ -919,8 +916,7 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
     and frames) against U at ``t_ref`` [K], beside the MPR fits (beyond the paper):
     ``figures/wall_gap.png`` and ``wall_gap.csv``. Returns {(particles, U [m/s]): (mean
     [m], standard error [m])}."""
-    import matplotlib.pyplot as plt
-
+    from matplotlib.figure import Figure
 
     study, folder = run.study, run.folder
     means = {**_extra_means(folder / "conduction" / "wall_resistance.csv", "D_air_m",
@@ -937,8 +933,8 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
               "D_air_std": _num(r["std"])} for r in mpr
              if r["fit"] == "individual" and r["parameter"] == "d_air"
              and math.isclose(float(r["temperature_K"]), t_ref)]
-    fig, axes = plt.subplots(1, len(study.particles), figsize=(5 * len(study.particles), 4.6),
-                             squeeze=False)
+    fig = Figure(figsize=(5 * len(study.particles), 4.6))
+    axes = fig.subplots(1, len(study.particles), squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
         for source, marker, color in (("DEM packing", "v-", "C0"), ("MPR fit", "^-", "C1"),
                                       ("DEM through the MPR model", "P--", "C5")):
@@ -950,6 +946,7 @@ def _wall_gap_figure(run, mpr: list[dict], t_ref: float) -> dict:
                             color=color, capsize=2,
                             label={"DEM packing": "R_NW k_air of the DEM packing"}.get(
                                 source, source))
+        span_from_zero(ax, [r["U_m_s"] * 1e3 for r in rows if r["particles"] == p])
         _velocity_panel(ax, r"$D_{air}$ (µm)", p, t_ref)
     _save_figure_and_table(fig, folder, "wall_gap", rows,
                            ["particles", "source", "U_m_s", "D_air_m", "D_air_std"])
@@ -973,11 +970,8 @@ def _panel(ax, xlabel: str, ylabel: str, title: str) -> None:
 
 def _save_figure_and_table(fig, folder: Path, name: str, rows, columns) -> None:
     """figures/NAME.png and the data behind it, NAME.csv."""
-    import matplotlib.pyplot as plt
-
     fig.tight_layout()
     save_figure(fig, folder / "figures" / f"{name}.png")
-    plt.close(fig)
     write_text(folder / f"{name}.csv", _csv(rows, columns))
 
 
