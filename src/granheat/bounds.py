@@ -14,7 +14,7 @@ table; tests/test_bounds.py keeps it equal to this module.
 from dataclasses import dataclass
 
 from granheat.errors import ConfigError, GranheatError
-from granheat.units import _unit, echo, exact_factor, registry, to_si
+from granheat.units import _unit, bare_number, echo, exact_factor, registry, to_si
 
 
 @dataclass(frozen=True)
@@ -127,9 +127,14 @@ def check(value: float, unit: str, where: str, bound: Bound | None = None, raw=N
 
 def argument(value, unit: str, where: str, *, positive: bool = False, nonnegative: bool = False,
              bound: Bound | None = None) -> float:
-    """A command-line quantity (a number in ``unit`` or a string with a unit) in SI, checked
-    like a file's: the sign rule (``positive``, ``nonnegative``) and then the bound (default:
-    its unit's). ``where`` names the option ("--coating-thickness")."""
+    """A command-line quantity in SI, checked like a file's: the sign rule (``positive``,
+    ``nonnegative``) and then the bound (default: its unit's). ``value`` is a number, a
+    string holding a bare number (both taken in ``unit``, SI, as a config file's numbers
+    are) or a string with a unit ("300 degC"). ``where`` names the option
+    ("--coating-thickness"). Every dimensional option of the ``granheat`` command is read
+    here."""
+    if isinstance(value, str) and bare_number(value) is not None:
+        value = bare_number(value)
     result = to_si(value, unit, where)
     shown = echo(value) if isinstance(value, str) else repr(value)
     if positive and not result > 0:

@@ -60,6 +60,13 @@ def exact_factor(unit: str, to: str) -> float | None:
     return 1.0 if unit == to else _EXACT.get((unit, to))
 
 
+def bare_number(text: str) -> float | None:
+    """The number ``text`` holds when it is a number and nothing else ("573.15", " -2e-3 "),
+    else None: on the command line such a number is SI, as a number in a config file is."""
+    match = _NUMBER.fullmatch(text.strip())
+    return float(match.group(1)) if match else None
+
+
 def echo(text: str) -> str:
     """``text`` quoted for an error message, cut to :data:`ECHO_LENGTH` characters."""
     if len(text) <= ECHO_LENGTH:

@@ -1,8 +1,8 @@
 """``granheat analyze RUN_OR_DUMP [RUN2 ...] --out profiles.csv [--plot DIR]``.
 
 A thin layer over :func:`granheat.micromechanics.analyze_run`: every option maps onto a field
-of :class:`granheat.micromechanics.AnalysisOptions`; values with units are read by
-:func:`granheat.units.to_si`.
+of :class:`granheat.micromechanics.AnalysisOptions`; quantities (a bare number in SI or a
+number with a unit) are read by :func:`granheat.bounds.argument`.
 """
 
 from pathlib import Path
@@ -62,20 +62,17 @@ def _si(value, unit, where):
 
 
 def _walls(specs):
-    from granheat.units import to_si
-
     walls = []
     for spec in specs:
         position, sep, normal = spec.rpartition(":")
         if not sep or normal.strip() not in ("+1", "-1", "1"):
             raise ConfigError(f"--wall {spec!r}: expected POSITION:NORMAL, e.g. '0 mm:+1'")
-        walls.append((to_si(position, "m", "--wall"), int(normal)))
+        walls.append((argument(position, "m", "--wall"), int(normal)))
     return tuple(walls)
 
 
 def _windows(specs):
     from granheat.micromechanics.wall_frame import axis_index
-    from granheat.units import to_si
 
     window = {}
     for spec in specs:
@@ -83,7 +80,7 @@ def _windows(specs):
         if len(parts) != 3:
             raise ConfigError(f"--window {spec!r}: expected AXIS:LO:HI, e.g. 'z:10 mm:40 mm'")
         window[axis_index(parts[0].strip(), "--window")] = (
-            to_si(parts[1], "m", "--window"), to_si(parts[2], "m", "--window"))
+            argument(parts[1], "m", "--window"), argument(parts[2], "m", "--window"))
     return window
 
 

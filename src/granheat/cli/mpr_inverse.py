@@ -18,7 +18,7 @@ import typer
 from granheat.bounds import argument
 from granheat.errors import ConfigError
 from granheat.outputs import transaction
-from granheat.units import to_si
+from granheat.units import bare_number
 
 
 def _pairs(text: str | None, where: str, unit_of=None) -> dict:
@@ -31,11 +31,10 @@ def _pairs(text: str | None, where: str, unit_of=None) -> dict:
         if "=" not in item:
             raise ConfigError(f"{where}: expected name=value, got {item!r}")
         name, value = (s.strip() for s in item.split("=", 1))
-        try:
-            value = float(value)  # a bare number is SI
-        except ValueError:
-            pass
-        out[name] = value if unit_of is None else to_si(value, unit_of(name), f"{where} {name}")
+        if unit_of is not None:
+            out[name] = argument(value, unit_of(name), f"{where} {name}")
+        else:  # a bare number is SI
+            out[name] = value if bare_number(value) is None else bare_number(value)
     return out
 
 
