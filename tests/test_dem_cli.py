@@ -28,8 +28,8 @@ def _example_recipe() -> str:
 def test_documented_example_runs_and_exports(tmp_path):
     recipe = tmp_path / "tiny-bed.toml"
     recipe.write_text(_example_recipe())
-    assert _exit_code(["dem", "run", str(recipe), "--out", str(tmp_path / "run"),
-                       "--quiet"]) == 0
+    assert _exit_code(["--quiet", "dem", "run", str(recipe), "--out",
+                       str(tmp_path / "run")]) == 0
     assert count_frames(tmp_path / "run" / "frames.h5") == 2
     assert _exit_code(["dem", "export", str(tmp_path / "run"), "--out",
                        str(tmp_path / "bed.dump")]) == 0
@@ -37,17 +37,17 @@ def test_documented_example_runs_and_exports(tmp_path):
     # two frames in LAMMPS dump form (OVITO reads "ITEM: ATOMS id type x y z ...")
     assert text.count("ITEM: TIMESTEP") == 2 and "ITEM: ATOMS id type x y z" in text
     # a finished run resumes to no effect; a second run into the same folder is refused
-    assert _exit_code(["dem", "resume", str(tmp_path / "run"), "--quiet"]) == 0
+    assert _exit_code(["--quiet", "dem", "resume", str(tmp_path / "run")]) == 0
     assert count_frames(tmp_path / "run" / "frames.h5") == 2
-    assert _exit_code(["dem", "run", str(recipe), "--out", str(tmp_path / "run"),
-                       "--quiet"]) == 2
+    assert _exit_code(["--quiet", "dem", "run", str(recipe), "--out",
+                       str(tmp_path / "run")]) == 2
 
 
 def test_injection_through_the_cli_exits_2(tmp_path, capsys):
     recipe = tmp_path / "evil.toml"
     recipe.write_text('kind = "channel"\n[flow]\nvelocity = "0.5\\nshell rm -rf /"\n')
-    assert _exit_code(["dem", "run", str(recipe), "--out", str(tmp_path / "run"),
-                       "--quiet"]) == 2
+    assert _exit_code(["--quiet", "dem", "run", str(recipe), "--out",
+                       str(tmp_path / "run")]) == 2
     assert "flow.velocity" in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
 
@@ -66,8 +66,8 @@ def test_stopping_a_flow_that_is_not_steady_exits_2_and_writes_nothing(tmp_path,
     from granheat.dem.run import prepare_run
 
     flowing = prepare_run(recipe_from_dict({"kind": "channel"}), tmp_path / "flowing")
-    assert _exit_code(["dem", "stop", str(flowing), "--out", str(tmp_path / "stopped"),
-                       "--quiet"]) == 2
+    assert _exit_code(["--quiet", "dem", "stop", str(flowing), "--out",
+                       str(tmp_path / "stopped")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not steady yet" in err[0]
     assert not (tmp_path / "stopped").exists()

@@ -346,8 +346,8 @@ def test_a_stopped_channel_forks_from_the_end_of_a_flowing_run(channel, tmp_path
     # the same through the command line, with its own sampling of the bed at rest
     from granheat.cli import main
 
-    main(["dem", "stop", str(channel), "--out", str(tmp_path / "cli"), "--frames", "2",
-          "--interval", "5 ms", "--quiet"])
+    main(["--quiet", "dem", "stop", str(channel), "--out", str(tmp_path / "cli"), "--frames",
+          "2", "--interval", "5 ms"])
     assert len(_frames(tmp_path / "cli")) == 2
     assert read_metadata(tmp_path / "cli" / "frames.h5")["recipe"]["sampling"]["interval"] \
         == pytest.approx(0.005)

@@ -99,7 +99,7 @@ def test_fit_campaign_command_in_two_processes(tmp_path, capsys):
     from granheat.cli import main
 
     manifest = make_campaign(tmp_path, workers=2)
-    main(["mpr", "fit-campaign", str(manifest), "--no-progress"])
+    main(["--quiet", "mpr", "fit-campaign", str(manifest)])
     out = capsys.readouterr().out
     assert "wrote results" in out and "wrote figure" in out
     with open(tmp_path / "out" / "results.csv") as fh:

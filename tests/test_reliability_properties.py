@@ -156,11 +156,11 @@ def _readers():
 #: the command that reads each input ({f}: the input, {d}: the folder it is in)
 COMMANDS = {
     "case.toml": ["mpr", "simulate", "{f}"],
-    "recipe.toml": ["dem", "run", "{f}", "--out", "{d}/run", "--quiet"],
+    "recipe.toml": ["--quiet", "dem", "run", "{f}", "--out", "{d}/run"],
     "design.toml": ["hx", "rate", "{f}", "--out", "{d}/hx"],
     "study.toml": ["reproduce", "{f}", "--out", "{d}/study", "--status"],
     "material.toml": ["materials", "{f}"],
-    "campaign.toml": ["mpr", "fit-campaign", "{f}", "--no-progress"],
+    "campaign.toml": ["--quiet", "mpr", "fit-campaign", "{f}"],
     "sweep.csv": ["mpr", "fit", "{f}", "--case", "{d}/case.toml"],
     "pairs.csv": ["mpr", "calibrate-detector", "{f}"],
     "record.csv": ["mpr", "lockin", "{f}", "--out", "{d}/lockin.csv"],

@@ -1,10 +1,16 @@
 """The ``granheat`` command: a thin layer over the library.
 
 Each subcommand calls the same public function a script would. A :class:`GranheatError`
-becomes one line on stderr and exit code 2, with no traceback.
+becomes one line on stderr and exit code 2, with no traceback. The root options
+``--verbose``, ``--quiet`` and ``--log-level`` set what the command tells on stderr: the
+library logs through the standard ``logging`` module (the ``granheat`` logger and those
+below it) and never configures it; the command gives that logger its one handler
+(:func:`configure_logging`) and silences the progress displays (:mod:`granheat.progress`)
+under ``--quiet``.
 """
 
 import inspect
+import logging
 import re
 import sys
 
@@ -19,7 +25,7 @@ from granheat.cli import mpr as mpr_cli
 from granheat.cli.demo import demo
 from granheat.cli.materials import materials
 from granheat.cli.reproduce import reproduce
-from granheat.errors import GranheatError
+from granheat.errors import ConfigError, GranheatError
 
 app = typer.Typer(help="Heat transfer to dense granular flows (MPR, DEM, micromechanics, "
                        "conduction, design).", no_args_is_help=True,
@@ -41,10 +47,84 @@ def _version(value: bool):
         raise typer.Exit()
 
 
+#: the levels of --log-level
+LOG_LEVELS = {"debug": logging.DEBUG, "info": logging.INFO, "warning": logging.WARNING,
+              "error": logging.ERROR}
+
+
+class _Stderr(logging.Handler):
+    """The command's one handler: each record as one line on the stderr of the moment (a
+    terminal progress bar, which takes stderr over while it runs, prints it above
+    itself)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            print(self.format(record), file=sys.stderr, flush=True)
+        except Exception:  # logging's rule: a handler never raises
+            self.handleError(record)
+
+
+class _Format(logging.Formatter):
+    """``granheat: message``; ``granheat: warning: message`` (and error); debug lines also
+    name their logger."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = record.getMessage()
+        if record.levelno >= logging.WARNING:
+            return f"granheat: {record.levelname.lower()}: {text}"
+        if record.levelno < logging.INFO:
+            return f"granheat: debug: {record.name}: {text}"
+        return f"granheat: {text}"
+
+
+def _unconfigure_logging() -> None:
+    """Take back :func:`configure_logging` (when :func:`main` returns to a caller in the
+    same process, such as a test or a notebook)."""
+    from granheat.progress import set_quiet
+
+    root = logging.getLogger("granheat")
+    for handler in [h for h in root.handlers if isinstance(h, _Stderr)]:
+        root.removeHandler(handler)
+    root.setLevel(logging.NOTSET)
+    set_quiet(False)
+
+
+def configure_logging(level: int) -> None:
+    """Give the ``granheat`` logger the command's handler at ``level`` (replacing one an
+    earlier call in this process gave it) and show progress displays unless ``level`` is
+    above INFO."""
+    from granheat.progress import set_quiet
+
+    _unconfigure_logging()
+    root = logging.getLogger("granheat")
+    handler = _Stderr()
+    handler.setFormatter(_Format())
+    root.addHandler(handler)
+    root.setLevel(level)
+    set_quiet(level > logging.INFO)
+    logging.getLogger(__name__).debug("granheat %s, Python %s, log level %s", __version__,
+                                      sys.version.split()[0],
+                                      logging.getLevelName(level).lower())
+
+
 @app.callback()
 def _root(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                       help="Print the version and exit.")):
+                                       help="Print the version and exit."),
+          verbose: bool = typer.Option(False, "--verbose", "-v",
+                                       help="Also show debug lines (--log-level debug)."),
+          quiet: bool = typer.Option(False, "--quiet", "-q",
+                                     help="Only warnings and errors: no progress, no info "
+                                          "lines (--log-level warning)."),
+          log_level: str = typer.Option(None, "--log-level",
+                                        help="debug, info (default), warning or error.")):
     """granheat: measurement model, inverse analysis, DEM, micromechanics, conduction."""
+    if sum((verbose, quiet, log_level is not None)) > 1:
+        raise ConfigError("give one of --verbose, --quiet and --log-level")
+    if log_level is not None and log_level.lower() not in LOG_LEVELS:
+        raise ConfigError(f"--log-level: expected one of {', '.join(LOG_LEVELS)}, got "
+                          f"{log_level!r}")
+    configure_logging(logging.DEBUG if verbose else logging.WARNING if quiet
+                      else LOG_LEVELS[(log_level or "info").lower()])
 
 
 def _reflow(text: str | None) -> str | None:
@@ -69,6 +149,13 @@ def _reflowed(command):
 
 def main(argv=None) -> None:
     """Entry point: run the app, turning granheat errors into one line and exit code 2."""
+    try:
+        _run(argv)
+    finally:  # (a caller in this process gets logging back as it was)
+        _unconfigure_logging()
+
+
+def _run(argv) -> None:
     try:
         # without standalone mode click returns the code of ctx.exit / typer.Exit
         code = _reflowed(typer.main.get_command(app)).main(

@@ -1,11 +1,14 @@
 """``granheat dem ...``: DEM of stationary beds and channel flows on LAMMPS."""
 
+import logging
 import sys
 from pathlib import Path
 
 import typer
 
 from granheat.bounds import DEM_TIME, argument
+
+log = logging.getLogger(__name__)
 
 #: the most MPI ranks a run may ask for
 MAX_RANKS = 4096
@@ -29,11 +32,18 @@ def _recipe(source: str, velocity: str | None):
     return load_recipe(source)
 
 
+def _duration(seconds: float) -> str:
+    """``seconds`` [s] in seconds below two minutes, minutes below two hours, else hours."""
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
+
+
 def _finished(folder: Path) -> None:
-    """Print the trajectory's path, and LAMMPS's citation reminder on stderr."""
+    """Print the trajectory's path, and log LAMMPS's citation reminder."""
     from granheat.dem.run import citation_reminder
 
-    typer.echo(citation_reminder(folder), err=True)
+    log.info(citation_reminder(folder))
     typer.echo(str(folder / "frames.h5"))
 
 
@@ -46,7 +56,6 @@ def run_command(
                                   help="MPI ranks (mpirun -np N)."),
     velocity: str = typer.Option(None, help="Target velocity of a channel preset, "
                                             "e.g. '5 mm/s'."),
-    quiet: bool = typer.Option(False, help="No progress bar."),
 ):
     """Run RECIPE into a new folder OUT (frames.h5, checkpoints, state.json).
 
@@ -61,9 +70,10 @@ def run_command(
     with folder_lock(out):
         folder = prepare_run(r, out)
         estimate = estimate_run_time(r, ranks=np_ranks)
-        typer.echo(f"granheat dem: {r.name}: estimated run time {estimate / 3600:.2f} h "
-                   f"on {np_ranks} rank(s)", err=True)
-        resume_run(folder, np=np_ranks, progress=not quiet)
+        log.info(f"dem: {r.name}: estimated run time {_duration(estimate)} on {np_ranks} "
+                 "rank(s) at the assumed rate (docs/performance.md); once it runs, the ETA "
+                 "of its progress is at its own rate")
+        resume_run(folder, np=np_ranks)
     _finished(folder)
 
 
@@ -73,14 +83,13 @@ def resume_command(
     np_ranks: int = typer.Option(1, "--np", min=1, max=MAX_RANKS,
                                   help="MPI ranks (use the same as before for the same "
                                        "trajectory)."),
-    quiet: bool = typer.Option(False, help="No progress bar."),
 ):
     """Continue the run in RUN_DIR from its last checkpoint.
 
     RUN_DIR is locked while the run goes on: a second process on it is refused."""
     from granheat.dem.run import resume_run
 
-    folder = resume_run(run_dir, np=np_ranks, progress=not quiet)
+    folder = resume_run(run_dir, np=np_ranks)
     _finished(folder)
 
 
@@ -95,7 +104,6 @@ def stop_command(
     interval: str = typer.Option(None, help="Time between those frames, e.g. '5 ms'."),
     np_ranks: int = typer.Option(1, "--np", min=1, max=MAX_RANKS,
                                   help="MPI ranks (mpirun -np N)."),
-    quiet: bool = typer.Option(False, help="No progress bar."),
 ):
     """Stop the steady channel FLOWING into a bed at rest in OUT.
 
@@ -114,7 +122,7 @@ def stop_command(
                                         bound=DEM_TIME)
     with folder_lock(out):  # (one lock from the fork to the last frame)
         folder = fork_stopped(flowing, out, sampling)
-        resume_run(folder, np=np_ranks, progress=not quiet)
+        resume_run(folder, np=np_ranks)
     _finished(folder)
 
 
@@ -188,7 +196,6 @@ def export_command(
 
 
 @app.command("demo")
-def demo_command(out: Path = typer.Option(Path("dem-demo"), "--out", help="New run folder."),
-                 quiet: bool = typer.Option(False, help="No progress bar.")):
+def demo_command(out: Path = typer.Option(Path("dem-demo"), "--out", help="New run folder.")):
     """Run the demo channel (840 particles, steady flow in a few minutes on 1 core)."""
-    run_command("demo", out=out, np_ranks=1, velocity=None, quiet=quiet)
+    run_command("demo", out=out, np_ranks=1, velocity=None)

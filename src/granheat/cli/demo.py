@@ -1,8 +1,11 @@
 """``granheat demo``: the main job on built-in inputs, printing results and writing figures."""
 
+import logging
 from pathlib import Path
 
 import typer
+
+log = logging.getLogger(__name__)
 
 
 def demo(out: Path = typer.Option(Path("granheat-demo"), help="Folder for the report, "
@@ -46,7 +49,7 @@ def demo(out: Path = typer.Option(Path("granheat-demo"), help="Folder for the re
     console.print(f"wrote {out / 'fig1d_forward.png'} and {out / 'fig1d_forward.csv'}")
 
     run = StudyRun(preset_study("demo"), out / "study", inputs_text="preset demo\n")
-    run.run(log=console.print)
+    run.run(log=log.info)
     claims = RichTable(title="The paper's claims, as this short study finds them")
     for col in ("claim", "found", "verdict"):
         claims.add_column(col)

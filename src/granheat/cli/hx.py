@@ -101,11 +101,10 @@ def sensitivity_command(design_file: Path = _DESIGN,
     if loaded.size is not None:
         target = target_temperature(design, outlet_temperature=loaded.size.outlet_temperature,
                                     duty=loaded.size.duty)
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    from granheat.progress import progress
 
-    with Progress(TextColumn("sensitivity"), BarColumn(), TextColumn("{task.completed}/"
-                  "{task.total} cases"), TimeRemainingColumn(), transient=True) as bar:
-        task = bar.add_task("cases", total=None)
+    with progress(transient=True) as bar:
+        task = bar.add_task("sensitivity cases", total=None)
 
         def advance(done, total):
             bar.update(task, completed=done, total=total)

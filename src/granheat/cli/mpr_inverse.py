@@ -9,6 +9,7 @@ Thin commands over :mod:`granheat.mpr.fit`, :mod:`~granheat.mpr.calibration`,
 
 import dataclasses
 import json
+import logging
 import math
 from pathlib import Path
 from typing import Annotated
@@ -19,6 +20,8 @@ from granheat.bounds import argument
 from granheat.errors import ConfigError
 from granheat.outputs import transaction
 from granheat.units import bare_number
+
+log = logging.getLogger(__name__)
 
 
 def _pairs(text: str | None, where: str, unit_of=None) -> dict:
@@ -138,7 +141,7 @@ def fit_command(
             plt.close(ax.figure)
             typer.echo(f"wrote {plot}")
     for w in result.warnings:
-        typer.echo(f"warning: {w}", err=True)
+        log.warning(w)
     if not result.identifiable:
         typer.echo("granheat: the data cannot identify the fitted parameters (not "
                    "identifiable); fit fewer parameters or measure more frequencies", err=True)
@@ -282,8 +285,8 @@ def lockin_command(
     if cal is not None:
         amp, amp_std = cal.amplitude(amp), cal.amplitude_std(amp, amp_std)
     else:
-        typer.echo("note: no --detector-calibration: the sweep holds V_rms ('amplitude (V)'); "
-                   "give the calibration to mpr fit", err=True)
+        log.warning("no --detector-calibration: the sweep holds V_rms ('amplitude (V)'); "
+                    "give the calibration to mpr fit")
     has_phase = all(r[5] for r in rows)
     sweep = SweepData(arr[:, 0], amp, amp_std, arr[:, 3] if has_phase else None,
                       arr[:, 4] if has_phase else None, source=str(out))
@@ -386,7 +389,6 @@ def fit_campaign_command(
     manifest: str = typer.Argument(..., help="Campaign manifest TOML."),
     workers: int = typer.Option(None, "--workers", min=1, max=256,
                                 help="Override the number of processes (1 to 256)."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
 ):
     """Fit every dataset of a campaign; write results.csv, summary.csv and Fig. 2."""
     from dataclasses import replace
@@ -399,7 +401,7 @@ def fit_campaign_command(
             raise ConfigError("--workers must be >= 1")
         camp = replace(camp, workers=workers)
     with transaction(folders=[camp.output]):
-        outcome = run_campaign(camp, progress=not no_progress)
+        outcome = run_campaign(camp)
         paths = write_outputs(camp, outcome)
     for name, path in paths.items():
         typer.echo(f"wrote {name}: {path}")

@@ -1,8 +1,11 @@
 """``granheat reproduce``: the paper's whole study, or yours, in one command."""
 
+import logging
 from pathlib import Path
 
 import typer
+
+log = logging.getLogger(__name__)
 
 
 def reproduce(
@@ -58,7 +61,7 @@ def reproduce(
         folder = run.interim(log=typer.echo)
         typer.echo(f"interim report: {folder / 'report.html'}")
         return
-    run.run(log=typer.echo)
+    run.run(log=log.info)
     typer.echo(f"report: {out / 'report.html'} ({run.total_seconds:.0f} s)")
 
 

@@ -46,10 +46,10 @@ def keff_vs_temperature(samples: dict, temperatures, direction="y", model: str =
                         **options) -> TemperatureSweep:
     """k_eff of each packing in ``samples`` (label -> :class:`~granheat.packing.Packing`) at
     each of ``temperatures`` [K], with :func:`granheat.conduction.effective_conductivity`
-    (``model`` and ``options`` as there). Shows a progress bar when ``progress``."""
-    from rich.progress import Progress
-
+    (``model`` and ``options`` as there). Shows its progress (:mod:`granheat.progress`) when
+    ``progress``."""
     from granheat.conduction import effective_conductivity
+    from granheat.progress import progress as display
 
     if not samples:
         raise ConfigError("keff_vs_temperature: give at least one sample")
@@ -59,7 +59,7 @@ def keff_vs_temperature(samples: dict, temperatures, direction="y", model: str =
     temps = np.asarray(temperatures, dtype=float)
     values = np.zeros((len(samples), len(temps)))
     results = []
-    with Progress(disable=not progress, transient=True) as bar:
+    with display(enabled=progress, transient=True) as bar:
         task = bar.add_task("k_eff vs T", total=values.size)
         for s, packing in enumerate(samples.values()):
             row = []

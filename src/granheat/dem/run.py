@@ -34,6 +34,7 @@ arrays gathered on every rank, and only rank 0 writes files.
 """
 
 import json
+import logging
 import math
 import os
 import shutil
@@ -54,6 +55,8 @@ from granheat.locks import folder_lock
 from granheat.micromechanics.profiles import transit_velocity
 from granheat.outputs import atomic_path, file_mode, write_text
 from granheat.trajectory import Frame, count_frames, write_frames
+
+log = logging.getLogger(__name__)
 
 STATE = "state.json"
 RECIPE = "recipe.toml"
@@ -130,8 +133,9 @@ def steady(blocks, target: float, tolerance: float,
 class DemRun:
     """One run folder being simulated: ``DemRun(folder).run()`` goes on until it is done.
 
-    ``progress`` shows a rich progress bar (rank 0); ``stop_after_frames`` stops the run by
-    raising KeyboardInterrupt after that many frames of this session (used to test resume).
+    ``progress`` shows its progress (rank 0, :mod:`granheat.progress`);
+    ``stop_after_frames`` stops the run by raising KeyboardInterrupt after that many frames
+    of this session (used to test resume).
     """
 
     def __init__(self, folder, *, progress: bool = True, stop_after_frames: int | None = None):
@@ -322,6 +326,9 @@ class DemRun:
                     {**self.state, "frames": self.state["frames"] + len(self.buffer),
                      "restart": name, "step": step}, indent=1))
                 committed = True
+                log.debug("%s: checkpoint at step %d, %d frames, %.0f steps/s", self.folder,
+                          step, self.state["frames"] + len(self.buffer),
+                          self.state.get("recent_steps_per_second") or 0.0)
         finally:
             # a checkpoint that failed (a full disk) leaves neither its temporary nor its
             # restart file: state.json still names the previous one
@@ -637,7 +644,8 @@ class DemRun:
 
 
 class _Progress:
-    """A rich progress bar over steps showing simulated time, steps/s and a status text."""
+    """The run's progress over steps (:func:`granheat.progress.progress`) showing simulated
+    time, steps/s and a status text."""
 
     def __init__(self, enabled: bool, dt: float):
         self.enabled = enabled
@@ -646,19 +654,10 @@ class _Progress:
 
     def __enter__(self):
         if self.enabled:
-            from rich.progress import (
-                BarColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-                TimeRemainingColumn,
-            )
+            from granheat.progress import progress
 
-            self.progress = Progress(
-                TextColumn("{task.description}"), BarColumn(),
-                TextColumn("t = {task.fields[simtime]} s"), TextColumn("{task.fields[rate]}"),
-                TextColumn("{task.fields[status]}"), TimeElapsedColumn(),
-                TextColumn("ETA"), TimeRemainingColumn())
+            self.progress = progress("t = {task.fields[simtime]} s", "{task.fields[rate]}",
+                                     "{task.fields[status]}")
             self.progress.__enter__()
         return self
 
@@ -715,15 +714,27 @@ def mpirun_path() -> Path:
 
 
 def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
+    """Run the ranks under mpirun. Their stderr (rank 0's progress lines) passes on to ours
+    line by line; the last line of a failed run is its error, in the EngineError."""
+    from granheat.progress import shown
+
     mpirun = str(mpirun_path())
     env = dict(os.environ, LD_LIBRARY_PATH=library_path())
     cmd = [mpirun, "-np", str(int(np_ranks)), sys.executable, "-m", "granheat.dem.run",
-           str(folder)] + ([] if progress else ["--quiet"])
-    result = subprocess.run(cmd, env=env, stderr=subprocess.PIPE, text=True)
-    if result.returncode != 0:
-        lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
-        tail = lines[-1] if lines else f"exit code {result.returncode}"
-        raise EngineError(f"the {np_ranks}-rank run failed: {tail}")
+           str(folder)] + ([] if shown(progress) else ["--quiet"])
+    log.debug("running %s", " ".join(cmd))
+    tail = ""  # the last line, held back until the exit status says what it is
+    with subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True) as proc:
+        for line in proc.stderr:
+            if line.strip():
+                if tail:
+                    print(tail, file=sys.stderr, flush=True)
+                tail = line.strip()
+    if proc.returncode != 0:
+        raise EngineError(f"the {np_ranks}-rank run failed: "
+                          f"{tail or f'exit code {proc.returncode}'}")
+    if tail:
+        print(tail, file=sys.stderr)
 
 
 FORK_SAMPLING = ("frames", "interval", "checkpoint_frames", "contacts", "tail_frames",

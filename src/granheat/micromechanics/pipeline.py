@@ -269,7 +269,10 @@ TABLE_COLUMNS = {"run": "label", "U_m_s": "m/s", "y_m": "m", "y_Dp": "-", **COLU
 
 def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
                 progress: bool = False) -> RunAnalysis:
-    """Analyse one run (see module docstring); ``progress`` shows a rich progress bar."""
+    """Analyse one run (see module docstring); ``progress`` shows its progress
+    (:mod:`granheat.progress`)."""
+    from granheat.progress import progress as display
+
     traj = open_trajectory(path, options)
     o = traj.options
     n_profile = traj.n_frames if traj.tail_from is None else traj.tail_from
@@ -299,17 +302,11 @@ def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
             msd.step(frame)
 
     feed(0, first)
-    if progress:
-        from rich.progress import Progress
-
-        with Progress(transient=True) as bar:
-            task = bar.add_task(f"analysing {traj.label}", total=traj.n_frames, completed=1)
-            for k, frame in enumerate(frames, start=1):
-                feed(k, frame)
-                bar.advance(task)
-    else:
+    with display(enabled=progress, transient=True) as bar:
+        task = bar.add_task(f"analysing {traj.label}", total=traj.n_frames, completed=1)
         for k, frame in enumerate(frames, start=1):
             feed(k, frame)
+            bar.advance(task)
     result = profiles.finish().results
     msd_result = msd.finish().results if msd is not None else None
     if o.velocity is not None:

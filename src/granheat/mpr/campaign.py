@@ -211,23 +211,14 @@ def _rows(entry: DatasetEntry, result, label: str, names=None) -> list[dict]:
 def run_campaign(campaign: Campaign, *, progress: bool = True) -> dict:
     """Fit every dataset (in ``campaign.workers`` processes) and, if ``[global]`` is given,
     the shared-parameter fits; returns {"rows": [...], "failures": {file: message}}."""
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+    from granheat.progress import progress as display
 
     jobs = [(i, e, campaign.case, campaign.fit, campaign.use_phase, campaign.method)
             for i, e in enumerate(campaign.datasets)]
     results: dict[int, list] = {}
     failures = {}
-    columns = (TextColumn("fitting"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-               TextColumn("ETA"), TimeRemainingColumn())
-    with Progress(*columns, disable=not progress, transient=False) as bar:
-        task = bar.add_task("fit", total=len(jobs))
+    with display(enabled=progress) as bar:
+        task = bar.add_task("fitting", total=len(jobs))
 
         def record(out):
             index, rows, error = out

@@ -481,17 +481,13 @@ def fv_surface_temperature_phasor(case: Case, frequencies=None,
     freqs = list(case.frequencies if frequencies is None else np.atleast_1d(frequencies))
     _check(case, freqs)
     out = np.empty(len(freqs), complex)
-    if progress:
-        from rich.progress import Progress
+    from granheat.progress import progress as display
 
-        with Progress() as bar:
-            task = bar.add_task("FV reference", total=len(freqs))
-            for i, f in enumerate(freqs):
-                out[i] = detector_phasor(case, solve_frequency(case, float(f), resolution))
-                bar.advance(task)
-        return out
-    for i, f in enumerate(freqs):
-        out[i] = detector_phasor(case, solve_frequency(case, float(f), resolution))
+    with display(enabled=progress) as bar:
+        task = bar.add_task("FV reference", total=len(freqs))
+        for i, f in enumerate(freqs):
+            out[i] = detector_phasor(case, solve_frequency(case, float(f), resolution))
+            bar.advance(task)
     return out
 
 

@@ -8,6 +8,7 @@ from their own checkpoints.
 
 import hashlib
 import json
+import logging
 import math
 import os
 import shutil
@@ -20,6 +21,8 @@ from granheat.outputs import write_text
 from granheat.study.config import Study
 
 INTERIM = "interim"
+
+log = logging.getLogger(__name__)
 
 
 def fingerprint(study: Study) -> str:
@@ -91,6 +94,8 @@ class StudyRun:
             return False
         record = json.loads(path.read_text())
         if record.get("fingerprint") != self.key:
+            log.debug("%s: fingerprint %s is not this study's %s: the step runs again", path,
+                      record.get("fingerprint"), self.key)
             return False
         self.timings[step] = record["seconds"]
         return True

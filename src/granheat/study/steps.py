@@ -296,13 +296,11 @@ def step_dem(run) -> None:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from granheat.progress import progress
 
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(parallel, mp_context=context) as pool, Progress(
-            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TimeElapsedColumn(), TextColumn("{task.fields[left]}"),
-            disable=not run.progress) as bar:
+    with ProcessPoolExecutor(parallel, mp_context=context) as pool, progress(
+            "{task.fields[left]}", enabled=run.progress) as bar:
         failed = _side_by_side(pool, jobs + forks, _CaseWatch(run, bar, len(jobs) + len(forks)))
     if failed:
         raise EngineError(f"{len(failed)} of {len(jobs) + len(forks)} DEM cases did not "
@@ -314,14 +312,11 @@ def _on_cluster(run, jobs) -> None:
     """The DEM cases as Parsl tasks on ``run.cluster``
     (:class:`granheat.study.cluster.ParslCases`, Parsl's files in ``parsl/``), shown as
     the side-by-side cases are."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
+    from granheat.progress import progress
     from granheat.study.cluster import ParslCases, wait_message
 
     cases = [(job[0], job[1], job[4]) for job in jobs]
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TimeElapsedColumn(), TextColumn("{task.fields[left]}"),
-                  disable=not run.progress) as bar:
+    with progress("{task.fields[left]}", enabled=run.progress) as bar:
         watch = _CaseWatch(run, bar, len(cases))
         watch.say(wait_message(run.cluster))
         failed = ParslCases(run.cluster, run.folder / "parsl", WATCH_SECONDS).run(
@@ -582,14 +577,12 @@ def step_conduction(run) -> None:
     slab thickness, without a held face at 1.3 D_p). The near-wall slabs of each run's last
     frame are also solved by the network and by the voxel solver in the same continuum
     physics (``voxel_check.csv``, :func:`voxel_check_row`)."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
     from granheat.conduction import effective_conductivity
+    from granheat.progress import progress
 
     rows, walls, views, checks = [], [], [], []
-    with Progress("conduction samples", BarColumn(), MofNCompleteColumn(),
-                  TimeRemainingColumn(), disable=not run.progress, transient=True) as bar:
-        task = bar.add_task("conduction", total=len(run.dem_cases))
+    with progress(enabled=run.progress, transient=True) as bar:
+        task = bar.add_task("conduction samples", total=len(run.dem_cases))
         for particles, u, name in run.dem_cases:
             folder = run.folder / "dem" / name
             wall_axis = _wall_axis(folder)
