@@ -159,3 +159,52 @@ def test_remaining_run_time_counts_what_is_left(tmp_path):
         50 * round(0.02 / plan.timestep) * per_step)
     write(phase="done", step=1_052_932, frames=50)
     assert remaining_run_time(folder) == 0.0
+
+
+def test_a_started_run_estimates_its_time_left_at_its_own_rate(tmp_path):
+    """Once a run has checkpointed, its time left is its steps left at its own measured
+    rate (the last checkpoint interval's, else its mean), whatever the assumed throughput
+    and ranks say: a loaded machine gives a later ETA (`dem run demo` printed 0.01 h at
+    the assumed rate and took 4.9 min with both cores busy)."""
+    import json
+
+    from granheat.dem.presets import preset
+    from granheat.dem.run import prepare_run
+    from granheat.dem.status import measured_rate, remaining_run_time, steps_left
+
+    folder = prepare_run(preset("demo"), tmp_path / "demo")
+    assert measured_rate(folder) is None
+    base = {"phase": "transient", "step": 20_000, "frames": 0, "blocks": []}
+    (folder / "state.json").write_text(json.dumps(base | {"wall_seconds": 100.0,
+                                                          "wall_steps": 20_000}))
+    left = steps_left(folder)[1]
+    assert measured_rate(folder) == pytest.approx(200.0)
+    assert remaining_run_time(folder) == pytest.approx(left / 200.0)
+    (folder / "state.json").write_text(json.dumps(base | {
+        "wall_seconds": 100.0, "wall_steps": 20_000, "recent_steps_per_second": 50.0}))
+    assert remaining_run_time(folder) == remaining_run_time(folder, ranks=4) \
+        == pytest.approx(left / 50.0)
+
+
+def test_a_study_counts_a_started_run_at_its_own_rate(tmp_path):
+    """The study's estimate takes each started DEM run's time left at the run's measured
+    rate (not divided by any ranks: the rate is that of the ranks it runs on)."""
+    import json
+
+    from granheat.dem.presets import estimate_run_time, estimated_steps
+    from granheat.dem.run import prepare_run
+    from granheat.dem.status import remaining_run_time
+    from granheat.study.config import preset_study
+    from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds
+
+    study = preset_study("demo")
+    (p, u, name), *rest = dem_runs(study)
+    folder = prepare_run(dem_recipe(study, p, u), tmp_path / "dem" / name)
+    (folder / "state.json").write_text(json.dumps(
+        {"phase": "transient", "step": 10_000, "frames": 0, "blocks": [],
+         "recent_steps_per_second": 20.0}))
+    others = sum(estimate_run_time(r, steps=estimated_steps(r, forked=v == 0.0))
+                 for r, v in ((dem_recipe(study, q, v), v) for q, v, _ in rest))
+    e = estimate_seconds(study, folder=tmp_path)
+    assert e["serial"] == pytest.approx(remaining_run_time(folder) + others)
+    assert remaining_run_time(folder) > 60 * others  # 20 steps/s: far slower than assumed

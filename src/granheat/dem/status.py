@@ -52,13 +52,29 @@ def steps_left(folder) -> tuple[int, int]:
     return state["step"], max(estimated_steps(recipe) - state["step"], least)
 
 
+def measured_rate(folder) -> float | None:
+    """The run's own throughput [steps/s]: that of its last checkpoint interval (the ranks
+    and load it runs with now), else the mean over every session that ran it; None before
+    its first checkpoint."""
+    state = _read_state(Path(folder))
+    rate = state.get("recent_steps_per_second")
+    if not rate and state.get("wall_seconds") and state.get("wall_steps"):
+        rate = state["wall_steps"] / state["wall_seconds"]
+    return float(rate) if rate else None
+
+
 def remaining_run_time(folder, ranks: int = 1) -> float:
-    """Estimated wall time [s] left to the run in ``folder`` on ``ranks`` ranks: its
-    :func:`steps_left` at the throughput that
-    :func:`granheat.dem.presets.estimate_run_time` assumes; 0 once it is done."""
+    """Wall time [s] left to the run in ``folder``: its :func:`steps_left` at the run's own
+    :func:`measured_rate` once it has one (then ``ranks`` plays no part: the rate is that of
+    the ranks and load it ran with), else at the throughput that
+    :func:`granheat.dem.presets.estimate_run_time` assumes on ``ranks`` ranks; 0 once it is
+    done."""
     _, left = steps_left(folder)
     if not left:
         return 0.0
+    rate = measured_rate(folder)
+    if rate:
+        return left / rate
     return estimate_run_time(load_recipe(Path(folder) / RECIPE), ranks, steps=left)
 
 

@@ -93,10 +93,11 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None,
     its ``ranks_per_case`` each, as far as a case's particles keep them busy
     (:func:`granheat.dem.presets.useful_ranks`), and a stationary case after its source.
     With the study's output ``folder``, the runs it holds count with the time they have
-    left (:func:`granheat.dem.status.remaining_run_time`; ``dem_done`` of them are done)."""
+    left (:func:`granheat.dem.status.remaining_run_time`: at their own measured rate once
+    they have one; ``dem_done`` of them are done)."""
     from granheat.dem.presets import estimate_run_time, estimated_steps, useful_ranks
     from granheat.dem.run import RECIPE
-    from granheat.dem.status import remaining_run_time
+    from granheat.dem.status import measured_rate, remaining_run_time
 
     n_fits = len(study.particles) * len(study.mpr.temperatures) * len(study.mpr.velocities)
     n_fits *= study.mpr.replicates
@@ -107,9 +108,13 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None,
         recipe = dem_recipe(study, p, u)
         forked = u == 0.0 and stop_source(study, p) is not None
         each = 1 if cluster is None else useful_ranks(recipe, cluster.ranks_per_case)
-        runs.append((remaining_run_time(run_folder) if started else
-                     estimate_run_time(recipe, steps=estimated_steps(recipe, forked=forked)))
-                    / each)
+        if started and measured_rate(run_folder):  # at its own rate, on its own ranks
+            runs.append(remaining_run_time(run_folder))
+        else:
+            runs.append((remaining_run_time(run_folder) if started else
+                         estimate_run_time(recipe, steps=estimated_steps(recipe,
+                                                                         forked=forked)))
+                        / each)
         chain = stop_source(study, p) if forked else name  # a fork runs after its source
         chains[chain] = chains.get(chain, 0.0) + runs[-1]
     serial = sum(runs)
