@@ -197,5 +197,5 @@ def export_command(
 
 @app.command("demo")
 def demo_command(out: Path = typer.Option(Path("dem-demo"), "--out", help="New run folder.")):
-    """Run the demo channel (840 particles, steady flow in a few minutes on 1 core)."""
+    """Run the demo channel (840 particles, to steady flow on 1 core; docs/performance.md)."""
     run_command("demo", out=out, np_ranks=1, velocity=None)

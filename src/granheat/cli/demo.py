@@ -10,7 +10,7 @@ log = logging.getLogger(__name__)
 
 def demo(out: Path = typer.Option(Path("granheat-demo"), help="Folder for the report, "
                                                                  "figures and CSV.")):
-    """A short version of the paper's study, about 2 minutes, on built-in inputs.
+    """A short version of the paper's study on built-in inputs (time: docs/performance.md).
 
     The forward model of HSP 40/70 at 300 degC for U = 0, 5, 10, 15 mm/s (Fig. 1d form),
     then synthetic sweeps and their fits, a small DEM channel and stationary bed,
