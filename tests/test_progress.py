@@ -28,8 +28,11 @@ class Clock:
 
 @pytest.fixture
 def fake_clock(monkeypatch):
+    """A clock the test moves; a display's lines from a task's start (the first-line delay
+    has its own test)."""
     now = Clock()
     monkeypatch.setattr(progress_module.time, "monotonic", now)
+    monkeypatch.setattr(progress_module, "FIRST_LINE_SECONDS", 0.0)
     return now
 
 
@@ -58,13 +61,33 @@ def test_a_resumed_count_measures_its_rate_from_where_it_resumed(fake_clock):
     this session, so the rate is measured from the first count."""
     out = io.StringIO()
     bar = PlainProgress(("t = {task.fields[simtime]} s", "{task.fields[rate]}"), stream=out)
-    task = bar.add_task("transient", total=100_000, simtime="0", rate="")
-    bar.update(task, completed=50_000, simtime="0.5", rate="")
+    task = bar.add_task("transient", total=2_000_000, simtime="0", rate="")
+    bar.update(task, completed=1_000_000, simtime="0.5", rate="")
     fake_clock.now += 100.0
-    bar.update(task, completed=60_000, simtime="0.6", rate="100 steps/s")
+    bar.update(task, completed=1_200_000, simtime="0.6", rate="2000 steps/s")
     last = out.getvalue().splitlines()[-1]
-    assert last == ("transient: 60000/100000 (60 %), t = 0.6 s, 100 steps/s, "
+    assert last == ("transient: 1200000/2000000 (60 %), t = 0.6 s, 2000 steps/s, "
                     "elapsed 0:01:40, ETA 0:06:40")
+
+
+def test_a_quick_job_or_one_refused_at_once_leaves_no_line(fake_clock, monkeypatch):
+    """No line in a task's first 2 s: a job done (or stopped by a bad input) by then
+    writes none, and one that runs on writes its first line at its first count after."""
+    monkeypatch.setattr(progress_module, "FIRST_LINE_SECONDS", 2.0)
+    out = io.StringIO()
+    with PlainProgress(stream=out) as bar:
+        quick = bar.add_task("analysing run", total=1, completed=1)
+        fake_clock.now += 0.5
+        bar.advance(quick, 0)
+    assert out.getvalue() == ""
+    with PlainProgress(stream=out) as bar:
+        slow = bar.add_task("settling", total=100)
+        fake_clock.now += 1.0
+        bar.advance(slow)
+        assert out.getvalue() == ""
+        fake_clock.now += 1.5
+        bar.advance(slow)
+    assert out.getvalue() == "settling: 2/100 (2 %), elapsed 0:00:02, ETA 0:02:02\n"
 
 
 def test_a_slow_job_writes_a_line_a_minute_between_tenths(fake_clock):
@@ -112,8 +135,12 @@ def packing(tmp_path_factory):
 
 
 def _granheat(*argv, stderr_file: Path):
+    """``granheat ARGV`` in a new process, stderr into ``stderr_file``, its display's lines
+    from each task's start (so that a job of a second shows them)."""
+    code = ("import sys; import granheat.progress as p; p.FIRST_LINE_SECONDS = 0.0; "
+            "from granheat.cli import main; main(sys.argv[1:])")
     with open(stderr_file, "w") as err:
-        proc = subprocess.run([sys.executable, "-m", "granheat", *map(str, argv)],
+        proc = subprocess.run([sys.executable, "-c", code, *map(str, argv)],
                               stdout=subprocess.PIPE, stderr=err, text=True, cwd=ROOT,
                               env=dict(os.environ, PYTHONPATH=str(ROOT / "src")))
     return proc.returncode, proc.stdout, stderr_file.read_text()

@@ -7,12 +7,13 @@ context manager):
 - on a terminal (stderr is a TTY): a rich bar on stderr with done/total, the elapsed time
   and the time left, which rich estimates from the task's own measured rate;
 - elsewhere (nohup, a log file, CI): plain lines on stderr, each complete and never cut,
-  such as ``fitting: 12/40 (30 %), elapsed 0:00:41, ETA 0:01:35``; one when a task starts,
-  then one at each further tenth of its total or after :data:`LINE_SECONDS` without one,
-  and one when it completes (or, ending short of its total, when the next task starts or
-  the display closes). The ETA is the steps left at the task's own mean rate (since
-  it started, or since its first count where that is set outright: a run resumed at a
-  checkpoint), so it follows the machine's load;
+  such as ``fitting: 12/40 (30 %), elapsed 0:00:41, ETA 0:01:35``: none in a task's first
+  :data:`FIRST_LINE_SECONDS` (a quick job, or one refused at once, leaves no line), then
+  one at the first count after that, at each further tenth of the total, after
+  :data:`LINE_SECONDS` without one, and when the task completes (or, ending short of its
+  total, when the next task starts or the display closes). The ETA is the steps left at
+  the task's own mean rate (since it started, or since its first count where that is set
+  outright: a run resumed at a checkpoint), so it follows the machine's load;
 - silent when the caller asks for none (``enabled=False``) or the command line says
   ``--quiet`` (:func:`set_quiet`).
 
@@ -24,6 +25,8 @@ import sys
 import time
 from string import Formatter
 
+#: how long a task runs before a plain display writes its first line [s]
+FIRST_LINE_SECONDS = 2.0
 #: the longest a plain display goes without a line while a task advances [s]
 LINE_SECONDS = 60.0
 
@@ -75,6 +78,11 @@ def progress(*fields: str, enabled: bool = True, transient: bool = False):
     return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                     *(TextColumn(f) for f in fields), TimeElapsedColumn(), TextColumn("ETA"),
                     TimeRemainingColumn(), console=Console(stderr=True), transient=transient)
+
+
+def _count(value: float) -> str:
+    """A count in full (1052932, not 1.05293e+06); a fraction to 4 digits."""
+    return f"{value:.0f}" if float(value).is_integer() else f"{value:.4g}"
 
 
 class _Task:
@@ -177,13 +185,15 @@ class PlainProgress:
         return (task.total - task.completed) * (now - t0) / (task.completed - c0)
 
     def _line(self, task, now: float) -> None:
+        if now - task.start < FIRST_LINE_SECONDS:
+            return
         if task.total is not None and task.completed >= task.total and task.tenth == 10:
             task.unsaid = False
             return  # (its completion has been written)
         task.line_at, task.tenth, task.unsaid = now, self._tenth(task), False
-        done = f"{task.completed:g}"
+        done = _count(task.completed)
         if task.total is not None:
-            done += f"/{task.total:g} ({100 * task.completed / task.total:.0f} %)" \
+            done += f"/{_count(task.total)} ({100 * task.completed / task.total:.0f} %)" \
                 if task.total else "/0"
         parts = [done] + [text for text in (self._field(f, task) for f in self.fields) if text]
         parts += [f"elapsed {clock(now - task.start)}", f"ETA {clock(self.eta(task, now))}"]

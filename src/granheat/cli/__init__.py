@@ -66,10 +66,10 @@ class _Stderr(logging.Handler):
 
 class _Format(logging.Formatter):
     """``granheat: message``; ``granheat: warning: message`` (and error); debug lines also
-    name their logger."""
+    name their logger. A message's indent (a study's step lines, made to be printed) goes."""
 
     def format(self, record: logging.LogRecord) -> str:
-        text = record.getMessage()
+        text = record.getMessage().lstrip()
         if record.levelno >= logging.WARNING:
             return f"granheat: {record.levelname.lower()}: {text}"
         if record.levelno < logging.INFO:
