@@ -720,8 +720,10 @@ def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
 
     mpirun = str(mpirun_path())
     env = dict(os.environ, LD_LIBRARY_PATH=library_path())
-    cmd = [mpirun, "-np", str(int(np_ranks)), sys.executable, "-m", "granheat.dem.run",
-           str(folder)] + ([] if shown(progress) else ["--quiet"])
+    # (-W: runpy warns that granheat.dem imported granheat.dem.run before running it)
+    cmd = [mpirun, "-np", str(int(np_ranks)), sys.executable, "-W",
+           "ignore::RuntimeWarning:runpy", "-m", "granheat.dem.run", str(folder)] \
+        + ([] if shown(progress) else ["--quiet"])
     log.debug("running %s", " ".join(cmd))
     tail = ""  # the last line, held back until the exit status says what it is
     with subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True) as proc:
