@@ -27,6 +27,18 @@ def test_a_bare_number_is_the_same_value_in_si(argv, bare, with_unit, capsys):
     assert code == 0 and out_bare == out_unit
 
 
+def test_frequencies_take_units_and_bare_hertz(tmp_path, capsys):
+    code, case, _ = run(["mpr", "case"], capsys)
+    (tmp_path / "case.toml").write_text(case)
+    argv = ["mpr", "sensitivity", str(tmp_path / "case.toml"), "--params", "k_eff,d_air",
+            "--design", "3"]
+    outs = [run(argv + ["--fmin", low, "--fmax", high], capsys)
+            for low, high in (("0.05", "5"), ("50 mHz", "5 Hz"))]
+    assert outs[0] == outs[1] and outs[0][0] == 0 and "0.05, 0.5, 5 Hz" in outs[0][1]
+    code, _, err = run(argv + ["--fmin", "0.05 s"], capsys)
+    assert code == 2 and err.startswith("granheat: error: --fmin: '0.05 s' is not convertible")
+
+
 def test_bare_numbers_in_lists_and_pairs_are_si():
     from granheat.cli.mpr_inverse import _pairs, _si_unit
 

@@ -169,8 +169,8 @@ def calibrate_command(
                                     help="Reference temperature (radiation loss)."),
     beam_width: str = typer.Option("inf", "--beam-width",
                                    help="Laser beam width for the full fit ('inf' = 1D)."),
-    fmin: float = typer.Option(0.0, "--fmin", help="Use frequencies >= fmin [Hz]."),
-    fmax: float = typer.Option(math.inf, "--fmax", help="Use frequencies <= fmax [Hz]."),
+    fmin: str = typer.Option("0 Hz", "--fmin", help="Use frequencies >= fmin, e.g. '30 mHz'."),
+    fmax: str = typer.Option(None, "--fmax", help="Use frequencies <= fmax (default: all)."),
     case: str = typer.Option(None, "--case", help="Case TOML to receive the calibrated q0."),
     write_case: str = typer.Option(None, "--write-case",
                                     help="Write --case with the calibrated q0 here."),
@@ -198,7 +198,9 @@ def calibrate_command(
     with transaction(files=[out, write_case]):
         data = read_sweep(reference_data, columns=columns,
                           detector_calibration=_detector(detector_calibration))
-        data = data.select((data.frequency >= fmin) & (data.frequency <= fmax))
+        low = argument(fmin, "Hz", "--fmin", nonnegative=True)
+        high = math.inf if fmax is None else argument(fmax, "Hz", "--fmax", positive=True)
+        data = data.select((data.frequency >= low) & (data.frequency <= high))
         glass, u_e = cal.reference_properties(reference, e, u_e_given)
         results = []
         if method in ("slope", "both"):
@@ -306,8 +308,8 @@ def sensitivity_command(
     fit: str = typer.Option("k_eff,d_air", "--fit", help="Parameters of the design."),
     design: int = typer.Option(0, "--design", min=0, max=1000,
                                help="Suggest this many D-optimal frequencies (0: off)."),
-    fmin: float = typer.Option(0.03, "--fmin", help="Design range, lowest frequency [Hz]."),
-    fmax: float = typer.Option(20.0, "--fmax", help="Design range, highest frequency [Hz]."),
+    fmin: str = typer.Option("0.03 Hz", "--fmin", help="Design range, lowest frequency."),
+    fmax: str = typer.Option("20 Hz", "--fmax", help="Design range, highest frequency."),
     min_ratio: float = typer.Option(1.25, "--min-ratio",
                                     help="Design: each frequency at least this times the "
                                          "one below (1: distinct only)."),
@@ -340,6 +342,8 @@ def sensitivity_command(
         raise ConfigError(f"--noise: expected a relative noise > 0 ('1%' or 0.01), got "
                           f"{noise!r}")
     t_max = None if max_time is None else argument(max_time, "s", "--max-time", positive=True)
+    fmin = argument(fmin, "Hz", "--fmin", positive=True)
+    fmax = argument(fmax, "Hz", "--fmax", positive=True)
     options = {"min_ratio": min_ratio, "periods": periods, "max_time": t_max}
     with transaction(files=[out], figures=[plot]):
         if from_result:
