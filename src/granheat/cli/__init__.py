@@ -82,10 +82,10 @@ def _unconfigure_logging() -> None:
     same process, such as a test or a notebook)."""
     from granheat.progress import set_quiet
 
-    root = logging.getLogger("granheat")
-    for handler in [h for h in root.handlers if isinstance(h, _Stderr)]:
-        root.removeHandler(handler)
-    root.setLevel(logging.NOTSET)
+    logger = logging.getLogger("granheat")
+    for handler in [h for h in logger.handlers if isinstance(h, _Stderr)]:
+        logger.removeHandler(handler)
+    logger.setLevel(logging.NOTSET)
     set_quiet(False)
 
 
@@ -96,11 +96,11 @@ def configure_logging(level: int) -> None:
     from granheat.progress import set_quiet
 
     _unconfigure_logging()
-    root = logging.getLogger("granheat")
+    logger = logging.getLogger("granheat")
     handler = _Stderr()
     handler.setFormatter(_Format())
-    root.addHandler(handler)
-    root.setLevel(level)
+    logger.addHandler(handler)
+    logger.setLevel(level)
     set_quiet(level > logging.INFO)
     logging.getLogger(__name__).debug("granheat %s, Python %s, log level %s", __version__,
                                       sys.version.split()[0],
