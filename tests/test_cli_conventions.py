@@ -64,3 +64,15 @@ def test_a_unit_of_the_wrong_dimension_is_one_line_naming_the_option(argv, optio
 def test_a_bare_number_that_is_not_finite_is_refused(text, capsys):
     code, _, err = run(["mpr", "case", "--temperature", text], capsys)
     assert code == 2 and err.startswith("granheat: error: --temperature")
+
+
+def test_the_documented_error_is_the_commands(capsys):
+    """docs/cli.md's example of a wrong unit prints what the command prints."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
+    command, shown = re.search(r"```text\n\$ granheat (.*)\n(.*)\n```", doc).groups()
+    code, _, err = run(shlex.split(command), capsys)
+    assert code == 2 and err.strip() == shown
