@@ -1,13 +1,16 @@
 """``granheat demo``: the main job on built-in inputs, printing results and writing figures."""
 
+import logging
 from pathlib import Path
 
 import typer
 
+log = logging.getLogger(__name__)
+
 
 def demo(out: Path = typer.Option(Path("granheat-demo"), help="Folder for the report, "
                                                                  "figures and CSV.")):
-    """A short version of the paper's study, about 2 minutes, on built-in inputs.
+    """A short version of the paper's study on built-in inputs (time: docs/performance.md).
 
     The forward model of HSP 40/70 at 300 degC for U = 0, 5, 10, 15 mm/s (Fig. 1d form),
     then synthetic sweeps and their fits, a small DEM channel and stationary bed,
@@ -46,7 +49,7 @@ def demo(out: Path = typer.Option(Path("granheat-demo"), help="Folder for the re
     console.print(f"wrote {out / 'fig1d_forward.png'} and {out / 'fig1d_forward.csv'}")
 
     run = StudyRun(preset_study("demo"), out / "study", inputs_text="preset demo\n")
-    run.run(log=console.print)
+    run.run(log=log.info)
     claims = RichTable(title="The paper's claims, as this short study finds them")
     for col in ("claim", "found", "verdict"):
         claims.add_column(col)

@@ -9,6 +9,7 @@ Thin commands over :mod:`granheat.mpr.fit`, :mod:`~granheat.mpr.calibration`,
 
 import dataclasses
 import json
+import logging
 import math
 import os
 import sys
@@ -20,7 +21,9 @@ import typer
 from granheat.bounds import argument
 from granheat.errors import ConfigError
 from granheat.outputs import transaction
-from granheat.units import to_si
+from granheat.units import bare_number
+
+log = logging.getLogger(__name__)
 
 
 def _pairs(text: str | None, where: str, unit_of=None) -> dict:
@@ -33,11 +36,10 @@ def _pairs(text: str | None, where: str, unit_of=None) -> dict:
         if "=" not in item:
             raise ConfigError(f"{where}: expected name=value, got {item!r}")
         name, value = (s.strip() for s in item.split("=", 1))
-        try:
-            value = float(value)  # a bare number is SI
-        except ValueError:
-            pass
-        out[name] = value if unit_of is None else to_si(value, unit_of(name), f"{where} {name}")
+        if unit_of is not None:
+            out[name] = argument(value, unit_of(name), f"{where} {name}")
+        else:  # a bare number is SI
+            out[name] = value if bare_number(value) is None else bare_number(value)
     return out
 
 
@@ -158,7 +160,7 @@ def fit_command(
             save_figure(result.plot_fit().figure, plot)
             typer.echo(f"wrote {plot}")
     for w in result.warnings:
-        typer.echo(f"warning: {w}", err=True)
+        log.warning(w)
     if not result.identifiable:
         typer.echo("granheat: the data cannot identify the fitted parameters (not "
                    "identifiable); fit fewer parameters or measure more frequencies", err=True)
@@ -186,8 +188,8 @@ def calibrate_command(
                                     help="Reference temperature (radiation loss)."),
     beam_width: str = typer.Option("inf", "--beam-width",
                                    help="Laser beam width for the full fit ('inf' = 1D)."),
-    fmin: float = typer.Option(0.0, "--fmin", help="Use frequencies >= fmin [Hz]."),
-    fmax: float = typer.Option(math.inf, "--fmax", help="Use frequencies <= fmax [Hz]."),
+    fmin: str = typer.Option("0 Hz", "--fmin", help="Use frequencies >= fmin, e.g. '30 mHz'."),
+    fmax: str = typer.Option(None, "--fmax", help="Use frequencies <= fmax (default: all)."),
     case: str = typer.Option(None, "--case", help="Case TOML to receive the calibrated q0."),
     write_case: str = typer.Option(None, "--write-case",
                                     help="Write --case with the calibrated q0 here."),
@@ -215,7 +217,9 @@ def calibrate_command(
     with transaction(files=[out, write_case]):
         data = read_sweep(reference_data, columns=columns,
                           detector_calibration=_detector(detector_calibration))
-        data = data.select((data.frequency >= fmin) & (data.frequency <= fmax))
+        low = argument(fmin, "Hz", "--fmin", nonnegative=True)
+        high = math.inf if fmax is None else argument(fmax, "Hz", "--fmax", positive=True)
+        data = data.select((data.frequency >= low) & (data.frequency <= high))
         glass, u_e = cal.reference_properties(reference, e, u_e_given)
         results = []
         if method in ("slope", "both"):
@@ -302,8 +306,8 @@ def lockin_command(
     if cal is not None:
         amp, amp_std = cal.amplitude(amp), cal.amplitude_std(amp, amp_std)
     else:
-        typer.echo("note: no --detector-calibration: the sweep holds V_rms ('amplitude (V)'); "
-                   "give the calibration to mpr fit", err=True)
+        log.warning("no --detector-calibration: the sweep holds V_rms ('amplitude (V)'); "
+                    "give the calibration to mpr fit")
     has_phase = all(r[5] for r in rows)
     sweep = SweepData(arr[:, 0], amp, amp_std, arr[:, 3] if has_phase else None,
                       arr[:, 4] if has_phase else None, source=str(out))
@@ -323,8 +327,8 @@ def sensitivity_command(
     fit: str = typer.Option("k_eff,d_air", "--fit", help="Parameters of the design."),
     design: int = typer.Option(0, "--design", min=0, max=1000,
                                help="Suggest this many D-optimal frequencies (0: off)."),
-    fmin: float = typer.Option(0.03, "--fmin", help="Design range, lowest frequency [Hz]."),
-    fmax: float = typer.Option(20.0, "--fmax", help="Design range, highest frequency [Hz]."),
+    fmin: str = typer.Option("0.03 Hz", "--fmin", help="Design range, lowest frequency."),
+    fmax: str = typer.Option("20 Hz", "--fmax", help="Design range, highest frequency."),
     min_ratio: float = typer.Option(1.25, "--min-ratio",
                                     help="Design: each frequency at least this times the "
                                          "one below (1: distinct only)."),
@@ -357,6 +361,8 @@ def sensitivity_command(
         raise ConfigError(f"--noise: expected a relative noise > 0 ('1%' or 0.01), got "
                           f"{noise!r}")
     t_max = None if max_time is None else argument(max_time, "s", "--max-time", positive=True)
+    fmin = argument(fmin, "Hz", "--fmin", positive=True)
+    fmax = argument(fmax, "Hz", "--fmax", positive=True)
     options = {"min_ratio": min_ratio, "periods": periods, "max_time": t_max}
     with transaction(files=[out], figures=[plot]):
         if from_result:
@@ -406,7 +412,6 @@ def fit_campaign_command(
     manifest: str = typer.Argument(..., help="Campaign manifest TOML."),
     workers: int = typer.Option(None, "--workers", min=1, max=256,
                                 help="Override the number of processes (1 to 256)."),
-    no_progress: bool = typer.Option(False, "--no-progress", help="Hide the progress bar."),
 ):
     """Fit every dataset of a campaign; write results.csv, summary.csv and Fig. 2."""
     from dataclasses import replace
@@ -419,7 +424,7 @@ def fit_campaign_command(
             raise ConfigError("--workers must be >= 1")
         camp = replace(camp, workers=workers)
     with transaction(folders=[camp.output]):
-        outcome = run_campaign(camp, progress=not no_progress)
+        outcome = run_campaign(camp)
         paths = write_outputs(camp, outcome)
     for name, path in paths.items():
         typer.echo(f"wrote {name}: {path}")

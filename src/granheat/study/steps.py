@@ -94,10 +94,11 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None,
     its ``ranks_per_case`` each, as far as a case's particles keep them busy
     (:func:`granheat.dem.presets.useful_ranks`), and a stationary case after its source.
     With the study's output ``folder``, the runs it holds count with the time they have
-    left (:func:`granheat.dem.status.remaining_run_time`; ``dem_done`` of them are done)."""
+    left (:func:`granheat.dem.status.remaining_run_time`: at their own measured rate once
+    they have one; ``dem_done`` of them are done)."""
     from granheat.dem.presets import estimate_run_time, estimated_steps, useful_ranks
     from granheat.dem.run import RECIPE
-    from granheat.dem.status import remaining_run_time
+    from granheat.dem.status import measured_rate, remaining_run_time
 
     n_fits = len(study.particles) * len(study.mpr.temperatures) * len(study.mpr.velocities)
     n_fits *= study.mpr.replicates
@@ -108,9 +109,13 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None,
         recipe = dem_recipe(study, p, u)
         forked = u == 0.0 and stop_source(study, p) is not None
         each = 1 if cluster is None else useful_ranks(recipe, cluster.ranks_per_case)
-        runs.append((remaining_run_time(run_folder) if started else
-                     estimate_run_time(recipe, steps=estimated_steps(recipe, forked=forked)))
-                    / each)
+        if started and measured_rate(run_folder):  # at its own rate, on its own ranks
+            runs.append(remaining_run_time(run_folder))
+        else:
+            runs.append((remaining_run_time(run_folder) if started else
+                         estimate_run_time(recipe, steps=estimated_steps(recipe,
+                                                                         forked=forked)))
+                        / each)
         chain = stop_source(study, p) if forked else name  # a fork runs after its source
         chains[chain] = chains.get(chain, 0.0) + runs[-1]
     serial = sum(runs)
@@ -294,13 +299,11 @@ def step_dem(run) -> None:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from granheat.progress import progress
 
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(parallel, mp_context=context) as pool, Progress(
-            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TimeElapsedColumn(), TextColumn("{task.fields[left]}"),
-            disable=not run.progress) as bar:
+    with ProcessPoolExecutor(parallel, mp_context=context) as pool, progress(
+            "{task.fields[left]}", enabled=run.progress) as bar:
         failed = _side_by_side(pool, jobs + forks, _CaseWatch(run, bar, len(jobs) + len(forks)))
     if failed:
         raise EngineError(f"{len(failed)} of {len(jobs) + len(forks)} DEM cases did not "
@@ -312,14 +315,11 @@ def _on_cluster(run, jobs) -> None:
     """The DEM cases as Parsl tasks on ``run.cluster``
     (:class:`granheat.study.cluster.ParslCases`, Parsl's files in ``parsl/``), shown as
     the side-by-side cases are."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
+    from granheat.progress import progress
     from granheat.study.cluster import ParslCases, wait_message
 
     cases = [(job[0], job[1], job[4]) for job in jobs]
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TimeElapsedColumn(), TextColumn("{task.fields[left]}"),
-                  disable=not run.progress) as bar:
+    with progress("{task.fields[left]}", enabled=run.progress) as bar:
         watch = _CaseWatch(run, bar, len(cases))
         watch.say(wait_message(run.cluster))
         failed = ParslCases(run.cluster, run.folder / "parsl", WATCH_SECONDS).run(
@@ -580,14 +580,12 @@ def step_conduction(run) -> None:
     slab thickness, without a held face at 1.3 D_p). The near-wall slabs of each run's last
     frame are also solved by the network and by the voxel solver in the same continuum
     physics (``voxel_check.csv``, :func:`voxel_check_row`)."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
     from granheat.conduction import effective_conductivity
+    from granheat.progress import progress
 
     rows, walls, views, checks = [], [], [], []
-    with Progress("conduction samples", BarColumn(), MofNCompleteColumn(),
-                  TimeRemainingColumn(), disable=not run.progress, transient=True) as bar:
-        task = bar.add_task("conduction", total=len(run.dem_cases))
+    with progress(enabled=run.progress, transient=True) as bar:
+        task = bar.add_task("conduction samples", total=len(run.dem_cases))
         for particles, u, name in run.dem_cases:
             folder = run.folder / "dem" / name
             wall_axis = _wall_axis(folder)
