@@ -312,10 +312,10 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
         assert recomputed[key].verdict == verdict and recomputed[key].source == source
     # one verdict re-derived here by hand from the linked table, independently of claims.py
     # (the fall's distance inside the range scaled to 10 mm/s, decided at 2 standard
-    # errors, the errors of the means from the replicates' scatter)
+    # errors, the errors of the means the campaign's combined ones)
     rows = claims_mod.read_csv(folder / shown["keff_reduction"][1])
     k = {(r["temperature_K"], float(r["velocity_m_s"])):
-         (float(r["mean"]), float(r["std"]) / math.sqrt(float(r["n"]))) for r in rows
+         (float(r["mean"]), float(r["stderr"])) for r in rows
          if r["parameter"] == "k_eff" and r["fit"] == "individual"}
     outcomes = set()
     for t in {t for t, u in k if u == 0.0}:
@@ -777,10 +777,10 @@ def test_dair_rise_rule_decides_at_two_standard_errors(flowing, std, n, verdict)
     (worked here by hand). Beyond 2 s.e. of 50 % decides; within them it is inconclusive.
     The k_eff rule uses the same errors: a 20 +- 1.5 % fall is 6 % inside 14-26 % (holds),
     a 40 % fall is 14 % outside (does not hold)."""
-    def row(parameter, u, mean, sd):
+    def row(parameter, u, mean, sd):  # fits whose own errors are below the scatter
         return {"fit": "individual", "material": "hsp-40-70", "temperature_K": "573.15",
                 "velocity_m_s": str(u), "parameter": parameter, "mean": str(mean),
-                "std": str(sd), "n": str(n)}
+                "std": str(sd), "n": str(n), "stderr": str(sd / math.sqrt(n))}
 
     rows = [row("d_air", 0.0, 20.5e-6, std), row("d_air", 0.015, flowing, std)]
     assert claims_mod.dair_increase(rows).verdict == verdict
@@ -792,6 +792,31 @@ def test_dair_rise_rule_decides_at_two_standard_errors(flowing, std, n, verdict)
     # a flowing fit at zero is a fall of 100 %, not a division by zero
     zero = [rows[0], row("d_air", 0.015, 0.0, std)]
     assert claims_mod.dair_increase(zero).verdict == "does not hold"
+
+
+def test_mpr_claims_combine_each_fits_error_with_the_replicate_scatter():
+    """Three replicate fits at rest (20.4, 20.5, 20.6 um) and flowing (32.7, 32.8, 32.9
+    um): a D_air rise of 60 %, 10 % above the claim's 50 %. Their scatter alone gives the
+    rise a standard error of 1.6 hypot(0.058/20.5, 0.058/32.8) = 0.5 %, which decides; each
+    fit's own error of 2 um (about the 4 % of a fit at 10 mm/s) gives the means 2/sqrt(3) =
+    1.15 um and the rise 1.6 hypot(1.15/20.5, 1.15/32.8) = 10.6 %: 10 % lies within 2 of
+    those, so the claim is inconclusive. The combined errors come from the campaign's
+    summary (mpr/summary.csv), through its CSV text as the study reads it."""
+    import csv
+    import io
+
+    from granheat.mpr.campaign import SUMMARY_FIELDS, rows_to_csv, summarise
+
+    fits = [{"fit": "individual", "material": "hsp-40-70", "temperature_K": 573.15,
+             "velocity_m_s": u, "parameter": "d_air", "value": v * 1e-6, "stderr": 2e-6,
+             "converged": True}
+            for u, values in ((0.0, (20.4, 20.5, 20.6)), (0.01, (32.7, 32.8, 32.9)))
+            for v in values]
+    summary = list(csv.DictReader(io.StringIO(rows_to_csv(summarise(fits), SUMMARY_FIELDS))))
+    claim = claims_mod.dair_increase(summary)
+    assert claim.verdict == "inconclusive" and "+60 ± 11 %" in claim.found
+    scatter_only = [dict(r, stderr=r["stderr_scatter"]) for r in summary]
+    assert claims_mod.dair_increase(scatter_only).verdict == "holds"
 
 
 @pytest.mark.parametrize("flowing, verdict", [((0.15, 0.16, 0.14), "holds"),

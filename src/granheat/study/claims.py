@@ -5,15 +5,16 @@ with string values, as :func:`read_csv` returns them) and returns a :class:`Clai
 suite re-derives the verdicts from the same files, so the report cannot say "holds" by hand.
 
 **Verdicts.** Each rule is a set of checks "margin > 0" with the margin's standard error
-(from the replicate fits, the blocks of the DEM frames or the independent samples). A check
-*holds* where its margin exceeds ``SIGMAS`` (2) standard errors, *does not hold* where it is
-below minus that, and is *inconclusive* in between. A claim does not hold if any check does
-not hold, is inconclusive if any check is, and holds otherwise. It is also inconclusive if
-its verdict flips under an equally defensible definition shown beside it: the other layer
-layout of :data:`~granheat.micromechanics.layers.LAYER_LAYOUTS` for the layer claims, the
-other readings of Eq. 4 (:data:`~granheat.micromechanics.readings.READINGS`) for the L_D
-claims. A claim the study cannot test (no flowing case, no stationary one, frames too
-sparse for the MSD at D_p/U, a bed too narrow) is *not testable here*, with the reason.
+(from the MPR fits' own errors combined with their replicates' scatter, the blocks of the
+DEM frames or the independent samples). A check *holds* where its margin exceeds ``SIGMAS``
+(2) standard errors, *does not hold* where it is below minus that, and is *inconclusive* in
+between. A claim does not hold if any check does not hold, is inconclusive if any check is,
+and holds otherwise. It is also inconclusive if its verdict flips under an equally
+defensible definition shown beside it: the other layer layout of
+:data:`~granheat.micromechanics.layers.LAYER_LAYOUTS` for the layer claims, the other
+readings of Eq. 4 (:data:`~granheat.micromechanics.readings.READINGS`) for the L_D claims. A
+claim the study cannot test (no flowing case, no stationary one, frames too sparse for the
+MSD at D_p/U, a bed too narrow) is *not testable here*, with the reason.
 """
 
 import csv
@@ -136,12 +137,14 @@ def mean_and_error(values) -> tuple[float, float]:
 
 def _fits_by_condition(summary: list[dict], parameter: str) -> dict:
     """{(material, T [K], U [m/s]): (mean, standard error of the mean)} of the individual
-    fits of ``parameter``; the error is std/sqrt(n) over the replicates, 0 with a single
-    replicate (which leaves the rules below strict)."""
+    fits of ``parameter``; the error is the campaign's ``stderr``
+    (:func:`granheat.mpr.campaign.summarise`): each fit's own standard error combined with
+    the replicates' scatter, a single replicate's fit error alone (0 where the table has
+    none, which leaves the rules below strict)."""
     out = {}
     for r in summary:
         if r["fit"] == "individual" and r["parameter"] == parameter:
-            se = _f(r.get("std")) / math.sqrt(max(_f(r.get("n")), 1.0))
+            se = _f(r.get("stderr"))
             out[(r["material"], round(_f(r["temperature_K"]), 2),
                  round(_f(r["velocity_m_s"]), 6))] = (_f(r["mean"]),
                                                       se if math.isfinite(se) else 0.0)
@@ -168,7 +171,7 @@ def _changes_from_rest(summary: list[dict], parameter: str, top_only: bool) -> l
 def keff_reduction(mpr_summary: list[dict]) -> Claim:
     """k_eff falls 14-26 % from 0 to 15 mm/s (Fig. 2a-b): the fall 1 - k(U_top)/k(0) per
     material and temperature must lie inside the range (margin: the distance to its nearer
-    end) with the fall's standard error from the replicate fits. When the study's top
+    end) with the fall's standard error from the fits' combined errors. When the study's top
     velocity U_top is not 15 mm/s, the range is scaled by U_top/15 mm/s (the paper's trend
     is close to linear)."""
     drops = [(m, t, u, 1 - ratio, err) for m, t, u, ratio, err
@@ -186,7 +189,8 @@ def keff_reduction(mpr_summary: list[dict]) -> Claim:
 def dair_increase(mpr_summary: list[dict]) -> Claim:
     """D_air rises by more than 50 % when the bed flows (Fig. 2c-d): the rise
     D_air(U)/D_air(0) - 1 of every flowing condition above 0.5, decided at 2 standard
-    errors of the rise from the replicate fits.
+    errors of the rise from the fits' combined errors (each fit's own and the replicates'
+    scatter).
 
     The paper's own HSP 40/70 values (20.5 -> 31 um) rise by 51 %: fits of sweeps built
     from them sit at the threshold, and their verdict is inconclusive unless the replicates
