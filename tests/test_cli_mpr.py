@@ -123,6 +123,54 @@ def test_case_command_writes_an_editable_case(tmp_path, capsys):
     assert read_case(path) == paper_case("cp-40-100", 723.15, 0.0)
 
 
+def test_case_command_names_the_gas_so_an_edited_temperature_is_followed(tmp_path, capsys):
+    """The written case names air and the materials at the temperature instead of giving
+    their properties: moving the air gap from 450 to 300 degC in the file changes its
+    conductivity from CoolProp's 0.0530 W/m/K at 450 degC to its 0.0444 W/m/K at 300 degC
+    (compared with PropsSI itself), and the coating's to the material table's."""
+    import tomllib
+
+    from CoolProp.CoolProp import PropsSI
+
+    from granheat.materials import material
+
+    code, out, _ = run(["mpr", "case", "--preset", "cp-40-100", "--temperature", "450 degC"],
+                       capsys)
+    assert code == 0
+    layers = {x["name"]: x for x in tomllib.loads(out)["layers"]}
+    assert layers["air_gap"]["gas"] == "air" and layers["air_gap"]["temperature"] == 723.15
+    assert layers["coating"]["material"] == "pyromark-2500"
+    assert not any(k in x for x in layers.values()
+                   for k in ("conductivity", "density", "specific_heat"))
+    path = tmp_path / "c.toml"
+    path.write_text(out.replace("temperature = 723.15", "temperature = 573.15"))
+    case = read_case(path)
+    gap = case.layer("air_gap")
+    assert gap.conductivity == pytest.approx(PropsSI("L", "T", 573.15, "P", 101325.0, "Air"),
+                                             rel=1e-12)
+    assert gap.conductivity == pytest.approx(0.0444, abs=1e-4)
+    assert gap.density == pytest.approx(PropsSI("D", "T", 573.15, "P", 101325.0, "Air"),
+                                        rel=1e-12)
+    assert case.layer("coating").conductivity == material("pyromark-2500").value(
+        "conductivity", 573.15)
+    assert case.layers == paper_case("cp-40-100", 573.15).layers
+
+
+def test_a_changed_property_is_written_beside_its_gas(tmp_path):
+    """A property that is not the gas's at its temperature (a fitted conductivity) is
+    written as the layer's own, so the case read back keeps it; the record of
+    :func:`case_to_dict` keeps every value."""
+    from granheat.mpr.case import case_to_dict
+
+    case = paper_case("hsp-40-70", 573.15).with_layer("air_gap", conductivity=0.05)
+    path = tmp_path / "case.toml"
+    path.write_text(case_to_toml(case))
+    assert read_case(path) == case
+    assert "conductivity = 0.05" in path.read_text()
+    gap = case_to_dict(case)["layers"][2]
+    assert gap["gas"] == "air" and gap["density"] == case.layer("air_gap").density
+
+
 def test_version_and_help(capsys):
     code, out, _ = run(["--version"], capsys)
     assert code == 0 and out.startswith("granheat ")

@@ -39,10 +39,61 @@ class _ThermalBody:
         return math.sqrt(self.conductivity * self.volumetric_heat_capacity)
 
 
+LAYER_PROPERTIES = {"conductivity": "W/m/K", "density": "kg/m3", "specific_heat": "J/kg/K"}
+
+
+@dataclass(frozen=True)
+class PropertySource:
+    """Where a layer's conductivity, density and specific heat come from when its case names
+    them rather than giving numbers: ``kind`` "gas" (``name`` "air": CoolProp at
+    ``temperature`` [K] and ``pressure`` [Pa], :mod:`granheat.materials.air`) or "material"
+    (a granheat material at ``temperature`` [K], :func:`granheat.materials.material`,
+    ``extrapolate`` beyond its table)."""
+
+    kind: str
+    name: str
+    temperature: float
+    pressure: float | None = None
+    extrapolate: bool = False
+
+    def __post_init__(self):
+        if self.kind not in ("gas", "material"):
+            raise ConfigError(f"property source: kind must be 'gas' or 'material', "
+                              f"got {self.kind!r}")
+        if self.kind == "gas" and (self.name != "air" or self.pressure is None):
+            raise ConfigError("property source: the gas is 'air', at a pressure")
+
+    def value(self, prop: str) -> float | None:
+        """Property ``prop`` (a key of :data:`LAYER_PROPERTIES`) in SI, or None where the
+        material has no such property (the case then gives it)."""
+        if self.kind == "gas":
+            from granheat.materials import air
+
+            gas = {"conductivity": air.conductivity, "density": air.density,
+                   "specific_heat": air.specific_heat}
+            return gas[prop](self.temperature, self.pressure)
+        from granheat.materials import material
+
+        mat = material(self.name)
+        return (mat.value(prop, self.temperature, extrapolate=self.extrapolate)
+                if mat.has(prop) else None)
+
+    def to_dict(self) -> dict:
+        """The case-file keys that name this source (SI numbers)."""
+        if self.kind == "gas":
+            return {"gas": self.name, "temperature": self.temperature,
+                    "pressure": self.pressure}
+        return {"material": self.name, "temperature": self.temperature,
+                **({"extrapolate": True} if self.extrapolate else {})}
+
+
 @dataclass(frozen=True)
 class Layer(_ThermalBody):
     """A solid (or stagnant) layer: thickness [m], conductivity [W/m/K], density [kg/m3],
-    specific heat [J/kg/K], and velocity [m/s] along x (0 for a stagnant layer)."""
+    specific heat [J/kg/K], and velocity [m/s] along x (0 for a stagnant layer).
+    ``properties_from`` names the gas or material at a temperature the properties were
+    taken from (None: given as numbers); a property that differs from it (a fitted
+    conductivity, say) is the layer's own."""
 
     name: str
     thickness: float
@@ -50,6 +101,7 @@ class Layer(_ThermalBody):
     density: float
     specific_heat: float
     velocity: float = 0.0
+    properties_from: PropertySource | None = None
 
 
 @dataclass(frozen=True)
@@ -185,42 +237,29 @@ def validate(case: Case, where: str = "case") -> Case:
 
 # --------------------------------------------------------------------------- TOML
 
-LAYER_PROPERTIES = {"conductivity": "W/m/K", "density": "kg/m3", "specific_heat": "J/kg/K"}
-
-
 def _read_layer(t: Table) -> Layer:
-    from granheat.materials import material
-
     name = t.string("name")
     thickness = t.quantity("thickness", "m", positive=True)
     velocity = t.quantity("velocity", "m/s", 0.0)
-    values = {}
+    source = None
     if t.has("material"):
-        mat = material(t.string("material"))
-        temperature = t.quantity("temperature", "K", positive=True)
-        extrapolate = t.boolean("extrapolate", False)
-        for prop in LAYER_PROPERTIES:
-            values[prop] = (t.quantity(prop, LAYER_PROPERTIES[prop], positive=True)
-                            if t.has(prop) else mat.value(prop, temperature,
-                                                          extrapolate=extrapolate))
+        source = PropertySource("material", t.string("material"),
+                                t.quantity("temperature", "K", positive=True),
+                                extrapolate=t.boolean("extrapolate", False))
     elif t.has("gas"):
         from granheat.materials import air
 
-        t.choice("gas", ("air",))
-        temperature = t.quantity("temperature", "K", positive=True)
-        pressure = t.quantity("pressure", "Pa", air.ATMOSPHERE, positive=True,
-                              bound=PRESSURE)
-        gas = {"conductivity": air.conductivity, "density": air.density,
-               "specific_heat": air.specific_heat}
-        for prop, unit in LAYER_PROPERTIES.items():
-            values[prop] = (t.quantity(prop, unit, positive=True) if t.has(prop)
-                            else gas[prop](temperature, pressure))
-    else:
-        for prop, unit in LAYER_PROPERTIES.items():
-            values[prop] = t.quantity(prop, unit, positive=True)
+        source = PropertySource("gas", t.choice("gas", ("air",)),
+                                t.quantity("temperature", "K", positive=True),
+                                pressure=t.quantity("pressure", "Pa", air.ATMOSPHERE,
+                                                    positive=True, bound=PRESSURE))
+    values = {}
+    for prop, unit in LAYER_PROPERTIES.items():
+        derived = None if source is None or t.has(prop) else source.value(prop)
+        values[prop] = t.quantity(prop, unit, positive=True) if derived is None else derived
     t.finish()
     return Layer(name, thickness, values["conductivity"], values["density"],
-                 values["specific_heat"], velocity)
+                 values["specific_heat"], velocity, source)
 
 
 def case_from_table(top: Table) -> Case:
@@ -295,8 +334,27 @@ def read_case(path) -> Case:
     return case_from_table(Table(load_toml(path), str(path)))
 
 
-def case_to_dict(case: Case) -> dict:
-    """The case as a TOML-ready dict in SI (numbers only), inverse of :func:`case_from_table`."""
+def _layer_dict(layer: Layer, keep_derived: bool) -> dict:
+    """A layer's case-file keys; without ``keep_derived``, the properties its gas or material
+    gives at its temperature are left out (the reader derives them)."""
+    out = {"name": layer.name, "thickness": layer.thickness}
+    source = layer.properties_from
+    if source is not None:
+        out.update(source.to_dict())
+    for prop in LAYER_PROPERTIES:
+        value = getattr(layer, prop)
+        if keep_derived or source is None or source.value(prop) != value:
+            out[prop] = value
+    out["velocity"] = layer.velocity
+    return out
+
+
+def case_to_dict(case: Case, *, keep_derived: bool = True) -> dict:
+    """The case as a TOML-ready dict in SI, inverse of :func:`case_from_table`. A layer whose
+    properties come from a gas or material (:class:`PropertySource`) names it and its
+    temperature; ``keep_derived`` writes the property values too (a record of the numbers
+    used, as ``result.json`` holds: the reader takes them as given), without it only the
+    values that differ from the source's (so that editing the temperature changes them)."""
     src = {"heat_flux": case.source.heat_flux, "shape": case.source.shape}
     if math.isfinite(case.source.beam_width):
         src["beam_width"] = case.source.beam_width
@@ -312,9 +370,7 @@ def case_to_dict(case: Case) -> dict:
         "surface": {"emissivity": case.surface.emissivity,
                     "temperature": case.surface.temperature,
                     "convection": case.surface.convection},
-        "layers": [{"name": x.name, "thickness": x.thickness, "conductivity": x.conductivity,
-                    "density": x.density, "specific_heat": x.specific_heat,
-                    "velocity": x.velocity} for x in case.layers],
+        "layers": [_layer_dict(x, keep_derived) for x in case.layers],
         "bed": bed,
         "detector": {"position": case.detector.position, "width": case.detector.width},
         "sweep": {"frequencies": list(case.frequencies)},
@@ -323,7 +379,10 @@ def case_to_dict(case: Case) -> dict:
 
 
 def case_to_toml(case: Case, header: str = "") -> str:
-    """TOML text of a case, with a comment header and the units of each key."""
+    """TOML text of a case to edit, with a comment header and the units of each key: a layer
+    of a named gas or material gets its name and temperature, and its properties only where
+    they differ from what the reader derives from those (:func:`case_to_dict` without
+    ``keep_derived``)."""
     import tomli_w
 
     comment = "".join(f"# {line}\n" for line in header.splitlines())
@@ -331,5 +390,7 @@ def case_to_toml(case: Case, header: str = "") -> str:
              "# specific_heat J/kg/K, velocity m/s, temperature K, convection W/m2/K, "
              "frequencies Hz.\n# Strings with units are accepted too: \"10 um\", \"300 degC\".\n"
              "# [uncertainty]: standard uncertainties of inputs (SI or \"2%\"), read by "
-             "the fit's budget.\n")
-    return comment + units + tomli_w.dumps(case_to_dict(case))
+             "the fit's budget.\n# A layer that names a gas or material takes its properties at "
+             "its temperature;\n# to move the case to another temperature, change each of "
+             "them, [surface] and [bed].\n")
+    return comment + units + tomli_w.dumps(case_to_dict(case, keep_derived=False))

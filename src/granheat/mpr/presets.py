@@ -13,7 +13,16 @@ import numpy as np
 
 from granheat.errors import ConfigError
 from granheat.materials import air, material
-from granheat.mpr.case import Bed, Case, Detector, Layer, Source, Surface, validate
+from granheat.mpr.case import (
+    Bed,
+    Case,
+    Detector,
+    Layer,
+    PropertySource,
+    Source,
+    Surface,
+    validate,
+)
 
 PARTICLES = ("hsp-40-70", "cp-40-100")
 
@@ -73,14 +82,17 @@ def paper_case(particles: str = "hsp-40-70", temperature: float = 573.15,
     def prop(mat, name):
         return mat.value(name, temperature, extrapolate=extrapolate)
 
+    def layer(name, thickness, source):
+        return Layer(name, thickness, source.value("conductivity"), source.value("density"),
+                     source.value("specific_heat"), properties_from=source)
+
     layers = (
-        Layer("coating", r["coating_thickness"], prop(coat, "conductivity"),
-              prop(coat, "density"), prop(coat, "specific_heat")),
-        Layer("sheet", r["sheet_thickness"], prop(steel, "conductivity"),
-              prop(steel, "density"), prop(steel, "specific_heat")),
-        Layer("air_gap", d_air if d_air is not None else reported_d_air(particles, velocity),
-              air.conductivity(temperature), air.density(temperature),
-              air.specific_heat(temperature)),
+        layer("coating", r["coating_thickness"],
+              PropertySource("material", coat.name, temperature, extrapolate=extrapolate)),
+        layer("sheet", r["sheet_thickness"],
+              PropertySource("material", steel.name, temperature, extrapolate=extrapolate)),
+        layer("air_gap", d_air if d_air is not None else reported_d_air(particles, velocity),
+              PropertySource("gas", "air", temperature, pressure=air.ATMOSPHERE)),
     )
     bed = Bed(
         conductivity=k_eff if k_eff is not None else reported_k_eff(particles, temperature,
