@@ -25,7 +25,7 @@ def test_difference_is_in_combined_standard_errors(tmp_path):
     path = tmp_path / "s.csv"
     rows = [_row("ref", 1.0), _row("other", 1.3)]
     cols = list(rows[0])
-    path.write_text("# granheat micromechanics summary (SI units)\n" + ",".join(cols) + "\n"
+    path.write_text(",".join(cols) + "\n"  # plain CSV, as granheat analyze writes it
                     + "\n".join(",".join(r[c] for c in cols) for r in rows) + "\n")
     lines = {s.split(" | ")[0][2:]: s for s in
              compare.table(compare.rows_of(path)).splitlines()[2:]}

@@ -9,6 +9,7 @@ import pytest
 
 from granheat.cli import main
 from granheat.errors import ConfigError, DataError
+from granheat.inputs import read_sidecar
 from granheat.micromechanics import (
     TABLE_COLUMNS,
     AnalysisOptions,
@@ -153,9 +154,17 @@ def test_table_columns_and_pipeline_numbers(tmp_path):
     np.testing.assert_allclose(table["D_yy_msd"][np.isfinite(table["D_yy_msd"])], 0.0,
                                atol=1e-30)
     out = write_profiles_csv(tmp_path / "p.csv", [result])
-    rows = list(csv.DictReader(line for line in out.read_text().splitlines()
-                               if not line.startswith("#")))
+    with out.open(newline="") as handle:  # plain CSV: the header row first
+        rows = list(csv.DictReader(handle))
     assert len(rows) == len(table["y_m"]) and float(rows[0]["y_Dp"]) == pytest.approx(0.025)
+    pandas = pytest.importorskip("pandas")
+    frame = pandas.read_csv(out)
+    assert list(frame.columns) == list(table) and len(frame) == len(table["y_m"])
+    meta = read_sidecar(out, "granheat-micromechanics-profiles")
+    assert meta["D_yy"] == {"model": "Savage & Dai (1993)", "temperature": "transverse",
+                            "restitution": 0.5}
+    assert meta["units"] == "SI" and meta["contacts"].startswith("geometric contact")
+    assert meta["columns"]["D_yy_err"] == "m2/s" and set(meta["columns"]) == set(table)
 
 
 def test_cli_analyze_two_runs_with_plots(tmp_path, capsys):
@@ -164,11 +173,14 @@ def test_cli_analyze_two_runs_with_plots(tmp_path, capsys):
     main(["analyze", str(h5), str(dump), "--units", "micro", "--out", str(out),
           "--plot", str(tmp_path / "figs"), "--gap-tolerance", "1e-12 m",
           "--d-air0", "20.5 um", "--msd-lag", "3", "--blocks", "3"])
-    text = out.read_text()
-    header = next(line for line in text.splitlines() if not line.startswith("#"))
+    header = out.read_text().splitlines()[0]
     assert {"run", "y_m", "y_Dp", "solid_fraction", "solid_fraction_err", "D_yy",
             "D_yy_err", "P_center_err", "coordination_err", "E_rot_err"} <= set(header.split(","))
-    assert (tmp_path / "profiles_summary.csv").is_file()
+    assert (tmp_path / "profiles_summary.csv").read_text().startswith("run,U_m_s,")
+    contacts = "geometric contact: surface gap <= 1e-12 m"
+    assert read_sidecar(out, "granheat-micromechanics-profiles")["contacts"] == contacts
+    assert read_sidecar(tmp_path / "profiles_summary.csv",
+                        "granheat-micromechanics-summary")["contacts"] == contacts
     figs = sorted(q.name for q in (tmp_path / "figs").iterdir())
     assert len(figs) == 8 and "fig3d_solid_fraction.png" in figs
     assert "L_D =" in capsys.readouterr().out
@@ -241,8 +253,7 @@ def test_cli_prints_no_diffusion_length_for_a_bed_at_rest(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "L_D: not computed" in text and "target velocity is 0" in text
     assert "D_air =" not in text
-    row = next(csv.DictReader(line for line in (tmp_path / "p_summary.csv").read_text()
-                              .splitlines() if not line.startswith("#")))
+    row = next(csv.DictReader((tmp_path / "p_summary.csv").read_text().splitlines()))
     assert row["L_D_m"] == "" and row["D_air_m"] == "" and "at rest" in row["notes"]
 
 

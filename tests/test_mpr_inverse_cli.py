@@ -51,7 +51,8 @@ def test_fit_command_writes_json_and_plot(files, capsys):
     # traceable: the inputs' hashes, granheat's version, the fitted case
     import hashlib
     assert res["inputs"] == {str(tmp / name): hashlib.sha256((tmp / name).read_bytes())
-                             .hexdigest() for name in ("sweep.csv", "case.toml")}
+                             .hexdigest() for name in ("sweep.csv", "sweep.csv.json",
+                                                       "case.toml")}
     assert res["granheat_version"] and "bed" in res["cases"][0]
     assert res["converged"] and res["parameters"]["k_eff"]["unit"] == "W/m/K"
     k = res["parameters"]["k_eff"]

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from granheat.errors import DataError
+from granheat.errors import DataError, GranheatError
 from granheat.mpr.sweep_data import (
     SweepData,
     SweepMetadata,
@@ -112,5 +112,68 @@ def test_bad_columns_and_metadata(tmp_path):
 
 def test_sweep_to_csv_omits_absent_columns():
     d = SweepData(np.array([1.0]), np.array([2.0]), metadata=SweepMetadata(material="m"))
-    assert sweep_to_csv(d).splitlines() == ['# material = "m"', "frequency_Hz,amplitude_K",
-                                            "1,2"]
+    assert sweep_to_csv(d).splitlines() == ["frequency_Hz,amplitude_K", "1,2"]
+
+
+def test_a_written_sweep_is_plain_csv_with_its_metadata_in_the_sidecar(tmp_path):
+    """What write_sweep writes, a user reads with csv.DictReader or pandas.read_csv without
+    options; its metadata are in s.csv.json and come back through read_sweep."""
+    import csv
+    import json
+
+    d = read_sweep(write(tmp_path, GOOD))
+    path = write_sweep(tmp_path / "out.csv", d)
+    with path.open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == ["frequency_Hz", "amplitude_K", "amplitude_std_K", "phase_deg",
+                             "phase_std_deg"]
+    assert [float(r["frequency_Hz"]) for r in rows] == [0.03, 0.1, 1.0]
+    assert float(rows[0]["phase_deg"]) == pytest.approx(-10.0, rel=1e-9)
+    meta = json.loads((tmp_path / "out.csv.json").read_text())
+    assert meta == {"format": "granheat-sweep", "material": "hsp-40-70",
+                    "temperature": 573.15, "velocity": 0.01, "replicate": 2,
+                    "date": "2021-03-04"}
+    assert read_sweep(path).metadata == d.metadata
+    pandas = pytest.importorskip("pandas")
+    frame = pandas.read_csv(path)
+    assert list(frame.columns) == list(rows[0]) and frame["amplitude_K"].tolist() == \
+        [8.0, 5.0, 1.5]
+
+
+def test_a_sweep_has_one_place_for_its_metadata(tmp_path):
+    """Header block, DATA.toml (both written by hand) and the sidecar granheat writes: two
+    of them are refused; a corrupt sidecar is one line naming it; a sweep whose sidecar is
+    gone reads without metadata, and a campaign that needs its temperature says so."""
+    from granheat.errors import ConfigError
+    from granheat.mpr.campaign import dataset_case, read_manifest
+
+    d = read_sweep(write(tmp_path, GOOD))
+    path = write_sweep(tmp_path / "out.csv", d)
+    (tmp_path / "out.toml").write_text("replicate = 3\n")
+    with pytest.raises(DataError, match=r"out.csv: metadata both in .*out.toml and in "
+                                        r".*out.csv.json; keep one"):
+        read_sweep(path)
+    (tmp_path / "out.toml").unlink()
+    path.write_text("# replicate = 3\n" + path.read_text())
+    with pytest.raises(DataError, match="both in the header block and in .*out.csv.json"):
+        read_sweep(path)
+    write_sweep(path, d)
+    sidecar = tmp_path / "out.csv.json"
+    for broken, message in [('{"format": "granheat-sweep", "temperature": -1}',
+                             "out.csv.json: temperature"),
+                            ('{"format": "granheat-sweep", "colour": 1}', "unknown key"),
+                            ('{"material": "x"}', "out.csv.json: format None, expected "
+                                                  "'granheat-sweep'"),
+                            ("{", "out.csv.json: not valid JSON")]:
+        sidecar.write_text(broken)
+        with pytest.raises(GranheatError, match=message) as err:
+            read_sweep(path)
+        assert "\n" not in str(err.value)
+    sidecar.unlink()
+    assert read_sweep(path).metadata == SweepMetadata()
+    manifest = tmp_path / "campaign.toml"
+    manifest.write_text('[[dataset]]\nfile = "out.csv"\n')
+    entry = read_manifest(manifest).datasets[0]
+    with pytest.raises(ConfigError, match=r"out.csv: no case given and material, temperature, "
+                                          r"velocity unknown .* \(out.csv.json, written"):
+        dataset_case(entry, None)

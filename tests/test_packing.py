@@ -92,6 +92,79 @@ def test_round_trip(tmp_path, suffix):
         np.testing.assert_array_equal(back.contact_pairs, p.contact_pairs)
 
 
+def test_csv_is_plain_csv_with_the_box_in_its_sidecar(tmp_path):
+    """A user's csv.DictReader and pandas.read_csv (no options) read the packing CSV: the
+    header row comes first; the box and walls are in packing.csv.json."""
+    import csv
+    import json
+
+    pandas = pytest.importorskip("pandas")
+    p = simple_cubic(2, R, wall_axis=1)
+    path = write_packing(tmp_path / "packing.csv", p)
+    with path.open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == ["x_m", "y_m", "z_m", "radius_m"] and len(rows) == 8
+    assert float(rows[1]["z_m"]) == p.centres[1, 2]
+    frame = pandas.read_csv(path)
+    assert list(frame.columns) == ["x_m", "y_m", "z_m", "radius_m"] and len(frame) == 8
+    np.testing.assert_array_equal(frame[["x_m", "y_m", "z_m"]].to_numpy(), p.centres)
+    meta = json.loads((tmp_path / "packing.csv.json").read_text())
+    assert meta["format"] == "granheat-packing" and meta["box_hi_m"] == p.hi.tolist()
+    assert meta["periodic"] == [True, False, True]
+    assert meta["walls"] == [{"axis": 1, "position_m": 0.0, "normal": 1},
+                             {"axis": 1, "position_m": p.hi[1], "normal": -1}]
+
+
+def test_packing_csv_needs_its_sidecar_or_a_box_written_by_hand(tmp_path):
+    """Without its sidecar a packing CSV has no box: one line that names the sidecar. A
+    corrupt or foreign sidecar names itself. A CSV written by hand with the box in '#'
+    lines is read as before; the box in both places is refused."""
+    p = simple_cubic(2, R, wall_axis=1)
+    path = write_packing(tmp_path / "bed.csv", p)
+    sidecar = tmp_path / "bed.csv.json"
+    text = sidecar.read_text()
+    sidecar.unlink()
+    with pytest.raises(DataError, match=r"bed.csv: no box: expected its sidecar bed.csv.json"):
+        read_packing(path)
+    for broken, message in [("{", r"bed.csv.json: not valid JSON \(line 1"),
+                            ("[1, 2]", "bed.csv.json: expected a JSON object"),
+                            (text.replace("granheat-packing", "granheat-sweep"),
+                             "bed.csv.json: format 'granheat-sweep', expected"),
+                            (text.replace('"periodic"', '"periodical"'),
+                             "bed.csv.json: unknown keys periodical"),
+                            (text.replace("true", "1", 1), "periodic must be a list of 3"),
+                            (text.replace('"axis": 1', '"axis": 5', 1),
+                             "axis must be 0-2")]:
+        sidecar.write_text(broken)
+        with pytest.raises(DataError, match=message) as err:
+            read_packing(path)
+        assert "\n" not in str(err.value)
+    sidecar.unlink()
+    hand = tmp_path / "hand.csv"
+    hand.write_text("# box_lo_m = 0, 0, 0\n# box_hi_m = 1, 1, 1\n# periodic = true, true, "
+                    "false\n# wall = 2, 0.0, +1\nx_m,y_m,z_m,radius_m\n0.5,0.5,0.5,0.1\n")
+    back = read_packing(hand)
+    assert back.hi.tolist() == [1.0, 1.0, 1.0] and back.walls == (Wall(2, 0.0, 1),)
+    write_packing(tmp_path / "other.csv", back)
+    (tmp_path / "other.csv.json").rename(tmp_path / "hand.csv.json")
+    with pytest.raises(DataError, match="the box both in '#' lines and in hand.csv.json"):
+        read_packing(hand)
+
+
+def test_documented_packing_sidecar_is_read(tmp_path):
+    """The sidecar docs/conduction.md shows, beside the module docstring's CSV row."""
+    import re
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "conduction.md").read_text()
+    (shown,) = re.findall(r"```json\n(.*?)```", doc, flags=re.S)
+    (tmp_path / "bed.csv").write_text("x_m,y_m,z_m,radius_m\n0.0002,0.0002,0.0002,0.0002\n")
+    (tmp_path / "bed.csv.json").write_text(shown)
+    bed = read_packing(tmp_path / "bed.csv")
+    assert bed.hi.tolist() == [0.004] * 3 and bed.walls == (Wall(2, 0.0, 1),)
+    assert bed.periodic.tolist() == [True, True, False]
+
+
 def test_csv_errors_name_file_and_row(tmp_path):
     path = tmp_path / "bad.csv"
     path.write_text("# box_lo_m = 0, 0, 0\n# box_hi_m = 1, 1, 1\nx_m,y_m,z_m,radius_m\n"

@@ -128,7 +128,8 @@ def test_outputs_take_the_umask(tmp_path, umask):
         plt.close(fig)
         with outputs.transaction():
             both = outputs.write_text(tmp_path / "y.json", "{}")
+        table = outputs.write_csv(tmp_path / "t.csv", "a,b\n1,2\n", "test", {"x": 1})
     finally:
         os.umask(old)
-    for path in (text, figure, both):
+    for path in (text, figure, both, table, outputs.sidecar_path(table)):
         assert path.stat().st_mode & 0o777 == 0o666 & ~umask, path

@@ -127,25 +127,29 @@ def test_a_packing_without_spheres_is_refused_at_reading(tmp_path, cli, command)
     path = tmp_path / "bed.csv"
     write_packing(path, simple_cubic(3, 1e-3, 1e-5, wall_axis=1))
     lines = path.read_text().splitlines()
-    path.write_text("\n".join(line for line in lines if line.startswith("#") or
-                              line.startswith("x_m")) + "\n")
+    path.write_text(lines[0] + "\n")  # the header row; the box stays in bed.csv.json
     code, _, err = cli(command[0], path, *command[1:])
     _one_line_exit_2(code, err)
     assert "bed.csv: no spheres" in err
 
 
-@pytest.mark.parametrize("edit, message", [
-    (lambda text: text.replace(",0.001\n", ",1e300\n", 1), "radius_m: 1e+300 is outside"),
-    (lambda text: text.replace(",0.001\n", ",0.05\n", 1), "is wider than its box"),
-    (lambda text: text.replace("# box_hi_m = 0.0059699999999999996",
-                               "# box_hi_m = 1e300"), "the box reaches 1e+300 m"),
+@pytest.mark.parametrize("name, edit, message", [
+    ("bed.csv", lambda text: text.replace(",0.001\n", ",1e300\n", 1),
+     "radius_m: 1e+300 is outside"),
+    ("bed.csv", lambda text: text.replace(",0.001\n", ",0.05\n", 1), "is wider than its box"),
+    ("bed.csv.json", lambda text: text.replace("0.00597,", "1e300,", 1),
+     "the box reaches 1e+300 m"),
 ])
-def test_a_packing_with_an_absurd_sphere_or_box_is_refused(tmp_path, cli, edit, message):
+def test_a_packing_with_an_absurd_sphere_or_box_is_refused(tmp_path, cli, name, edit,
+                                                           message):
     """A sphere of radius 1e300 m passed the reader (its reach kept it 'inside' the box);
     found by tests/test_reliability_properties.py."""
     path = tmp_path / "bed.csv"
     write_packing(path, simple_cubic(3, 1e-3, 1e-5, wall_axis=1))
-    path.write_text(edit(path.read_text()))
+    edited = tmp_path / name
+    text = edited.read_text()
+    assert edit(text) != text
+    edited.write_text(edit(text))
     code, _, err = cli("keff", path, "-T", "300 degC", "--model", "zbs")
     _one_line_exit_2(code, err)
     assert message in err

@@ -14,6 +14,7 @@ import pytest
 
 from granheat import outputs
 from granheat.errors import OutputError
+from granheat.inputs import read_sidecar
 from granheat.mpr.calibration import reference_case
 from granheat.mpr.case import case_to_toml
 from granheat.mpr.fit import model_phasor
@@ -117,6 +118,17 @@ def test_a_transaction_renames_all_at_the_end_or_nothing(tmp_path):
         outputs.write_text(tmp_path / "new" / "d.txt", "d")
         raise RuntimeError("the second step failed")
     assert _files_in(tmp_path) == ["a.txt", "deep", "deep/b.txt"]
+
+
+def test_a_csv_and_its_sidecar_are_written_together_or_not_at_all(tmp_path):
+    (tmp_path / "t.csv.json").mkdir()  # the sidecar cannot be written: no CSV either
+    with pytest.raises(OutputError, match="t.csv.json: is a folder"):
+        outputs.write_csv(tmp_path / "t.csv", "a\n1\n", "test", {})
+    assert _files_in(tmp_path) == ["t.csv.json"]
+    (tmp_path / "t.csv.json").rmdir()
+    outputs.write_csv(tmp_path / "t.csv", "a\n1\n", "test", {"x": [1.5]})
+    assert (tmp_path / "t.csv").read_text() == "a\n1\n"
+    assert read_sidecar(tmp_path / "t.csv", "test") == {"x": [1.5]}
 
 
 def test_outputs_are_checked_before_the_work(tmp_path):

@@ -1,12 +1,13 @@
 """Reading input files through one gate: every reader gets a whole, readable, UTF-8 text.
 
 :func:`read_text` serves every text reader (TOML case, recipe, design, study, material and
-campaign files; sweep, detector, lock-in and packing CSVs; JSON state), :func:`readable_file`
-the readers of binary formats (HDF5, .npz) and of files too large to read at once (dumps),
-and :func:`decode_line` the text those stream. A missing file, a folder, a file that cannot
-be read, a file that is not UTF-8 text or holds NUL bytes (a binary file) raises the reader's
-error class (:class:`~granheat.errors.ConfigError` for configuration, the default
-:class:`~granheat.errors.DataError` for data) with one line naming the file.
+campaign files; sweep, detector, lock-in and packing CSVs; JSON state),
+:func:`readable_file` the readers of binary formats (HDF5, .npz) and of files too large to
+read at once (dumps), and :func:`decode_line` the text those stream; :func:`read_sidecar`
+reads the JSON metadata beside a CSV file granheat wrote. A missing file, a folder, a file
+that cannot be read, a file that is not UTF-8 text or holds NUL bytes (a binary file) raises
+the reader's error class (:class:`~granheat.errors.ConfigError` for configuration, the
+default :class:`~granheat.errors.DataError` for data) with one line naming the file.
 """
 
 from pathlib import Path
@@ -59,6 +60,32 @@ def read_text(path, error=DataError) -> str:
         line = data.count(b"\n", 0, exc.start) + 1
         raise error(f"{path}: line {line}: not UTF-8 text (byte 0x{data[exc.start]:02x})") \
             from exc
+
+
+def read_sidecar(path, kind: str, error=DataError) -> dict | None:
+    """The metadata of CSV file ``path`` from its sidecar ``NAME.csv.json``
+    (:func:`granheat.outputs.sidecar_path`, written by :func:`granheat.outputs.write_csv`)
+    without its ``format`` key, or None when there is no sidecar. A sidecar that cannot be
+    read, is not JSON, is not an object or is not of format ``kind`` raises ``error`` in one
+    line naming it."""
+    import json
+
+    from granheat.outputs import sidecar_path
+
+    sidecar = sidecar_path(path)
+    if not sidecar.exists():
+        return None
+    try:
+        data = json.loads(read_text(sidecar, error))
+    except json.JSONDecodeError as exc:
+        raise error(f"{sidecar}: not valid JSON (line {exc.lineno}: {exc.msg})") from exc
+    if not isinstance(data, dict):
+        raise error(f"{sidecar}: expected a JSON object of metadata")
+    found = data.pop("format", None)
+    if found != kind:
+        raise error(f"{sidecar}: format {found!r}, expected {kind!r} (the sidecar of "
+                    f"another file?)")
+    return data
 
 
 def sha256(path, error=DataError) -> str:

@@ -9,11 +9,17 @@ temporaries and folders the transaction created included. :func:`transaction` ch
 output paths (a file that is not a folder, a figure format matplotlib writes, a parent that is
 a writable folder) before the command does its work. Files take the permissions of the
 process's umask (``0o666 & ~umask``), like any file a shell command creates.
+
+A CSV file granheat writes is plain CSV, its header row first; what describes it (a box, the
+options of an analysis, a sweep's conditions) goes into a JSON sidecar beside it,
+``NAME.csv.json`` (:func:`sidecar_path`), written with it by :func:`write_csv` and read by
+:func:`granheat.inputs.read_sidecar`.
 """
 
 import contextlib
 import contextvars
 import errno
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -215,6 +221,24 @@ def write_text(target, text: str) -> Path:
     """Write ``text`` to ``target`` atomically; return the path."""
     with atomic_path(target) as tmp:
         tmp.write_text(text)
+    return Path(target)
+
+
+def sidecar_path(target) -> Path:
+    """The metadata sidecar of CSV file ``target``: ``NAME.csv.json`` beside ``NAME.csv``."""
+    target = Path(target)
+    return target.with_name(target.name + ".json")
+
+
+def write_csv(target, text: str, kind: str, metadata: dict) -> Path:
+    """Write the plain CSV ``text`` (header row first) to ``target`` and its ``metadata``
+    (JSON data, SI values, no key ``format``) to :func:`sidecar_path` as ``{"format": kind,
+    ...}``, both atomically and together (inside one :func:`transaction`); return the CSV's
+    path."""
+    sidecar = json.dumps({"format": kind, **metadata}, indent=2, allow_nan=False) + "\n"
+    with transaction():
+        write_text(target, text)
+        write_text(sidecar_path(target), sidecar)
     return Path(target)
 
 

@@ -7,15 +7,25 @@ is immutable; change it with :func:`dataclasses.replace` or the :meth:`Packing.s
 
 Files
 -----
-CSV (``.csv``): a commented header with the box, then one sphere per row::
+CSV (``.csv``): plain CSV, one sphere per row, with the box in a JSON sidecar beside it
+(``NAME.csv.json``, :func:`granheat.outputs.sidecar_path`)::
 
-    # granheat packing (SI units)
+    x_m,y_m,z_m,radius_m          (an optional fifth column ``id``)
+    0.0002,0.0002,0.0002,0.0002
+
+    {"format": "granheat-packing", "units": "SI",
+     "box_lo_m": [0, 0, 0], "box_hi_m": [0.004, 0.004, 0.004],
+     "periodic": [true, true, false],
+     "walls": [{"axis": 2, "position_m": 0.0, "normal": 1}]}
+
+A wall has an axis 0, 1 or 2, a position [m] and a normal +1 or -1. A packing CSV written by
+hand may instead give the box in ``#`` lines above its header, one key per line, and no
+sidecar (not both)::
+
     # box_lo_m = 0, 0, 0
     # box_hi_m = 0.004, 0.004, 0.004
     # periodic = true, true, false
-    # wall = 2, 0.0, +1          (axis 0|1|2, position [m], normal +1|-1; one line per wall)
-    x_m,y_m,z_m,radius_m          (an optional fifth column ``id``)
-    0.0002,0.0002,0.0002,0.0002
+    # wall = 2, 0.0, +1           (axis, position [m], normal; one line per wall)
 
 NumPy (``.npz``): arrays ``centres`` (N,3), ``radii`` (N,), ``box_lo`` (3,), ``box_hi`` (3,),
 ``periodic`` (3,), ``walls`` (K,3) rows (axis, position, normal), optional ``ids`` (N,) and
@@ -33,8 +43,8 @@ import numpy as np
 
 from granheat.bounds import BY_UNIT
 from granheat.errors import DataError
-from granheat.inputs import read_text, readable_file
-from granheat.outputs import atomic_path
+from granheat.inputs import read_sidecar, read_text, readable_file
+from granheat.outputs import atomic_path, sidecar_path, write_csv
 
 FORMAT = "granheat-packing"
 _CSV_COLUMNS = ("x_m", "y_m", "z_m", "radius_m")
@@ -322,6 +332,39 @@ def _parse_header(path, lineno, key, text, count, kind):
         raise DataError(f"{path}:{lineno}: cannot read {key} = {text.strip()!r}") from exc
 
 
+_SIDECAR_KEYS = ("units", "box_lo_m", "box_hi_m", "periodic", "walls")
+
+
+def _sidecar_box(meta: dict, sidecar: Path) -> tuple:
+    """(lo [m], hi [m], periodic, walls as (axis, position [m], normal)) from the metadata
+    of a packing's sidecar (module docstring); raises :class:`DataError` naming the key."""
+    unknown = sorted(set(meta) - set(_SIDECAR_KEYS))
+    missing = [k for k in _SIDECAR_KEYS if k not in meta]
+    if unknown or missing:
+        raise DataError(f"{sidecar}: " + ("unknown keys " + ", ".join(unknown) if unknown
+                                          else "missing keys " + ", ".join(missing)))
+
+    def number(v):
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    def triple(key, check, what):
+        value = meta[key]
+        if not (isinstance(value, list) and len(value) == 3 and all(map(check, value))):
+            raise DataError(f"{sidecar}: {key} must be a list of 3 {what}, got {value!r}")
+        return value
+
+    lo = [float(v) for v in triple("box_lo_m", number, "numbers")]
+    hi = [float(v) for v in triple("box_hi_m", number, "numbers")]
+    periodic = triple("periodic", lambda v: isinstance(v, bool), "true/false")
+    walls = meta["walls"]
+    if not (isinstance(walls, list) and all(
+            isinstance(w, dict) and set(w) == {"axis", "position_m", "normal"}
+            and all(map(number, w.values())) for w in walls)):
+        raise DataError(f"{sidecar}: walls must be a list of {{\"axis\", \"position_m\", "
+                        f"\"normal\"}} numbers, got {walls!r}")
+    return lo, hi, periodic, [(w["axis"], float(w["position_m"]), w["normal"]) for w in walls]
+
+
 def _read_csv(path: Path) -> Packing:
     lo = hi = None
     periodic = [True, True, True]
@@ -329,6 +372,7 @@ def _read_csv(path: Path) -> Packing:
     rows = []
     ids = []
     header = None
+    commented = False  # the box given in '#' lines
     lines = read_text(path).splitlines()
     for lineno, raw in enumerate(lines, start=1):
         line = raw.strip()
@@ -339,6 +383,7 @@ def _read_csv(path: Path) -> Packing:
             if "=" not in body:
                 continue
             key, _, value = (s.strip() for s in body.partition("="))
+            commented = commented or key in ("box_lo_m", "box_hi_m", "periodic", "wall")
             if key == "box_lo_m":
                 lo = _parse_header(path, lineno, key, value, 3, float)
             elif key == "box_hi_m":
@@ -370,7 +415,17 @@ def _read_csv(path: Path) -> Packing:
         rows.append(values)
     if header is None:
         raise DataError(f"{path}: no column header {','.join(_CSV_COLUMNS)}")
-    if lo is None or hi is None:
+    meta = read_sidecar(path, FORMAT)
+    if meta is not None:
+        if commented:
+            raise DataError(f"{path}: the box both in '#' lines and in "
+                            f"{sidecar_path(path).name}; keep one")
+        lo, hi, periodic, walls = _sidecar_box(meta, sidecar_path(path))
+    elif lo is None and hi is None:
+        raise DataError(f"{path}: no box: expected its sidecar {sidecar_path(path).name} "
+                        "(written with the CSV) or '# box_lo_m = x, y, z' and "
+                        "'# box_hi_m = ...' lines above the header")
+    elif lo is None or hi is None:
         raise DataError(f"{path}: header lines '# box_lo_m = x, y, z' and '# box_hi_m = ...' "
                         "are required")
     data = np.array(rows, dtype=float).reshape(-1, 4)
@@ -445,42 +500,38 @@ def read_packing(path) -> Packing:
 def write_packing(path, packing: Packing) -> Path:
     """Write ``packing`` to ``path`` (``.csv`` or ``.npz``) atomically; return the path.
 
-    The CSV holds centres, radii, ids, box and walls (17 significant digits); contact pairs
-    are kept only in ``.npz``.
+    The CSV holds centres, radii and ids (17 significant digits), its sidecar
+    ``NAME.csv.json`` the box and walls (module docstring); contact pairs are kept only in
+    ``.npz``.
     """
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".csv", ".npz"):
         raise DataError(f"{path}: unknown packing format (expected .csv or .npz)")
-    walls = np.array([tuple(w) for w in packing.walls], dtype=float).reshape(-1, 3)
-    with atomic_path(path) as tmp:
-        if suffix == ".npz":
-            arrays = {"format": np.array(FORMAT), "centres": packing.centres,
-                      "radii": packing.radii, "box_lo": packing.lo, "box_hi": packing.hi,
-                      "periodic": packing.periodic, "walls": walls}
+    if suffix == ".csv":
+        columns = list(_CSV_COLUMNS) + (["id"] if packing.ids is not None else [])
+        fmt = ",".join(["%.17g"] * 3)
+        lines = [",".join(columns)]
+        for k in range(packing.n):
+            row = fmt % tuple(packing.centres[k]) + f",{packing.radii[k]:.17g}"
             if packing.ids is not None:
-                arrays["ids"] = packing.ids
-            if packing.contact_pairs is not None:
-                arrays["contact_pairs"] = packing.contact_pairs
-            with tmp.open("wb") as handle:
-                np.savez(handle, **arrays)
-        else:
-            fmt = ",".join(["%.17g"] * 3)
-            lines = ["# granheat packing (SI units)",
-                     "# box_lo_m = " + ", ".join(f"{v:.17g}" for v in packing.lo),
-                     "# box_hi_m = " + ", ".join(f"{v:.17g}" for v in packing.hi),
-                     "# periodic = " + ", ".join("true" if p else "false"
-                                                 for p in packing.periodic)]
-            lines += [f"# wall = {w.axis}, {w.position:.17g}, {w.normal:+d}"
-                      for w in packing.walls]
-            columns = list(_CSV_COLUMNS) + (["id"] if packing.ids is not None else [])
-            lines.append(",".join(columns))
-            for k in range(packing.n):
-                row = fmt % tuple(packing.centres[k]) + f",{packing.radii[k]:.17g}"
-                if packing.ids is not None:
-                    row += f",{int(packing.ids[k])}"
-                lines.append(row)
-            tmp.write_text("\n".join(lines) + "\n")
+                row += f",{int(packing.ids[k])}"
+            lines.append(row)
+        meta = {"units": "SI", "box_lo_m": packing.lo.tolist(),
+                "box_hi_m": packing.hi.tolist(), "periodic": packing.periodic.tolist(),
+                "walls": [{"axis": w.axis, "position_m": w.position, "normal": w.normal}
+                          for w in packing.walls]}
+        return write_csv(path, "\n".join(lines) + "\n", FORMAT, meta)
+    walls = np.array([tuple(w) for w in packing.walls], dtype=float).reshape(-1, 3)
+    arrays = {"format": np.array(FORMAT), "centres": packing.centres,
+              "radii": packing.radii, "box_lo": packing.lo, "box_hi": packing.hi,
+              "periodic": packing.periodic, "walls": walls}
+    if packing.ids is not None:
+        arrays["ids"] = packing.ids
+    if packing.contact_pairs is not None:
+        arrays["contact_pairs"] = packing.contact_pairs
+    with atomic_path(path) as tmp, tmp.open("wb") as handle:
+        np.savez(handle, **arrays)
     return path
 
 

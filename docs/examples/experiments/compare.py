@@ -33,7 +33,7 @@ QUANTITIES = (("U", "U_m_s", 1e3, "mm/s"),
 
 def rows_of(path):
     with open(path, newline="") as f:
-        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+        return list(csv.DictReader(f))
 
 
 def value(row, column):

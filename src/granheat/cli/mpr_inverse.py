@@ -107,8 +107,8 @@ def fit_command(
     """Fit case parameters (default k_eff and D_air) to a measured sweep."""
     from granheat.mpr.case import read_case
     from granheat.mpr.fit import fit_sweep
-    from granheat.mpr.sweep_data import read_sweep
-    from granheat.outputs import save_figure
+    from granheat.mpr.sweep_data import read_sweep, toml_sidecar_path
+    from granheat.outputs import save_figure, sidecar_path
 
     with transaction(files=[out], figures=[plot]):
         sweep = read_sweep(data, combine="keep" if keep_replicates else "mean",
@@ -126,7 +126,7 @@ def fit_command(
                            options=None if max_nfev is None else
                            {("max_nfev" if method == "least_squares" else "max_iter"): max_nfev})
         result = dataclasses.replace(result, inputs=_hashes(
-            data, case, detector_calibration, str(Path(data).with_suffix(".toml"))))
+            data, case, detector_calibration, toml_sidecar_path(data), sidecar_path(data)))
         typer.echo(result.fit_report())
         if out:
             result.to_json(out)

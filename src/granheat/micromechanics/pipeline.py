@@ -43,7 +43,7 @@ from granheat.micromechanics.wall_frame import (
     default_flow_axis,
     geometry_from_metadata,
 )
-from granheat.outputs import atomic_path
+from granheat.outputs import write_csv
 
 #: Default distance [D_p] that the profiles keep from spanwise walls (walls on the lateral
 #: axis): the corner particles next to them are not the x-wall's first layer (about 13 % of
@@ -389,9 +389,8 @@ def profiles_table(analyses) -> dict:
     return {k: np.concatenate([t[k] for t in tables]) for k in tables[0]}
 
 
-def _csv_text(columns: dict, header: str) -> str:
+def _csv_text(columns: dict) -> str:
     buf = io.StringIO()
-    buf.write(header)
     writer = csv.writer(buf, lineterminator="\n")
     names = list(columns)
     writer.writerow(names)
@@ -405,27 +404,34 @@ def _csv_text(columns: dict, header: str) -> str:
     return buf.getvalue()
 
 
+def _analysis_metadata(analyses) -> dict:
+    """The sidecar metadata of the profile and summary CSVs: units, the contact criterion
+    and the D_yy reading (of the first run; the runs of one call share their options)."""
+    p = analyses[0].profiles
+    return {"units": "SI", "docs": "docs/micromechanics.md",
+            "contacts": p.contacts.describe() if p.contacts else "off",
+            "D_yy": {"model": "Savage & Dai (1993)", "temperature": p.temperature,
+                     "restitution": p.restitution}}
+
+
 def write_profiles_csv(path, analyses) -> Path:
-    """Write the tidy table of ``analyses`` to ``path`` atomically (empty cell = no value)."""
+    """Write the tidy table of ``analyses`` to ``path`` (empty cell = no value) and its
+    sidecar ``NAME.csv.json`` (:func:`_analysis_metadata` and each column's unit),
+    atomically."""
     table = profiles_table(analyses)
-    a = analyses[0]
-    header = ("# granheat micromechanics profiles (SI units; see docs/micromechanics.md)\n"
-              f"# contacts: {a.profiles.contacts.describe() if a.profiles.contacts else 'off'}\n"
-              f"# D_yy: Savage & Dai (1993) with T = {a.profiles.temperature}, "
-              f"e_p = {a.profiles.restitution:g}\n")
-    with atomic_path(path) as tmp:
-        tmp.write_text(_csv_text(table, header))
-    return Path(path)
+    units = {k: TABLE_COLUMNS[k.removesuffix("_err")] for k in table}
+    return write_csv(path, _csv_text(table), "granheat-micromechanics-profiles",
+                     {**_analysis_metadata(analyses), "columns": units})
 
 
 def write_summary_csv(path, analyses) -> Path:
-    """Write one row of :meth:`RunAnalysis.summary` per run to ``path`` atomically."""
+    """Write one row of :meth:`RunAnalysis.summary` per run to ``path`` and its sidecar
+    ``NAME.csv.json`` (:func:`_analysis_metadata`), atomically."""
     rows = [a.summary() for a in analyses]
     columns = {k: np.array([r[k] for r in rows], dtype=object if k in ("run", "notes") else float)
                for k in rows[0]}
-    with atomic_path(path) as tmp:
-        tmp.write_text(_csv_text(columns, "# granheat micromechanics summary (SI units)\n"))
-    return Path(path)
+    return write_csv(path, _csv_text(columns), "granheat-micromechanics-summary",
+                     _analysis_metadata(analyses))
 
 
 def sample_frame(path, options: AnalysisOptions = AnalysisOptions(), frame: int = -1):

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from granheat.errors import ConfigError, GranheatError
-from granheat.outputs import csv_text, save_figure, write_text
+from granheat.outputs import csv_text, save_figure, sidecar_path, write_text
 from granheat.tomlconfig import Table, load_toml
 
 #: the most worker processes a campaign may ask for (manifest or --workers)
@@ -173,7 +173,9 @@ def dataset_case(entry: DatasetEntry, campaign_case: Path | None):
     missing = [k for k in ("material", "temperature", "velocity") if getattr(entry, k) is None]
     if missing:
         raise ConfigError(f"{entry.file}: no case given and {', '.join(missing)} unknown "
-                          "(needed for the paper's preset)")
+                          "(needed for the paper's preset): give them in the manifest or in "
+                          f"the sweep's metadata ({sidecar_path(entry.file).name}, written "
+                          "with it, or its header block)")
     return paper_case(entry.material, entry.temperature, entry.velocity)
 
 

@@ -12,9 +12,11 @@ A sweep file holds one row per measurement::
 ``frequency_Hz`` and ``amplitude_K`` (|theta_s|, the amplitude of the surface-temperature
 oscillation, as in Fig. 1d of the paper) are required (or their equivalents below);
 ``amplitude_std_K``, ``phase_deg`` and ``phase_std_deg`` are optional. The phase is that of
-the phasor theta_s in the e^{i omega t} convention (a lag is negative). Metadata come from
-the ``#`` header block (TOML, one key per line) or from a sidecar TOML file of the same stem
-(``DATA.toml`` beside ``DATA.csv``), not both. Rows at one frequency are replicates (Fig.
+the phasor theta_s in the e^{i omega t} convention (a lag is negative). A sweep written by
+hand gives its metadata in the ``#`` header block (TOML, one key per line) or in a TOML file
+of the same stem (``DATA.toml`` beside ``DATA.csv``); :func:`write_sweep` writes plain CSV
+and the metadata in the JSON sidecar ``DATA.csv.json`` (:func:`granheat.outputs.write_csv`).
+A sweep has at most one of the three. Rows at one frequency are replicates (Fig.
 1d's error bars are their standard deviations); :func:`read_sweep` combines them into their
 mean and the standard error of the mean, or keeps them, by option. Inside, phases are in
 radians and everything is SI.
@@ -38,14 +40,16 @@ import numpy as np
 
 from granheat.bounds import BY_UNIT, PHASE, TEMPERATURE_AMPLITUDE, TEMPERATURE_STD
 from granheat.errors import ConfigError, DataError
-from granheat.inputs import read_text
-from granheat.outputs import write_text
+from granheat.inputs import read_sidecar, read_text
+from granheat.outputs import sidecar_path, write_csv
 from granheat.tomlconfig import Table
 from granheat.units import exact_factor, to_si
 
 REQUIRED = ("frequency_Hz", "amplitude_K")
 OPTIONAL = ("amplitude_std_K", "phase_deg", "phase_std_deg")
 COMBINE = ("mean", "keep")
+#: the ``format`` of the metadata sidecar :func:`write_sweep` writes
+SIDECAR_FORMAT = "granheat-sweep"
 
 
 @dataclass(frozen=True)
@@ -435,6 +439,40 @@ def _csv_columns(path: Path, lines: list[tuple[int, str]]) -> tuple[list[Column]
     return columns, vendor
 
 
+def toml_sidecar_path(path) -> Path:
+    """The TOML metadata file a user may write beside sweep ``path``: ``DATA.toml``."""
+    return Path(path).with_suffix(".toml")
+
+
+def _read_metadata(path: Path, header_text: str) -> tuple[dict, str]:
+    """(metadata, where they come from) of sweep ``path``: granheat's JSON sidecar
+    ``DATA.csv.json``, or what a user writes, the ``#`` header block ``header_text`` or
+    ``DATA.toml`` (all TOML); at most one of the three ({} and the file without any)."""
+    found = {}
+    try:
+        block = tomllib.loads(header_text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DataError(f"{path}: header block is not valid TOML ({exc})") from exc
+    if block:  # not only comments
+        found[f"{path} (header)"] = block
+    toml = toml_sidecar_path(path)
+    if toml.exists():
+        try:
+            found[str(toml)] = tomllib.loads(read_text(toml))
+        except tomllib.TOMLDecodeError as exc:
+            raise DataError(f"{toml}: not valid TOML ({exc})") from exc
+    sidecar = read_sidecar(path, SIDECAR_FORMAT)
+    if sidecar is not None:
+        found[str(sidecar_path(path))] = sidecar
+    if len(found) > 1:
+        places = [k.replace(f"{path} (header)", "the header block") for k in found]
+        raise DataError(f"{path}: metadata both in {' and in '.join(places)}; keep one")
+    if not found:
+        return {}, str(path)
+    ((where, metadata),) = found.items()
+    return metadata, where
+
+
 def read_sweep(path, *, combine: str = "mean", columns=None,
                detector_calibration=None) -> SweepData:
     """Read a sweep file (see the module docstring and docs/mpr-inverse.md for the formats):
@@ -458,23 +496,7 @@ def read_sweep(path, *, combine: str = "mean", columns=None,
     suffix = path.suffix.lower()
     binary = suffix in (".tdms", ".h5", ".hdf5")
     header_text, lines = ("", []) if binary else _split_header(read_text(path))
-    sidecar = path.with_suffix(".toml")
-    meta_dict = {}
-    if header_text:
-        try:
-            meta_dict = tomllib.loads(header_text)
-        except tomllib.TOMLDecodeError as exc:
-            raise DataError(f"{path}: header block is not valid TOML ({exc})") from exc
-    where = f"{path} (header)"
-    if sidecar.exists():
-        if meta_dict:
-            raise DataError(f"{path}: metadata both in the header block and in {sidecar}; "
-                            "keep one")
-        try:
-            meta_dict = tomllib.loads(read_text(sidecar))
-        except tomllib.TOMLDecodeError as exc:
-            raise DataError(f"{sidecar}: not valid TOML ({exc})") from exc
-        where = str(sidecar)
+    meta_dict, where = _read_metadata(path, header_text)
     mapping = parse_columns(meta_dict.pop("columns", None), f"{where}: columns")
     mapping.update(parse_columns(columns, "--columns"))
     metadata = _metadata(meta_dict, where)
@@ -564,19 +586,11 @@ def combine_replicates(data: SweepData) -> SweepData:
 
 # --------------------------------------------------------------------------- writing
 
-def _toml_value(value) -> str:
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    return repr(value)
-
-
 def sweep_to_csv(data: SweepData, *, volts: bool = False) -> str:
-    """The sweep as CSV text with its metadata in a ``#`` header block (SI: K, m/s);
+    """The sweep as plain CSV text (its metadata go into the sidecar, :func:`write_sweep`);
     ``volts=True`` labels the amplitudes as detector readings (``amplitude (V)``, V rms),
     which :func:`read_sweep` converts with a detector calibration."""
-    lines = [f"# {k} = {_toml_value(v)}" for k, v in data.metadata.as_dict().items()]
-    cols = ["amplitude (V)" if volts else "amplitude_K"]
-    cols.insert(0, "frequency_Hz")
+    cols = ["frequency_Hz", "amplitude (V)" if volts else "amplitude_K"]
     values = [data.frequency, data.amplitude]
     if data.amplitude_std is not None:
         cols.append("amplitude std (V)" if volts else "amplitude_std_K")
@@ -587,12 +601,14 @@ def sweep_to_csv(data: SweepData, *, volts: bool = False) -> str:
         if data.phase_std is not None:
             cols.append("phase_std_deg")
             values.append(np.rad2deg(data.phase_std))
-    lines.append(",".join(cols))
+    lines = [",".join(cols)]
     for row in zip(*values, strict=True):
         lines.append(",".join(f"{v:.10g}" for v in row))
     return "\n".join(lines) + "\n"
 
 
 def write_sweep(path, data: SweepData, *, volts: bool = False) -> Path:
-    """Write a sweep CSV atomically (``volts``: see :func:`sweep_to_csv`)."""
-    return write_text(path, sweep_to_csv(data, volts=volts))
+    """Write a sweep CSV (``volts``: see :func:`sweep_to_csv`) and its metadata (SI: K, m/s)
+    in the sidecar ``NAME.csv.json``, atomically."""
+    return write_csv(path, sweep_to_csv(data, volts=volts), SIDECAR_FORMAT,
+                     data.metadata.as_dict())

@@ -47,9 +47,9 @@ class Claim:
 
 
 def read_csv(path) -> list[dict]:
-    """Rows of a CSV file as dicts of strings; ``#`` comment lines (headers) are skipped."""
+    """Rows of a CSV file as dicts of strings."""
     with Path(path).open(newline="") as handle:
-        return list(csv.DictReader(line for line in handle if not line.startswith("#")))
+        return list(csv.DictReader(handle))
 
 
 def _f(value) -> float:
