@@ -14,7 +14,7 @@ from granheat.errors import ConfigError
 from granheat.materials import MATERIALS_ENV, material, read_material
 from granheat.mpr.forward import surface_temperature_phasor
 from granheat.mpr.presets import paper_case
-from granheat.mpr.sweep_data import SweepMetadata, sweep_from_phasor, write_sweep
+from granheat.mpr.sweep_data import SweepMetadata, read_sweep, sweep_from_phasor, write_sweep
 from granheat.study.claims import read_csv
 from granheat.study.config import read_study
 from granheat.study.runner import StudyRun, fingerprint
@@ -214,7 +214,8 @@ def test_own_particles_without_sweeps_get_synthetic_ones_at_their_expected_value
                     .replace("[dem]", EXPECTED + "\n[dem]"))
     run = StudyRun(read_study(path), tmp_path / "out", progress=False)
     step_mpr(run)
-    notes = (run.folder / "mpr" / "sweeps" / "my-beads_300C_10mm_s_r1.csv").read_text()
+    notes = read_sweep(run.folder / "mpr" / "sweeps" / "my-beads_300C_10mm_s_r1.csv"
+                       ).metadata.notes  # in the sweep's sidecar
     assert "SYNTHETIC: forward model with the study's expected k_eff = 0.2427" in notes
     fits = {(round(float(r["temperature_K"])), r["velocity_m_s"], r["parameter"]):
             float(r["mean"]) for r in read_csv(run.folder / "mpr" / "summary.csv")}
