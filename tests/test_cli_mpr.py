@@ -127,8 +127,10 @@ def test_case_command_names_the_gas_so_an_edited_temperature_is_followed(tmp_pat
     """The written case names air and the materials at the temperature instead of giving
     their properties: moving the air gap from 450 to 300 degC in the file changes its
     conductivity from CoolProp's 0.0530 W/m/K at 450 degC to its 0.0444 W/m/K at 300 degC
-    (compared with PropsSI itself), and the coating's to the material table's."""
+    (compared with PropsSI itself), and the coating's and the bed's to the material
+    tables'."""
     import tomllib
+    from dataclasses import replace
 
     from CoolProp.CoolProp import PropsSI
 
@@ -142,6 +144,8 @@ def test_case_command_names_the_gas_so_an_edited_temperature_is_followed(tmp_pat
     assert layers["coating"]["material"] == "pyromark-2500"
     assert not any(k in x for x in layers.values()
                    for k in ("conductivity", "density", "specific_heat"))
+    bed = tomllib.loads(out)["bed"]
+    assert bed["material"] == "cp-40-100" and "specific_heat" not in bed
     path = tmp_path / "c.toml"
     path.write_text(out.replace("temperature = 723.15", "temperature = 573.15"))
     case = read_case(path)
@@ -153,20 +157,27 @@ def test_case_command_names_the_gas_so_an_edited_temperature_is_followed(tmp_pat
                                         rel=1e-12)
     assert case.layer("coating").conductivity == material("pyromark-2500").value(
         "conductivity", 573.15)
-    assert case.layers == paper_case("cp-40-100", 573.15).layers
+    assert case.bed.specific_heat == material("cp-40-100").value("specific_heat", 573.15)
+    # every temperature edited: the case at 300 degC, but for k_eff, the bed's own number
+    at_300 = paper_case("cp-40-100", 573.15)
+    assert case == replace(at_300, bed=replace(at_300.bed, conductivity=case.bed.conductivity))
 
 
 def test_a_changed_property_is_written_beside_its_gas(tmp_path):
     """A property that is not the gas's at its temperature (a fitted conductivity) is
     written as the layer's own, so the case read back keeps it; the record of
     :func:`case_to_dict` keeps every value."""
+    from dataclasses import replace
+
     from granheat.mpr.case import case_to_dict
 
     case = paper_case("hsp-40-70", 573.15).with_layer("air_gap", conductivity=0.05)
+    case = replace(case, bed=replace(case.bed, specific_heat=1234.0))
     path = tmp_path / "case.toml"
     path.write_text(case_to_toml(case))
     assert read_case(path) == case
     assert "conductivity = 0.05" in path.read_text()
+    assert "specific_heat = 1234.0" in path.read_text()
     gap = case_to_dict(case)["layers"][2]
     assert gap["gas"] == "air" and gap["density"] == case.layer("air_gap").density
 

@@ -40,6 +40,10 @@ class _ThermalBody:
 
 
 LAYER_PROPERTIES = {"conductivity": "W/m/K", "density": "kg/m3", "specific_heat": "J/kg/K"}
+#: the bed's fields a material gives, {field: (material property, unit)}; k_eff is the bed's
+#: own (the quantity MPR measures)
+BED_PROPERTIES = {"density": ("bed_density", "kg/m3"),
+                  "specific_heat": ("specific_heat", "J/kg/K")}
 
 
 @dataclass(frozen=True)
@@ -64,8 +68,9 @@ class PropertySource:
             raise ConfigError("property source: the gas is 'air', at a pressure")
 
     def value(self, prop: str) -> float | None:
-        """Property ``prop`` (a key of :data:`LAYER_PROPERTIES`) in SI, or None where the
-        material has no such property (the case then gives it)."""
+        """Property ``prop`` (a key of :data:`LAYER_PROPERTIES`, or ``bed_density`` of a
+        material) in SI, or None where the material has no such property (the case then
+        gives it)."""
         if self.kind == "gas":
             from granheat.materials import air
 
@@ -108,7 +113,9 @@ class Layer(_ThermalBody):
 class Bed(_ThermalBody):
     """The particle bed as a continuum (Eq. S5): k_eff [W/m/K], bed density [kg/m3],
     specific heat [J/kg/K], depth [m] (channel depth), plug-flow velocity U [m/s] along x,
-    and the condition at its back face."""
+    and the condition at its back face. ``properties_from`` names the particle material at
+    a temperature that the density and specific heat were taken from
+    (:data:`BED_PROPERTIES`; None: given as numbers)."""
 
     conductivity: float
     density: float
@@ -116,6 +123,11 @@ class Bed(_ThermalBody):
     depth: float
     velocity: float = 0.0
     back: str = "adiabatic"
+    properties_from: PropertySource | None = None
+
+    def __post_init__(self):
+        if self.properties_from is not None and self.properties_from.kind != "material":
+            raise ConfigError("bed: its properties come from a material, not a gas")
 
 
 @dataclass(frozen=True)
@@ -286,13 +298,22 @@ def case_from_table(top: Table) -> Case:
         depth = b.quantity("depth", "m", math.inf, positive=True)
     else:
         depth = b.quantity("depth", "m", positive=True)
+    particles = None
+    if b.has("material"):
+        particles = PropertySource("material", b.string("material"),
+                                   b.quantity("temperature", "K", positive=True),
+                                   extrapolate=b.boolean("extrapolate", False))
+    values = {}
+    for name, (prop, unit) in BED_PROPERTIES.items():
+        derived = None if particles is None or b.has(name) else particles.value(prop)
+        values[name] = b.quantity(name, unit, positive=True) if derived is None else derived
     bed = Bed(
         conductivity=b.quantity("conductivity", "W/m/K", positive=True),
-        density=b.quantity("density", "kg/m3", positive=True),
-        specific_heat=b.quantity("specific_heat", "J/kg/K", positive=True),
         depth=depth,
         velocity=b.quantity("velocity", "m/s", 0.0),
         back=back,
+        properties_from=particles,
+        **values,
     )
     b.finish()
     d = top.table("detector", {})
@@ -350,9 +371,9 @@ def _layer_dict(layer: Layer, keep_derived: bool) -> dict:
 
 
 def case_to_dict(case: Case, *, keep_derived: bool = True) -> dict:
-    """The case as a TOML-ready dict in SI, inverse of :func:`case_from_table`. A layer whose
-    properties come from a gas or material (:class:`PropertySource`) names it and its
-    temperature; ``keep_derived`` writes the property values too (a record of the numbers
+    """The case as a TOML-ready dict in SI, inverse of :func:`case_from_table`. A layer or
+    bed whose properties come from a gas or material (:class:`PropertySource`) names it and
+    its temperature; ``keep_derived`` writes the property values too (a record of the numbers
     used, as ``result.json`` holds: the reader takes them as given), without it only the
     values that differ from the source's (so that editing the temperature changes them)."""
     src = {"heat_flux": case.source.heat_flux, "shape": case.source.shape}
@@ -360,9 +381,15 @@ def case_to_dict(case: Case, *, keep_derived: bool = True) -> dict:
         src["beam_width"] = case.source.beam_width
     if case.source.beam_length is not None:
         src["beam_length"] = case.source.beam_length
-    bed = {"conductivity": case.bed.conductivity, "density": case.bed.density,
-           "specific_heat": case.bed.specific_heat, "velocity": case.bed.velocity,
-           "back": case.bed.back}
+    bed = {"conductivity": case.bed.conductivity}
+    source = case.bed.properties_from
+    if source is not None:
+        bed.update(source.to_dict())
+    for name, (prop, _) in BED_PROPERTIES.items():
+        value = getattr(case.bed, name)
+        if keep_derived or source is None or source.value(prop) != value:
+            bed[name] = value
+    bed.update(velocity=case.bed.velocity, back=case.bed.back)
     if math.isfinite(case.bed.depth):
         bed["depth"] = case.bed.depth
     return {
@@ -380,8 +407,8 @@ def case_to_dict(case: Case, *, keep_derived: bool = True) -> dict:
 
 def case_to_toml(case: Case, header: str = "") -> str:
     """TOML text of a case to edit, with a comment header and the units of each key: a layer
-    of a named gas or material gets its name and temperature, and its properties only where
-    they differ from what the reader derives from those (:func:`case_to_dict` without
+    or bed of a named gas or material gets its name and temperature, and its properties only
+    where they differ from what the reader derives from those (:func:`case_to_dict` without
     ``keep_derived``)."""
     import tomli_w
 
@@ -390,7 +417,7 @@ def case_to_toml(case: Case, header: str = "") -> str:
              "# specific_heat J/kg/K, velocity m/s, temperature K, convection W/m2/K, "
              "frequencies Hz.\n# Strings with units are accepted too: \"10 um\", \"300 degC\".\n"
              "# [uncertainty]: standard uncertainties of inputs (SI or \"2%\"), read by "
-             "the fit's budget.\n# A layer that names a gas or material takes its properties at "
-             "its temperature;\n# to move the case to another temperature, change each of "
-             "them, [surface] and [bed].\n")
+             "the fit's budget.\n# A layer or bed that names a gas or material takes its "
+             "properties at its temperature;\n# to move the case to another temperature, "
+             "change each of them, [surface]'s and k_eff.\n")
     return comment + units + tomli_w.dumps(case_to_dict(case, keep_derived=False))

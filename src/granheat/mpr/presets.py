@@ -75,8 +75,6 @@ def paper_case(particles: str = "hsp-40-70", temperature: float = 573.15,
         d_air = START_D_AIR if d_air is None else d_air
     if not (math.isfinite(temperature) and temperature > 0):
         raise ConfigError(f"temperature must be positive in K, got {temperature!r}")
-    coat = material("pyromark-2500")
-    steel = material("stainless-316")
     bed_mat = material(particles)
 
     def prop(mat, name):
@@ -88,9 +86,9 @@ def paper_case(particles: str = "hsp-40-70", temperature: float = 573.15,
 
     layers = (
         layer("coating", r["coating_thickness"],
-              PropertySource("material", coat.name, temperature, extrapolate=extrapolate)),
+              PropertySource("material", "pyromark-2500", temperature, extrapolate=extrapolate)),
         layer("sheet", r["sheet_thickness"],
-              PropertySource("material", steel.name, temperature, extrapolate=extrapolate)),
+              PropertySource("material", "stainless-316", temperature, extrapolate=extrapolate)),
         layer("air_gap", d_air if d_air is not None else reported_d_air(particles, velocity),
               PropertySource("gas", "air", temperature, pressure=air.ATMOSPHERE)),
     )
@@ -102,6 +100,8 @@ def paper_case(particles: str = "hsp-40-70", temperature: float = 573.15,
         depth=r["channel_depth"],
         velocity=velocity,
         back="adiabatic",
+        properties_from=PropertySource("material", particles, temperature,
+                                       extrapolate=extrapolate),
     )
     case = Case(
         source=Source(heat_flux=r["laser_heat_flux"], beam_width=r["laser_beam_width"]),
