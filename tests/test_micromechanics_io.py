@@ -176,11 +176,15 @@ def test_cli_analyze_two_runs_with_plots(tmp_path, capsys):
     header = out.read_text().splitlines()[0]
     assert {"run", "y_m", "y_Dp", "solid_fraction", "solid_fraction_err", "D_yy",
             "D_yy_err", "P_center_err", "coordination_err", "E_rot_err"} <= set(header.split(","))
-    assert (tmp_path / "profiles_summary.csv").read_text().startswith("run,U_m_s,")
+    summary = tmp_path / "profiles_summary.csv"
+    with summary.open(newline="") as handle:
+        runs = list(csv.DictReader(handle))
+    assert len(runs) == 2 and list(runs[0])[:2] == ["run", "U_m_s"]
+    pandas = pytest.importorskip("pandas")
+    assert pandas.read_csv(summary)["run"].tolist() == [r["run"] for r in runs]
     contacts = "geometric contact: surface gap <= 1e-12 m"
     assert read_sidecar(out, "granheat-micromechanics-profiles")["contacts"] == contacts
-    assert read_sidecar(tmp_path / "profiles_summary.csv",
-                        "granheat-micromechanics-summary")["contacts"] == contacts
+    assert read_sidecar(summary, "granheat-micromechanics-summary")["contacts"] == contacts
     figs = sorted(q.name for q in (tmp_path / "figs").iterdir())
     assert len(figs) == 8 and "fig3d_solid_fraction.png" in figs
     assert "L_D =" in capsys.readouterr().out
