@@ -474,3 +474,74 @@ def test_the_wheels_mpirun_comes_before_another_on_path(tmp_path, monkeypatch):
         assert mpirun_path() == wheel
     else:
         assert mpirun_path() == other
+
+
+# the paper's cross-section scaled down, flow-periodic: its axial stress held at 30 Pa
+# (the Janssen estimate of this channel is 83 Pa; at 30 Pa its walls carry about the weight)
+PERIODIC_CHANNEL = {"kind": "channel", "seed": 2,
+                    "geometry": {"width_dp": 6, "depth_dp": 5, "height_dp": 20},
+                    "stiffness": {"modulus_factor": 1e-5},
+                    "flow": {"velocity": "20 mm/s", "driving": "body-force",
+                             "axial_stress": "30 Pa"},
+                    "sampling": {"block_time": 0.03, "window": 4, "max_transient_time": 1.0,
+                                 "frames": 6, "interval": 0.01, "checkpoint_frames": 3}}
+
+
+@pytest.fixture(scope="module")
+def periodic_channel(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("dem") / "periodic"
+    return run_recipe(recipe_from_dict(PERIODIC_CHANNEL), folder, progress=False)
+
+
+def test_flow_periodic_channel_is_driven_at_u_without_an_outlet(periodic_channel):
+    """driving = "body-force": the settled bed's measurement section becomes periodic
+    along the flow, no particle is lost or gained, and the servo holds the bed at U: the
+    window's block velocities within 2 % of U (the conveyor's own test allows 5 %; a
+    proportional servo with a time constant of 1e-3 D_p/U leaves an offset of
+    g_eff / K = 20 mm/s x 1e-3 x g_eff / (U^2 / D_p) ~ 0.5 % for g_eff ~ g)."""
+    folder = periodic_channel
+    state = json.loads((folder / "state.json").read_text())
+    lo, hi = state["period"]
+    blocks = [b["velocity"] for b in state["blocks"][-4:]]
+    assert np.mean(blocks) == pytest.approx(0.02, rel=0.02)
+    assert np.mean([f[1] for f in state["frame_velocity"]]) == pytest.approx(0.02, rel=0.02)
+    meta = read_metadata(folder / "frames.h5")
+    assert meta["driving"] == "body-force" and meta["floor"] is None
+    frames = _frames(folder)
+    first = frames[0]
+    for f in frames:
+        assert list(f.periodic) == [False, True, True]  # spanwise and flow axes
+        assert f.box[:, 2] == pytest.approx([lo, hi], rel=0.02)  # the barostat moves it
+        assert np.array_equal(f.ids, first.ids) and f.n == state["particles"]
+        # wrapped into the period (LAMMPS wraps only when it re-neighbours)
+        assert np.all((f.positions[:, 2] >= f.box[0, 2])
+                      & (f.positions[:, 2] < f.box[1, 2]))
+    # the bed travels more than the period's length in the frames only through the seam:
+    # every particle's minimum-image displacement between frames is its velocity's
+    a, b = frames[-2], frames[-1]
+    period = b.box[1, 2] - b.box[0, 2]
+    dz = b.positions[:, 2] - a.positions[:, 2]
+    dz -= period * np.round(dz / period)
+    mean_v = 0.5 * (a.velocities[:, 2] + b.velocities[:, 2])
+    assert np.mean(dz) / (b.time - a.time) == pytest.approx(np.mean(mean_v), rel=0.05)
+    from granheat.micromechanics.pipeline import AnalysisOptions, analyze_run
+
+    result = analyze_run(folder, AnalysisOptions(msd_max_lag=0, contacts=None))
+    assert result.velocity == pytest.approx(0.02, rel=0.02)
+
+
+def test_interrupted_periodic_channel_resumes_on_the_same_trajectory(periodic_channel,
+                                                                     tmp_path):
+    """The drive's integral part and the barostat's box are in state.json and the restart
+    file, so a flow-periodic run stopped while sampling and resumed gives the
+    uninterrupted frames to the last bit (one rank)."""
+    folder = prepare_run(recipe_from_dict(PERIODIC_CHANNEL), tmp_path / "periodic")
+    with pytest.raises(KeyboardInterrupt):
+        DemRun(folder, progress=False, stop_after_frames=2).run()
+    resume_run(folder, progress=False)
+    a, b = _frames(periodic_channel), _frames(folder)
+    assert [f.step for f in b] == [f.step for f in a]
+    for fa, fb in zip(a, b, strict=True):
+        assert np.array_equal(fa.positions, fb.positions)
+        assert np.array_equal(fa.velocities, fb.velocities)
+        assert np.array_equal(fa.box, fb.box)

@@ -121,8 +121,10 @@ class Flow:
     surface is made periodic along the flow (the rest deleted, with the floor and the
     feed) and driven by a uniform body force servo-controlled to ``velocity``
     (:func:`granheat.dem.deck.periodic_commands`, :func:`granheat.dem.deck.drive_commands`),
-    its axial stress held at ``axial_stress`` [Pa] (default: the plan's Janssen estimate)
-    by a barostat on the period (:func:`granheat.dem.deck.barostat_commands`): a channel
+    its axial stress held by a barostat on the period
+    (:func:`granheat.dem.deck.barostat_commands`) at ``axial_stress`` [Pa], or, without
+    it, servo-controlled from the plan's Janssen estimate until the walls' friction carries
+    the bed's weight (:func:`granheat.dem.deck.stress_update`): a channel
     without an outlet, to tell the outlet's kinematics from the wall's (docs/reproduce.md,
     experiment E4). ``stop`` needs the conveyor."""
 

@@ -171,8 +171,9 @@ class DemRun:
 
     @property
     def _axial_stress(self) -> float:
-        """The axial stress [Pa] a flow-periodic channel is held at: ``flow.axial_stress``,
-        else the plan's Janssen estimate of the bed's stress."""
+        """The axial stress [Pa] a flow-periodic channel starts at: ``flow.axial_stress``
+        (then held there), else the plan's Janssen estimate of the bed's stress (then
+        servo-controlled until the walls carry the weight)."""
         return self.recipe.flow.axial_stress or self.plan.bed_pressure
 
     @property
@@ -236,9 +237,13 @@ class DemRun:
         return {"axis": 2, "limits": [bottom, top]}
 
     def _section(self, g):
-        """Mask of particles in the measurement section and its height [m]."""
+        """Mask of particles in the measurement section and its height [m] (every
+        particle of a flow-periodic channel, whose positions LAMMPS wraps only when it
+        re-neighbours)."""
         z = g["x"][:, 2]
         bottom, top = self._section_limits()
+        if self._period:
+            return np.ones(len(z), bool), top - bottom
         return (z > bottom) & (z < top), max(top - bottom, self.plan.diameter)
 
     def _transit(self, start, end, steps: int) -> float:
@@ -309,9 +314,13 @@ class DemRun:
             if len(overlap) and overlap.max() > MAX_OVERLAP * self.plan.diameter:
                 raise EngineError(f"step {self.session.step}: overlap {overlap.max():.3g} m "
                                   f"exceeds {MAX_OVERLAP} D_p; the contacts blew up")
+        positions = g["x"]
+        if self._period:  # LAMMPS wraps only when it re-neighbours: into the period here,
+            positions = positions.copy()  # so that the whole bed is the section
+            positions[:, 2] = bottom + np.mod(positions[:, 2] - bottom, top - bottom)
         return Frame(time=self.session.step * self.dt, step=self.session.step,
                      ids=g["id"].astype(np.int64), types=g["type"].astype(np.int32),
-                     positions=g["x"], velocities=g["v"], radii=g["radius"], box=box,
+                     positions=positions, velocities=g["v"], radii=g["radius"], box=box,
                      periodic=periodic, angular_velocities=g["omega"], **extra)
 
     # ---- checkpoints ---------------------------------------------------------------------
@@ -514,6 +523,8 @@ class DemRun:
             base = deck.drive_update(self.state["drive_base"], k, target_u, u)
             self.state["drive_base"] = base
             self.session.command(deck.drive_command(base))
+            if self.recipe.flow.axial_stress is not None:  # held where the recipe says
+                return
             target = deck.stress_update(self.state["stress_target"], carried,
                                         moving=u > 0.5 * target_u)
             if target != self.state["stress_target"]:
@@ -640,12 +651,13 @@ class DemRun:
                                   f"vs target {r.flow.velocity * 1e3:.2f} mm/s")
 
     def _weight_carried(self, blocks) -> bool:
-        """True unless the channel is flow-periodic and the acceleration the walls'
-        friction carried over the ``blocks`` (:func:`~granheat.dem.deck.carried`) is not
-        yet steady at g by the velocity's test (:func:`steady`: the window mean within
-        ``sampling.tolerance`` of g, its halves not drifting apart): the axial stress
-        servo (:func:`~granheat.dem.deck.stress_update`) has not converged."""
-        if not self._period:
+        """True unless the channel is flow-periodic without a set ``flow.axial_stress``
+        and the acceleration the walls' friction carried over the ``blocks``
+        (:func:`~granheat.dem.deck.carried`) is not yet steady at g by the velocity's
+        test (:func:`steady`: the window mean within ``sampling.tolerance`` of g, its
+        halves not drifting apart): the axial stress servo
+        (:func:`~granheat.dem.deck.stress_update`) has not converged."""
+        if not self._period or self.recipe.flow.axial_stress is not None:
             return True
         return steady([{"velocity": b["carried"]} for b in blocks], deck.contact.GRAVITY,
                       self.recipe.sampling.tolerance, None)
