@@ -132,14 +132,14 @@ class Bed:
             raise ConfigError(f"bed.velocity_reduction: expected a fraction in [0, 1), got "
                               f"{self.velocity_reduction!r}")
 
-    def k(self, temperature, velocity: float = 0.0) -> np.ndarray:
+    def k(self, temperature, velocity: float = 0.0) -> float | np.ndarray:
         """k_eff [W/m/K] at ``temperature`` [K] for bed speed ``velocity`` [m/s]."""
         factor = 1.0 - self.velocity_reduction * min(abs(velocity), 0.015) / 0.015
-        return factor * _table(self.conductivity, temperature, self.extrapolate)
+        return factor * self.conductivity.at(temperature, extrapolate=self.extrapolate)
 
-    def c(self, temperature) -> np.ndarray:
+    def c(self, temperature) -> float | np.ndarray:
         """Specific heat [J/kg/K] at ``temperature`` [K]."""
-        return _table(self.specific_heat, temperature, self.extrapolate)
+        return self.specific_heat.at(temperature, extrapolate=self.extrapolate)
 
     def enthalpy(self, temperature) -> np.ndarray:
         """Specific enthalpy relative to the first table temperature [J/kg] (exact integral of
@@ -148,7 +148,6 @@ class Bed:
         c = self.specific_heat
         if not c.temperatures:
             return c.values[0] * temps
-        _table(c, temps, self.extrapolate)  # range check
         knots = np.asarray(c.temperatures)
         values = np.asarray(c.values)
         if len(knots) == 1:
@@ -156,28 +155,8 @@ class Bed:
         cumulative = np.concatenate(([0.0], np.cumsum(0.5 * (values[1:] + values[:-1])
                                                       * np.diff(knots))))
         i = np.clip(np.searchsorted(knots, temps) - 1, 0, len(knots) - 2)
-        c_here = _table(c, temps, True)
+        c_here = c.at(temps, extrapolate=self.extrapolate)
         return cumulative[i] + 0.5 * (values[i] + c_here) * (temps - knots[i])
-
-
-def _table(table: PropertyTable, temperature, extrapolate: bool) -> np.ndarray:
-    """Vectorised :meth:`PropertyTable.at`: linear interpolation, linear extension if allowed."""
-    temps = np.asarray(temperature, dtype=float)
-    if not table.temperatures:
-        return np.full(temps.shape, table.values[0])
-    knots = np.asarray(table.temperatures)
-    values = np.asarray(table.values)
-    if len(knots) == 1:
-        return np.full(temps.shape, values[0])
-    lo, hi = knots[0], knots[-1]
-    outside = (temps < lo - 1e-9) | (temps > hi + 1e-9)
-    if np.any(outside) and not extrapolate:
-        bad = float(temps[outside].flat[0])
-        raise ConfigError(f"{table.name}: temperature {bad:.2f} K is outside the table "
-                          f"({lo:.2f}-{hi:.2f} K); set extrapolate = true to extend it linearly")
-    i = np.clip(np.searchsorted(knots, temps) - 1, 0, len(knots) - 2)
-    slope = (values[i + 1] - values[i]) / (knots[i + 1] - knots[i])
-    return values[i] + slope * (temps - knots[i])
 
 
 def material_bed(particles: str = "hsp-40-70", k_eff: PropertyTable | float | None = None,

@@ -34,26 +34,41 @@ class PropertyTable:
     temperatures: tuple[float, ...]
     values: tuple[float, ...]
 
-    def at(self, temperature: float | None = None, *, extrapolate: bool = False) -> float:
-        """Value at ``temperature`` [K], in :attr:`unit`."""
-        if not self.temperatures:
-            return self.values[0]
+    def at(self, temperature=None, *, extrapolate: bool = False) -> float | np.ndarray:
+        """Value at ``temperature`` [K], in :attr:`unit`: a float for a scalar temperature (or
+        none, for a constant), an array of the temperature's shape for an array.
+
+        Linear interpolation between the table points (:func:`numpy.interp`, so a table
+        point gives its own value); beyond the table an error unless ``extrapolate``, which
+        extends the end segments linearly.
+        """
         if temperature is None:
-            raise ConfigError(f"{self.name} depends on temperature: give a temperature")
+            if self.temperatures:
+                raise ConfigError(f"{self.name} depends on temperature: give a temperature")
+            return self.values[0]
+        temps = np.asarray(temperature, dtype=float)
+        if len(self.values) == 1:
+            result = np.full(temps.shape, float(self.values[0]))
+        else:
+            result = self._interpolate(temps, extrapolate)
+        return float(result) if result.ndim == 0 else result
+
+    def _interpolate(self, temps: np.ndarray, extrapolate: bool) -> np.ndarray:
         t = np.asarray(self.temperatures)
         v = np.asarray(self.values)
         lo, hi = t[0], t[-1]
-        if len(t) == 1:
-            return float(v[0])
-        if not (lo <= temperature <= hi):
-            if not extrapolate:
-                raise ConfigError(
-                    f"{self.name}: temperature {temperature:.2f} K is outside the table "
-                    f"({lo:.2f}-{hi:.2f} K); pass extrapolate=True to extend it linearly")
-            i = 0 if temperature < lo else len(t) - 2
-            slope = (v[i + 1] - v[i]) / (t[i + 1] - t[i])
-            return float(v[i] + slope * (temperature - t[i]))
-        return float(np.interp(temperature, t, v))
+        # a tolerance of 1e-9 K: a mean of two temperatures at the table's end may round
+        # just past it
+        too_far = ~((temps >= lo - 1e-9) & (temps <= hi + 1e-9))
+        if np.any(too_far) and not extrapolate:
+            bad = float(temps[too_far].flat[0])
+            raise ConfigError(
+                f"{self.name}: temperature {bad:.2f} K is outside the table "
+                f"({lo:.2f}-{hi:.2f} K); allow extrapolation (extrapolate = true in a "
+                f"config file, extrapolate=True in Python) to extend it linearly")
+        i = np.where(temps < lo, 0, len(t) - 2)
+        extended = v[i] + (v[i + 1] - v[i]) / (t[i + 1] - t[i]) * (temps - t[i])
+        return np.where((temps < lo) | (temps > hi), extended, np.interp(temps, t, v))
 
 
 @dataclass(frozen=True)
