@@ -53,6 +53,7 @@ from granheat.dem.state import read_state
 from granheat.errors import ConfigError
 from granheat.locks import folder_lock
 from granheat.outputs import atomic_path, file_mode, write_text
+from granheat.packing import Packing
 from granheat.trajectory import Frame, count_frames, transit_velocity, write_frames
 
 log = logging.getLogger(__name__)
@@ -68,33 +69,19 @@ MAX_OVERLAP = 0.05  # largest overlap tolerated, in D_p [-]: beyond it the conta
 
 
 def contacts_of(positions, radii, box, periodic):
-    """Touching pairs (overlap > 0) of spheres: ids-free index pairs, overlaps [m] and the
-    unit normals from the first to the second sphere.
+    """Touching pairs (overlap > 0) of spheres: ids-free index pairs (i < j, sorted), overlaps
+    [m] and the unit normals from the first to the second sphere.
 
     ``positions`` (N,3) [m], ``radii`` (N,) [m], ``box`` (2,3) [m], ``periodic`` (3,) bool.
-    Uses :class:`scipy.spatial.cKDTree`; periodic axes are handled by the minimum image.
+    The pairs are those of :meth:`granheat.packing.Packing.neighbour_pairs` with a negative
+    gap (minimum image on periodic axes).
     """
-    from scipy.spatial import cKDTree
-
-    if len(radii) < 2:
-        return np.zeros((0, 2), int), np.zeros(0), np.zeros((0, 3))
-    length = box[1] - box[0]
-    shifted = np.where(periodic, positions - box[0], positions - positions.min(axis=0))
-    if np.any(periodic):
-        size = np.where(periodic, length, np.ptp(shifted, axis=0) * 3 + 10 * radii.max())
-        shifted = np.where(periodic, np.mod(shifted, length), shifted)
-        tree = cKDTree(shifted, boxsize=size)
-    else:
-        tree = cKDTree(shifted)
-    pairs = tree.query_pairs(2.0 * radii.max(), output_type="ndarray")
-    if len(pairs) == 0:
-        return np.zeros((0, 2), int), np.zeros(0), np.zeros((0, 3))
-    d = shifted[pairs[:, 1]] - shifted[pairs[:, 0]]
-    d = np.where(periodic, d - length * np.round(d / length), d)
-    dist = np.linalg.norm(d, axis=1)
-    overlap = radii[pairs[:, 0]] + radii[pairs[:, 1]] - dist
-    keep = overlap > 0
-    return pairs[keep], overlap[keep], d[keep] / dist[keep, None]
+    packing = Packing(positions, radii, box[0], box[1], periodic)
+    pairs, distances, gaps = packing.neighbour_pairs()
+    touching = gaps < 0
+    pairs = pairs[touching]
+    normals = packing.displacement(pairs[:, 0], pairs[:, 1]) / distances[touching, None]
+    return pairs, -gaps[touching], normals
 
 
 def _drift(values) -> tuple[float, float]:
