@@ -3,8 +3,8 @@
     python docs/examples/voxel_check_near_wall.py STUDY/dem/RUN_AT_REST STUDY/dem/RUN_FLOWING
         [--ratio 10] [--resolution 12] [--jump-ratios 10,100] [--inflation 1.03]
 
-See docs/conduction.md ("The jump checked against the resolved voxel solution") and
-docs/reproduce.md (eighth session). Both checks use continuum gas of k_g = 1 W/m/K and
+See docs/conduction.md ("The jump checked against the resolved voxel solution") and the
+claim `network_tracks_voxel` (docs/reproduce.md). Both checks use continuum gas of k_g = 1 W/m/K and
 solid of k_s = ratio k_g, with no radiation, in both solvers, so that they see the same
 physics. The network uses geometric contacts, as the voxel grid sees the undeformed spheres.
 
