@@ -24,7 +24,7 @@ from granheat.micromechanics.lammps_dump import dump_walls
 from granheat.micromechanics.synthetic import lattice_flow
 from granheat.packing import read_packing
 from granheat.testing import fcc
-from granheat.trajectory import write_frames
+from granheat.trajectory import read_metadata, walls_of, write_frames
 
 R = 2.0e-4
 DUMP = """ITEM: TIMESTEP
@@ -286,6 +286,20 @@ def test_profiles_keep_clear_of_spanwise_walls(tmp_path):
     assert one.options.window[0] == (pytest.approx(d), pytest.approx(width - d))
     assert open_trajectory(tmp_path / "w.h5",
                            AnalysisOptions(lateral_clearance=0.0)).options.window is None
+
+
+def test_walls_are_written_and_read_back_as_packing_walls(tmp_path):
+    """A run's walls go into the metadata as dicts and come back as the packing's Wall
+    values; a wall that is not an axis, a position and a normal is a DataError."""
+    p = fcc((4, 4, 3), R, wall_axis=2)
+    frames = lattice_flow(p, 1, dt=1e-3)
+    write_frames(tmp_path / "w.h5", frames, {"walls": [w._asdict() for w in p.walls]})
+    assert walls_of(read_metadata(tmp_path / "w.h5")) == p.walls
+    assert walls_of({}) == ()
+    with pytest.raises(DataError, match=r"walls\[0\]"):
+        walls_of({"walls": [{"axis": 2, "position": 0.0}]})
+    with pytest.raises(DataError, match="normal"):
+        walls_of({"walls": [{"axis": 2, "position": 0.0, "normal": 0}]})
 
 
 def test_diffusion_length_from_the_msd_of_a_random_walk(tmp_path):

@@ -15,7 +15,9 @@ are read. Layout of a run file (``frames.h5``)::
                      contact_force (M,3) [N] (the three contact datasets optional)
 
 ``metadata["walls"]`` lists plane walls as ``{"axis": 0|1|2, "position": float [m],
-"normal": +1|-1}`` (the normal points into the granular material); ``metadata["flow_axis"]``
+"normal": +1|-1}`` (the normal points into the granular material; :func:`walls_of` reads them
+as :class:`granheat.packing.Wall`, which a writer turns into this form with ``_asdict()``);
+``metadata["flow_axis"]``
 and ``metadata["wall_axis"]`` name the flow and wall-normal axes (0, 1, 2 = x, y, z).
 """
 
@@ -27,10 +29,29 @@ import numpy as np
 
 from granheat.errors import DataError
 from granheat.inputs import readable_file
+from granheat.packing import Wall
 
 FORMAT = "granheat-trajectory"
 VERSION = 1
 
+
+
+def walls_of(metadata: dict, source: str = "run") -> tuple[Wall, ...]:
+    """The plane walls of a run's ``metadata["walls"]`` (none if it has no such list) as
+    :class:`granheat.packing.Wall`; ``source`` names the run in errors."""
+    walls = []
+    for k, w in enumerate(metadata.get("walls", ())):
+        try:
+            wall = Wall(int(w["axis"]), float(w["position"]), int(w["normal"]))
+        except (TypeError, ValueError, KeyError) as exc:
+            raise DataError(f"{source}: metadata walls[{k}] {w!r} is not an axis, a position "
+                            "and a normal") from exc
+        if wall.axis not in (0, 1, 2) or wall.normal not in (-1, 1) or not math.isfinite(
+                wall.position):
+            raise DataError(f"{source}: metadata walls[{k}] {w!r}: axis must be 0-2, normal "
+                            "+1 or -1, position finite")
+        walls.append(wall)
+    return tuple(walls)
 
 @dataclass(frozen=True)
 class Frame:

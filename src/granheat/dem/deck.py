@@ -19,6 +19,7 @@ import numpy as np
 from granheat.dem import contact
 from granheat.dem.recipe import Recipe
 from granheat.errors import ConfigError
+from granheat.packing import Wall
 
 PACKING_GUESS = 0.6  # solid fraction of a poured frictional bed [-], for sizing only
 LATTICE_SPACING = 1.1  # fill-lattice spacing in largest diameters [-]
@@ -132,13 +133,11 @@ def plan(recipe: Recipe) -> Plan:
                 particle_mass=p.density * p.mean_volume, bed_pressure=pressure)
 
 
-def walls(recipe: Recipe, pl: Plan) -> list[dict]:
-    """The plane side walls in the trajectory contract's form (normals into the material)."""
-    out = [{"axis": 0, "position": 0.0, "normal": 1},
-           {"axis": 0, "position": pl.width, "normal": -1}]
+def walls(recipe: Recipe, pl: Plan) -> tuple[Wall, ...]:
+    """The plane side walls (normals into the material)."""
+    out = (Wall(0, 0.0, 1), Wall(0, pl.width, -1))
     if recipe.geometry.spanwise == "walls":
-        out += [{"axis": 1, "position": 0.0, "normal": 1},
-                {"axis": 1, "position": pl.depth, "normal": -1}]
+        out += (Wall(1, 0.0, 1), Wall(1, pl.depth, -1))
     return out
 
 

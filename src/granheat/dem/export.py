@@ -20,7 +20,7 @@ import numpy as np
 
 from granheat.micromechanics.lammps_dump import write_dump
 from granheat.outputs import atomic_path, transaction
-from granheat.trajectory import count_frames, read_frames, read_metadata
+from granheat.trajectory import count_frames, read_frames, read_metadata, walls_of
 
 #: Column names of the contacts file (OVITO maps the first two onto the bond topology).
 CONTACT_COLUMNS = ("ParticleIdentifiers.A", "ParticleIdentifiers.B", "Overlap", "Force.X",
@@ -31,7 +31,7 @@ def _wall_axis(trajectory) -> int | None:
     """The wall-normal axis of a run that has walls on it (metadata), else None."""
     meta = read_metadata(trajectory)
     axis = meta.get("wall_axis")
-    walls = [int(w["axis"]) for w in meta.get("walls", [])]
+    walls = {w.axis for w in walls_of(meta, str(trajectory))}
     return int(axis) if axis is not None and int(axis) in walls else None
 
 

@@ -53,7 +53,7 @@ from granheat.dem.state import read_state
 from granheat.errors import ConfigError
 from granheat.locks import folder_lock
 from granheat.outputs import atomic_path, file_mode, write_text
-from granheat.packing import Packing
+from granheat.packing import Packing, Wall
 from granheat.trajectory import Frame, count_frames, transit_velocity, write_frames
 
 log = logging.getLogger(__name__)
@@ -251,8 +251,8 @@ class DemRun:
 
     def _metadata(self) -> dict:
         r, pl = self.recipe, self.plan
-        return {"recipe": recipe_to_data(r), "walls": deck.walls(r, pl),
-                "floor": None if self._period else {"axis": 2, "position": 0.0, "normal": 1},
+        return {"recipe": recipe_to_data(r), "walls": [w._asdict() for w in deck.walls(r, pl)],
+                "floor": None if self._period else Wall(2, 0.0, 1)._asdict(),
                 "driving": r.flow.driving if r.flow else None,
                 "flow_axis": 2, "wall_axis": 0, "gravity": [0.0, 0.0, -9.81],
                 "engine": "LAMMPS", "lammps_version": self.session.version,

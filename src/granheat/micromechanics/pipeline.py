@@ -188,15 +188,15 @@ def _lateral_window(path, meta, geometry: WallGeometry, clearance) -> dict:
     :data:`LATERAL_CLEARANCE_DP`) inside the spanwise walls of a run's metadata, or {}
     without such walls, with a clearance of 0, or where the walls are too close to keep
     any of the cross-section."""
+    from granheat.trajectory import read_frames, walls_of
+
     c = LATERAL_CLEARANCE_DP if clearance is None else float(clearance)
-    side = [w for w in meta.get("walls", []) if int(w["axis"]) == geometry.lateral_axis]
+    side = [w for w in walls_of(meta, str(path)) if w.axis == geometry.lateral_axis]
     if c <= 0 or len(side) != 2:
         return {}
-    from granheat.trajectory import read_frames
-
     first = next(iter(read_frames(path, 0, 1)))
     d = float(np.mean(2 * first.radii))
-    lo, hi = sorted(float(w["position"]) for w in side)
+    lo, hi = sorted(w.position for w in side)
     if hi - lo <= 2 * c * d + d:
         return {}
     return {geometry.lateral_axis: (lo + c * d, hi - c * d)}

@@ -48,8 +48,7 @@ def frame_to_packing(frame, geometry: WallGeometry | None = None,
     """The spheres of ``frame`` as a :class:`Packing` in its box, with the walls of
     ``geometry`` and, if ``contacts`` is given, the contact pairs under that criterion."""
     box = np.asarray(frame.box, float)
-    walls = () if geometry is None else tuple(Wall(geometry.axis, p, n)
-                                              for p, n in geometry.walls)
+    walls = () if geometry is None else geometry.plane_walls
     pairs = None if contacts is None else contact_pairs(frame, contacts)
     return Packing(frame.positions, frame.radii, box[0], box[1], frame.periodic, walls,
                    frame.ids, pairs)
@@ -246,5 +245,4 @@ def wall_to_wall_slab(frame, geometry: WallGeometry, *, size_dp=SLAB_SIZE_DP[:2]
     a = geometry.axis
     (p0, _), (p1, _) = sorted(geometry.walls)
     lo[a], hi[a] = p0, p1
-    walls = tuple(Wall(a, p, n) for p, n in geometry.walls)
-    return _cut(frame, geometry, lo, hi, walls, contacts)
+    return _cut(frame, geometry, lo, hi, geometry.plane_walls, contacts)

@@ -15,6 +15,8 @@ import numpy as np
 
 from granheat.axes import AXES, axis_index
 from granheat.errors import ConfigError, DataError
+from granheat.packing import Wall
+from granheat.trajectory import walls_of
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,11 @@ class WallGeometry:
     def lab_axes(self) -> tuple[int, int, int]:
         """Lab axes of the wall-frame components (x, y, z) = (lateral, normal, flow)."""
         return (self.lateral_axis, self.axis, self.flow_axis)
+
+    @property
+    def plane_walls(self) -> tuple[Wall, ...]:
+        """The walls as :class:`granheat.packing.Wall` (axis, position [m], normal)."""
+        return tuple(Wall(self.axis, p, n) for p, n in self.walls)
 
     @property
     def gap(self) -> float:
@@ -115,8 +122,7 @@ def geometry_from_metadata(metadata: dict, *, wall_axis=None, flow_axis=None,
     if wall_axis is None:
         raise DataError(f"{source}: metadata has no wall_axis; give the wall-normal axis")
     axis = axis_index(wall_axis, "wall axis")
-    walls = [(w["position"], w["normal"]) for w in metadata.get("walls", ())
-             if int(w.get("axis", -1)) == axis]
+    walls = [(w.position, w.normal) for w in walls_of(metadata, source) if w.axis == axis]
     if not walls:
         raise DataError(f"{source}: metadata lists no wall on axis {AXES[axis]}")
     if flow_axis is None:
