@@ -8,7 +8,7 @@ import numpy as np
 import pint
 import pytest
 
-from granheat.errors import ConfigError, DataError
+from granheat.errors import ConfigError, DataError, NotRunError
 from granheat.micromechanics import (
     ContactCriterion,
     WallGeometry,
@@ -89,7 +89,7 @@ def test_binned_volume_sums_and_matches_direct():
 def test_simple_cubic_with_walls_exact_profiles():
     p = simple_cubic((4, 6, 4), R, wall_axis=1)
     wp = WallProfiles(geometry_of(p), bin_width=2 * R, contacts=TOUCH).run([still_frame(p)] * 3)
-    r = wp.results
+    r = wp.result
     # one layer per bin of one spacing: pi/6 in every bin (exact up to round-off)
     np.testing.assert_allclose(r.value("solid_fraction"), math.pi / 6, rtol=1e-12)
     # wall layer loses its neighbour across the wall: 5, inner layers 6
@@ -104,7 +104,7 @@ def test_fcc_with_walls_fine_bins_and_coordination():
     g = geometry_of(p)
     frame = still_frame(p)
     # the bin-volume average of a D_p/20 profile is the overall solid fraction (exact)
-    fine = WallProfiles(g, bin_width=2 * R / 20, contacts=None).run([frame]).results
+    fine = WallProfiles(g, bin_width=2 * R / 20, contacts=None).run([frame]).result
     nu = fine.value("solid_fraction")
     volume = p.n * 4 / 3 * math.pi * R**3
     overall = volume / p.volume
@@ -118,7 +118,7 @@ def test_fcc_with_walls_fine_bins_and_coordination():
     # layers of (100) planes are sqrt(2) R apart: wall layer 8 neighbours, inner layers 12
     layer = math.sqrt(2.0) * R
     coarse = WallProfiles(g, edges=np.arange(0, 5) * layer, contacts=TOUCH).run([frame])
-    np.testing.assert_array_equal(coarse.results.value("coordination"), [8, 12, 12, 12])
+    np.testing.assert_array_equal(coarse.result.value("coordination"), [8, 12, 12, 12])
     z = coordination_numbers(frame, TOUCH)
     periodic = fcc(3, R)
     assert np.all(coordination_numbers(still_frame(periodic), TOUCH) == 12)
@@ -130,15 +130,15 @@ def test_fcc_with_walls_fine_bins_and_coordination():
 def test_unfolded_profile_spans_the_gap():
     p = simple_cubic((3, 4, 3), R, wall_axis=1)
     r = WallProfiles(geometry_of(p, fold=False), bin_width=2 * R, contacts=None
-                     ).run([still_frame(p)]).results
+                     ).run([still_frame(p)]).result
     assert len(r.y) == 4
     np.testing.assert_allclose(r.value("solid_fraction"), math.pi / 6, rtol=1e-12)
 
 
-def test_results_before_run_raise():
+def test_result_before_run_raises():
     p = simple_cubic(3, R, wall_axis=1)
-    with pytest.raises(DataError, match="call run"):
-        _ = WallProfiles(geometry_of(p)).results
+    with pytest.raises(NotRunError, match=r"WallProfiles: no result yet; call run\(frames\)"):
+        _ = WallProfiles(geometry_of(p)).result
 
 
 # --- kinetic theory ------------------------------------------------------------------------
@@ -234,14 +234,14 @@ def test_box_taller_than_the_bed_and_windows():
     tall = Packing(p.centres, p.radii, p.lo, hi, p.periodic & np.array([True, False, False]),
                    p.walls)
     r = WallProfiles(geometry_of(tall), bin_width=2 * R, contacts=None
-                     ).run([still_frame(tall)]).results
+                     ).run([still_frame(tall)]).result
     np.testing.assert_allclose(r.value("solid_fraction"), math.pi / 6, rtol=1e-12)
     # a window holding half the columns along x: same fraction, half the particles
     half = WallProfiles(geometry_of(p), bin_width=2 * R, contacts=None,
-                        window={0: (0.0, 4 * R)}).run([still_frame(p)]).results
+                        window={0: (0.0, 4 * R)}).run([still_frame(p)]).result
     np.testing.assert_allclose(half.value("solid_fraction"), math.pi / 6, rtol=1e-12)
     full = WallProfiles(geometry_of(p), bin_width=2 * R, contacts=None
-                        ).run([still_frame(p)]).results
+                        ).run([still_frame(p)]).result
     np.testing.assert_allclose(half.value("particles_per_frame"),
                                full.value("particles_per_frame") / 2)
     with pytest.raises(ConfigError):
@@ -267,7 +267,7 @@ def test_random_packing_profile_integrates_to_packing_solid_fraction():
     from granheat.testing import random_packing
 
     p = random_packing(400, R, solid_fraction=0.55, wall_axis=1, seed=3)
-    r = WallProfiles(geometry_of(p), contacts=None).run([still_frame(p)]).results
+    r = WallProfiles(geometry_of(p), contacts=None).run([still_frame(p)]).result
     widths = np.diff(r.edges)
     mean = np.sum(r.value("solid_fraction") * widths) / np.sum(widths)
     # independent: Packing.solid_fraction subtracts pair lenses (overlaps < 1e-4 D_p), so

@@ -25,7 +25,7 @@ def _profile():
     p = fcc((3, 8, 3), R, wall_axis=1)
     g = WallGeometry(1, tuple((w.position, w.normal) for w in p.walls), 2)
     frames = lattice_flow(p, 10, std=(1e-3, 2e-3, 1.5e-3), dt=1e-3, seed=5)
-    return WallProfiles(g, bin_width=R / 10, contacts=None).run(frames).results
+    return WallProfiles(g, bin_width=R / 10, contacts=None).run(frames).result
 
 
 def test_the_layer_at_y_is_the_one_that_contains_it():
@@ -51,7 +51,7 @@ def test_layers_are_the_exact_merge_of_the_fine_bins():
     p = fcc((3, 8, 3), R, wall_axis=1)
     g = WallGeometry(1, tuple((w.position, w.normal) for w in p.walls), 2)
     frames = lattice_flow(p, 10, std=(1e-3, 2e-3, 1.5e-3), dt=1e-3, seed=5)
-    coarse = WallProfiles(g, edges=[0.75 * d, 1.25 * d], contacts=None).run(frames).results
+    coarse = WallProfiles(g, edges=[0.75 * d, 1.25 * d], contacts=None).run(frames).result
     merged = layer_at(res, "paper", 1.0)
     for name in ("v_fluct_y", "solid_fraction", "E_rot", "P_center"):
         assert merged[name][0] == pytest.approx(coarse.value(name)[0], rel=1e-12)

@@ -74,7 +74,7 @@ def _channel(sigma_y, mean_y=0.0, n_frames=40, seed=2):
 def test_fluctuations_and_means_recovered_within_sampling_error():
     sigma_y = lambda y: 1e-3 * (1 + y / (4 * R))           # noqa: E731  known profile
     p, g, frames, U = _channel(sigma_y)
-    r = WallProfiles(g, bin_width=2 * R, contacts=None, n_blocks=20).run(frames).results
+    r = WallProfiles(g, bin_width=2 * R, contacts=None, n_blocks=20).run(frames).result
     n = r.value("particles_per_frame") * len(frames)
     expected = sigma_y(r.y)
     got = r.value("v_fluct_y")
@@ -110,12 +110,12 @@ def test_fluctuations_and_means_recovered_within_sampling_error():
 
 def test_p_center_symmetric_and_shifted():
     p, g, frames, _ = _channel(lambda y: np.full_like(y, 1e-3))
-    r = WallProfiles(g, bin_width=2 * R, contacts=None, n_blocks=10).run(frames).results
+    r = WallProfiles(g, bin_width=2 * R, contacts=None, n_blocks=10).run(frames).result
     n = r.value("particles_per_frame") * len(frames)
     assert np.all(np.abs(r.value("P_center") - 0.5) < 4 * 0.5 / np.sqrt(n))
     # a mean drift mu away from the wall: P_center = Phi(mu / sigma) exactly in expectation
     p, g, frames, _ = _channel(lambda y: np.full_like(y, 1e-3), mean_y=5e-4, seed=8)
-    r = WallProfiles(g, bin_width=2 * R, contacts=None, n_blocks=10).run(frames).results
+    r = WallProfiles(g, bin_width=2 * R, contacts=None, n_blocks=10).run(frames).result
     expected = norm.cdf(0.5)
     se = math.sqrt(expected * (1 - expected)) / np.sqrt(n)
     assert np.all(np.abs(r.value("P_center") - expected) < 4 * se)
@@ -127,15 +127,15 @@ def test_folding_flips_the_upper_wall_normal_velocity():
     # every particle moves +y in the lab: towards the centre at the lower wall, towards the
     # wall at the upper one
     frames = lattice_flow(p, 2, mean=(0.0, 1e-3, 0.0))
-    r = WallProfiles(g, bin_width=2 * R, contacts=None).run(frames).results
+    r = WallProfiles(g, bin_width=2 * R, contacts=None).run(frames).result
     np.testing.assert_allclose(r.value("v_mean_y"), 0.0, atol=1e-18)
     np.testing.assert_allclose(r.value("P_center"), 0.5)
 
 
 def test_first_layer_merges_bins_exactly():
     p, g, frames, _ = _channel(lambda y: np.full_like(y, 1e-3))
-    fine = WallProfiles(g, bin_width=R / 10, contacts=None).run(frames).results
-    coarse = WallProfiles(g, edges=[0.5 * R, 1.5 * R, 4 * R], contacts=None).run(frames).results
+    fine = WallProfiles(g, bin_width=R / 10, contacts=None).run(frames).result
+    coarse = WallProfiles(g, edges=[0.5 * R, 1.5 * R, 4 * R], contacts=None).run(frames).result
     layer = fine.first_layer()
     for name in ("solid_fraction", "v_fluct_y", "v_mean_z", "P_center", "D_yy"):
         assert layer[name][0] == pytest.approx(coarse.value(name)[0], rel=1e-12)
@@ -156,7 +156,7 @@ def test_msd_of_constant_velocity_is_ballistic():
         f = lattice_flow(p, 1)[0]
         moved = f.positions + np.array([0.0, v * k * dt, 0.0])
         frames.append(type(f)(**{**f.__dict__, "positions": moved, "time": k * dt, "step": k}))
-    m = TransverseMSD(g, [0.0, 3 * R, 6 * R], max_lag=7).run(frames).results
+    m = TransverseMSD(g, [0.0, 3 * R, 6 * R], max_lag=7).run(frames).result
     np.testing.assert_allclose(m.msd(), (v * m.tau[:, None]) ** 2 * np.ones((1, 2)), rtol=1e-9)
     d, err = m.diffusivity_at(3 * dt)
     np.testing.assert_allclose(d, v**2 * 3 * dt / 2, rtol=1e-9)
@@ -171,7 +171,7 @@ def test_msd_says_why_a_lag_cannot_be_read():
     spacing, or longer than the frames span."""
     frames = random_walk(200, 11, diffusivity=2e-8, dt=1e-3, radius=R, seed=1)
     g = WallGeometry(1, ((0.0, 1), (0.01, -1)), 2)
-    m = TransverseMSD(g, [0.0, 0.005], max_lag=10).run(frames).results
+    m = TransverseMSD(g, [0.0, 0.005], max_lag=10).run(frames).result
     assert "coarser than D_p/U" in m.reach(0.5e-3)
     assert "span 10 ms" in m.reach(20e-3)
     assert m.reach(4e-3) is None
@@ -187,7 +187,7 @@ def test_msd_recovers_random_walk_diffusivity():
     D, dt = 2e-8, 1e-3
     frames = random_walk(3000, 61, diffusivity=D, dt=dt, radius=R, seed=4)
     g = WallGeometry(1, ((0.0, 1), (0.01, -1)), 2)
-    m = TransverseMSD(g, [0.0, 0.0025, 0.005], max_lag=10).run(frames).results
+    m = TransverseMSD(g, [0.0, 0.0025, 0.005], max_lag=10).run(frames).result
     assert m.lags.shape[0] == 60                      # every frame but the last is an origin
     for tau in (3e-3, 4.5e-3, 10e-3):
         d, err = m.diffusivity_at(tau)
@@ -217,9 +217,9 @@ def test_msd_follows_only_the_particles_in_the_window():
               for a, b in zip(slow, fast, strict=True)]
     g = WallGeometry(1, ((0.0, 1), (0.01, -1)), 2)
     inside = TransverseMSD(g, [0.0, 0.005], max_lag=6, window={2: (0.0, 0.01)})
-    d, err = inside.run(frames).results.layer_diffusivity_at(5e-3, 0.0, 0.005)
+    d, err = inside.run(frames).result.layer_diffusivity_at(5e-3, 0.0, 0.005)
     assert abs(d - 2e-8) < 4 * err and d == pytest.approx(2e-8, rel=0.1)
-    everything = TransverseMSD(g, [0.0, 0.005], max_lag=6).run(frames).results
+    everything = TransverseMSD(g, [0.0, 0.005], max_lag=6).run(frames).result
     assert everything.layer_diffusivity_at(5e-3, 0.0, 0.005)[0] > 1.5 * 2e-8
     with pytest.raises(ConfigError, match="window on axis 1"):
         TransverseMSD(g, [0.0, 0.005], window={1: (0.0, 0.01)})
@@ -238,12 +238,12 @@ def test_bed_velocity_is_the_transit_velocity_not_the_snapshot_mean():
     frames = [type(f)(**{**f.__dict__, "velocities": f.velocities + [0.0, 0.0, 2e-3]})
               for f in frames]
     g = WallGeometry(1, tuple((w.position, w.normal) for w in p.walls), 2)
-    result = WallProfiles(g, contacts=None).run(frames).results
+    result = WallProfiles(g, contacts=None).run(frames).result
     assert abs(np.mean(result.frames.flow_velocity)) == pytest.approx(3e-3, rel=1e-9)
     U, err = result.bed_velocity()
     assert U == pytest.approx(u, rel=1e-9) and err < 1e-9 * u
     # one frame has no transit: the snapshot mean stands in
-    single = WallProfiles(g, contacts=None).run(frames[:1]).results
+    single = WallProfiles(g, contacts=None).run(frames[:1]).result
     assert single.bed_velocity()[0] == pytest.approx(3e-3, rel=1e-9)
 
 
@@ -263,7 +263,7 @@ def test_mean_spin_of_two_walls_folds_without_cancelling():
     n_lab[:, 1] = normal
     rolling = np.cross(n_lab, [0.0, 0.0, U]) / R
     frames = [replace(f, angular_velocities=f.angular_velocities + rolling) for f in frames]
-    r = WallProfiles(g, bin_width=2 * R, contacts=None, n_blocks=10).run(frames).results
+    r = WallProfiles(g, bin_width=2 * R, contacts=None, n_blocks=10).run(frames).result
     n = r.value("particles_per_frame") * len(frames)
     np.testing.assert_allclose(r.value("omega_mean_x"), U / R,
                                atol=4 * sd / np.sqrt(n.min()))        # 4 sigma of a mean

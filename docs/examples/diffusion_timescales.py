@@ -43,7 +43,7 @@ with tempfile.TemporaryDirectory() as tmp:
     traj = open_trajectory(folder, options)
     msd = TransverseMSD(traj.geometry, [0.0, d_p], max_lag=200, origin_stride=4,
                         window=traj.options.window)  # the run's measurement section
-    result = msd.run(traj.frames()).results
+    result = msd.run(traj.frames()).result
 tau, curve = result.tau, result.msd()[:, 0]
 slope = np.gradient(curve, tau) / 2.0  # local D_yy(tau) = (1/2) dMSD/dtau
 t_eq6 = d_p / u

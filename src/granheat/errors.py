@@ -33,3 +33,8 @@ class OutputError(GranheatError):
 
 class BusyError(GranheatError):
     """A run folder or study folder is in use by another process (:mod:`granheat.locks`)."""
+
+
+class NotRunError(GranheatError):
+    """A compute object's result was asked for before it computed one
+    (:class:`granheat.results.Computation`)."""

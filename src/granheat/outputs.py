@@ -218,6 +218,15 @@ def write_text(target, text: str) -> Path:
     return Path(target)
 
 
+def write_json(target, data) -> Path:
+    """Write ``data`` (JSON-ready, as a result's ``to_dict()`` gives) to ``target``
+    atomically, indented; numpy numbers become floats, and NaN and infinities are written as
+    ``NaN`` and ``Infinity``, which Python's :mod:`json` reads back. Returns the path."""
+    import json
+
+    return write_text(target, json.dumps(data, indent=2, default=float) + "\n")
+
+
 def csv_text(rows: list[dict], fields=None) -> str:
     """CSV text of ``rows`` (dicts) with columns ``fields`` (default: the first row's keys);
     None becomes an empty cell and keys not in ``fields`` are left out."""

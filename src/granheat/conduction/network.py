@@ -52,6 +52,7 @@ from granheat.conduction.conductance import (
 from granheat.conduction.properties import BedProperties
 from granheat.errors import ConfigError, DataError
 from granheat.packing import Packing, Wall
+from granheat.results import Computation
 
 #: the most unknowns :func:`solve_fixed` and :func:`solve_periodic` solve with the direct LU
 #: when ``solver`` is "auto" (voxel grids; their own measurement)
@@ -448,7 +449,7 @@ def _shares(graph: Graph, temperatures: np.ndarray, periodic: bool) -> dict:
     return {name: float(np.sum(part * drop)) / total for name, part in graph.parts.items()}
 
 
-class ThermalNetwork:
+class ThermalNetwork(Computation):
     """Effective conductivity of a packing from its particle-scale thermal network.
 
     Configure with the :class:`~granheat.conduction.properties.BedProperties`, the pair
@@ -465,6 +466,8 @@ class ThermalNetwork:
     bed, as a face without a wall is (module docstring). Walls parallel to the heat flow
     are adiabatic.
     """
+
+    compute_call = "compute(packing, direction)"
 
     def __init__(self, properties: BedProperties, *, cutoff: float = 0.5,
                  wall_cutoff: float = 1.0, spreading: float = 1.0, body: float = 0.22,
@@ -483,20 +486,12 @@ class ThermalNetwork:
         self._temperatures = None
 
     @property
-    def result(self):
-        if self._result is None:
-            raise ConfigError("ThermalNetwork: call compute(packing, direction) first")
-        return self._result
-
-    @property
     def temperatures(self) -> tuple[np.ndarray, dict]:
         """The solved temperatures of the last :meth:`compute`: particles (n,) [K above
         the cold face, per kelvin between the faces; NaN for isolated particles] and the
         wall nodes as {index into ``packing.walls``: temperature}. Periodic solutions give
         the periodic part theta (T = -G z + theta)."""
-        if self._temperatures is None:
-            raise ConfigError("ThermalNetwork: call compute(packing, direction) first")
-        return self._temperatures
+        return self._computed(self._temperatures)
 
     def compute(self, packing: Packing, direction="y") -> "ThermalNetwork":
         from granheat.conduction.result import KeffResult

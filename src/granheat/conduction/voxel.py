@@ -20,6 +20,7 @@ from granheat.axes import axis_index
 from granheat.conduction.network import Graph, solve_fixed, solve_periodic
 from granheat.errors import ConfigError
 from granheat.packing import Packing
+from granheat.results import Computation
 
 
 def _sphere_voxels(packing: Packing, shape):
@@ -130,10 +131,12 @@ def mixed_conductivity(solid: np.ndarray, k_solid: float, k_gas: float, periodic
     return n2 * harm + (1.0 - n2) * arith
 
 
-class VoxelConduction:
+class VoxelConduction(Computation):
     """Finite-volume k_eff of a packing. ``k_solid``, ``k_gas`` [W/m/K]; ``resolution``
     voxels per mean particle diameter [-]; ``solver`` and ``tolerance`` as for the network.
     ``compute(packing, direction)`` returns self; :attr:`result` is a KeffResult."""
+
+    compute_call = "compute(packing, direction)"
 
     def __init__(self, k_solid: float, k_gas: float, *, resolution: int = 24,
                  subsamples: int = 2, mixing: str = "mean", solver: str = "auto",
@@ -158,19 +161,11 @@ class VoxelConduction:
         self._temperatures = None
 
     @property
-    def result(self):
-        if self._result is None:
-            raise ConfigError("VoxelConduction: call compute(packing, direction) first")
-        return self._result
-
-    @property
     def temperatures(self) -> np.ndarray:
         """The solved voxel temperatures (nx, ny, nz) of the last :meth:`compute` [K above
         the cold face, per kelvin between the faces; the hot face is the lower one], or for
         a periodic direction the periodic part theta (T = -G z + theta)."""
-        if self._temperatures is None:
-            raise ConfigError("VoxelConduction: call compute(packing, direction) first")
-        return self._temperatures
+        return self._computed(self._temperatures)
 
     def compute(self, packing: Packing, direction="y") -> "VoxelConduction":
         from granheat.conduction.result import KeffResult

@@ -29,11 +29,11 @@ import warnings
 import numpy as np
 
 from granheat.errors import ConfigError, DataError
-from granheat.micromechanics.profiles import NotRunError
 from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_window
+from granheat.results import Computation
 
 
-class TransverseMSD:
+class TransverseMSD(Computation):
     """Wall-normal MSD per bin of starting distance from the wall.
 
     ``geometry`` a :class:`WallGeometry`; ``edges`` (B+1,) [m] of the starting distance y0;
@@ -43,6 +43,8 @@ class TransverseMSD:
     section of a DEM channel, as in
     :class:`~granheat.micromechanics.profiles.WallProfiles`).
     """
+
+    compute_call = "run(frames)"
 
     def __init__(self, geometry: WallGeometry, edges, *, max_lag: int = 10,
                  origin_stride: int = 1, window: dict | None = None):
@@ -99,8 +101,9 @@ class TransverseMSD:
             self._lags.append(np.full(L, np.nan))
 
     def finish(self) -> "TransverseMSD":
-        """Build :attr:`results` from every time origin that reached at least one lag (an
-        origin near the end of the frames contributes its shorter lags only)."""
+        """Build :attr:`result` (an :class:`MSDResult`) from every time origin that reached
+        at least one lag (an origin near the end of the frames contributes its shorter lags
+        only)."""
         reached = [i for i in range(len(self._sums)) if np.isfinite(self._lags[i][0])]
         if not reached:
             raise DataError(f"TransverseMSD: need at least 2 frames, got {self._index}")
@@ -115,14 +118,6 @@ class TransverseMSD:
         for frame in frames:
             self.step(frame)
         return self.finish()
-
-    @property
-    def results(self) -> "MSDResult":
-        """The :class:`MSDResult`; raises before :meth:`run`."""
-        if self._result is None:
-            raise NotRunError("TransverseMSD: no results yet; call run(frames) first")
-        return self._result
-
 
 class MSDResult:
     """Per-origin MSD sums: ``lags`` (O,L) [s] (NaN where an origin did not reach the lag),

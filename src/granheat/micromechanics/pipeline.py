@@ -307,8 +307,8 @@ def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
         for k, frame in enumerate(frames, start=1):
             feed(k, frame)
             bar.advance(task)
-    result = profiles.finish().results
-    msd_result = msd.finish().results if msd is not None else None
+    result = profiles.finish().result
+    msd_result = msd.finish().result if msd is not None else None
     if o.velocity is not None:
         u, u_err = abs(float(o.velocity)), 0.0
     else:

@@ -1,7 +1,7 @@
 """Wall-normal profiles of a granular flow: Figs. 3d, 3e, 4a-c, 5, S5 and S11 of the paper.
 
 :class:`WallProfiles` is configured in its constructor and run over frames
-(``WallProfiles(geometry).run(frames)`` returns itself); :attr:`WallProfiles.results` is a
+(``WallProfiles(geometry).run(frames)`` returns itself); :attr:`WallProfiles.result` is a
 :class:`ProfileResult`. Per bin of the wall distance y (bins down to D_p/20) and averaged over
 frames:
 
@@ -53,6 +53,7 @@ from granheat.micromechanics.kinetic_theory import (
 )
 from granheat.micromechanics.slab_volume import binned_solid_volume
 from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_window
+from granheat.results import Computation
 from granheat.trajectory import transit_velocity
 
 # per-particle columns of the moment arrays
@@ -69,10 +70,6 @@ COLUMNS = {
     "omega_mean_x": "rad/s", "omega_mean_y": "rad/s", "omega_mean_z": "rad/s",
     "coordination": "-", "particles_per_frame": "-",
 }
-
-
-class NotRunError(DataError):
-    """A result was asked for before :meth:`run`."""
 
 
 @dataclass(frozen=True)
@@ -247,7 +244,7 @@ def _fluctuation_energy(energy_mean, v_mean, m2, n, components=slice(None)):
         return np.where(v2 > 0, energy_mean * part / v2, 0.0 * part)
 
 
-class WallProfiles:
+class WallProfiles(Computation):
     """Profiles across the wall, run over frames (freud/MDAnalysis style).
 
     ``geometry`` the :class:`WallGeometry`; bins either explicit ``edges`` [m] of y, or
@@ -259,6 +256,8 @@ class WallProfiles:
     ``window`` {lab axis: (lo, hi) [m]} limits on the centres across the other axes;
     ``n_blocks`` blocks for the standard errors.
     """
+
+    compute_call = "run(frames)"
 
     def __init__(self, geometry: WallGeometry, edges=None, *, bin_width: float | None = None,
                  y_max: float | None = None, diameter: float | None = None,
@@ -284,14 +283,7 @@ class WallProfiles:
         self.temperature, self.contacts = temperature, contacts
         self.window = checked_window(window, geometry)
         self.n_blocks = int(n_blocks)
-        self._results = None
-
-    @property
-    def results(self) -> ProfileResult:
-        """The :class:`ProfileResult`; raises :class:`NotRunError` before :meth:`run`."""
-        if self._results is None:
-            raise NotRunError("WallProfiles: no results yet; call run(frames) first")
-        return self._results
+        self._result = None
 
     def resolve_edges(self, frame) -> np.ndarray:
         """The bin edges [m] this analysis uses for a run whose first frame is ``frame``."""
@@ -399,12 +391,12 @@ class WallProfiles:
         self._rows.append(row + (transit,))
 
     def finish(self) -> "WallProfiles":
-        """Build :attr:`results` from the accumulated frames."""
+        """Build :attr:`result` (a :class:`ProfileResult`) from the accumulated frames."""
         if not self._rows:
             raise DataError("WallProfiles: no frames to analyse")
         cols = list(zip(*self._rows, strict=True))
         summaries = FrameSummaries(*(np.array(c) for c in cols))
-        self._results = ProfileResult(self._edges_used, self._d_p, self.restitution,
+        self._result = ProfileResult(self._edges_used, self._d_p, self.restitution,
                                       self.temperature, self.contacts, self.n_blocks, summaries)
         self._rows = []
         return self
