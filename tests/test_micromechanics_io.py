@@ -121,9 +121,9 @@ def test_hdf5_and_dump_give_identical_results(tmp_path):
     _, h5, dump = _run(tmp_path)
     options = AnalysisOptions(contacts=ContactCriterion(gap_tolerance=1e-12), msd_max_lag=3,
                               n_blocks=3)
-    a = analyze_run(h5.parent, options).table()
+    a = analyze_run(h5.parent, options).columns()
     b = analyze_run(dump, AnalysisOptions(**{**options.__dict__,
-                                             "units": DumpUnits.parse("micro")})).table()
+                                             "units": DumpUnits.parse("micro")})).columns()
     assert set(a) == set(b)
     for key in a:
         if key == "run":
@@ -139,7 +139,7 @@ def test_table_columns_and_pipeline_numbers(tmp_path):
     p, h5, _ = _run(tmp_path)
     result = analyze_run(h5, AnalysisOptions(contacts=ContactCriterion(gap_tolerance=1e-12),
                                              d_air_stationary=20.5e-6, msd_max_lag=3))
-    table = result.table()
+    table = result.columns()
     for name in TABLE_COLUMNS:
         assert name in table
         if name not in ("run", "U_m_s", "y_m", "y_Dp"):

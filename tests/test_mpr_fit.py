@@ -14,6 +14,7 @@ import pytest
 
 from granheat.errors import ConfigError, DataError
 from granheat.mpr.fit import fit_sweep, get_value, make_parameters, model_phasor, set_values
+from granheat.mpr.plots import plot_fit
 from granheat.mpr.presets import paper_case
 from granheat.mpr.sweep_data import sweep_from_phasor
 
@@ -215,7 +216,7 @@ def test_uncertainty_budget_against_linear_propagation(case1d):
         assert row["relative_contribution"][name] == pytest.approx(abs(dlog[i]), rel=0.05)
     total = res.budget["total"]["k_eff"]
     assert total > res.stderr_of("k_eff")
-    assert "Uncertainty budget" in res.fit_report()
+    assert "Uncertainty budget" in res.report()
     with pytest.raises(ConfigError, match="is a fitted parameter"):
         fit_sweep(data, case1d, budget={"k_eff": "1%"})
 
@@ -235,7 +236,7 @@ def test_warnings_correlation_bounds_nonconvergence(case1d):
 def test_result_json_and_report(case1d, tmp_path):
     data = synthetic(case1d, seed=8)
     res = fit_sweep(data, case1d, rtol=1e-6)
-    d = json.loads(res.to_json(tmp_path / "r.json").read_text())
+    d = json.loads(res.write_json(tmp_path / "r.json").read_text())
     for key in ("parameters", "chi2", "reduced_chi2", "n_points", "converged", "message",
                 "correlation", "solver", "warnings", "noise_model"):
         assert key in d
@@ -243,7 +244,7 @@ def test_result_json_and_report(case1d, tmp_path):
     assert set(("value", "stderr", "ci95", "unit")) <= set(k) and k["unit"] == "W/m/K"
     assert d["parameters"]["d_air"]["unit"] == "m" and d["parameters"]["d_air"]["value"] < 1e-3
     assert d["solver"]["options"]["x_scale"] == 1.0
-    assert "[[Correlations]]" in res.fit_report()
+    assert "[[Correlations]]" in res.report()
 
 
 def test_too_few_points(case1d):
@@ -254,7 +255,7 @@ def test_too_few_points(case1d):
 
 def test_plot_fit(case1d, tmp_path):
     res = fit_sweep(synthetic(case1d, seed=9), case1d, rtol=1e-6)
-    ax = res.plot_fit()
+    ax = plot_fit(res)
     assert ax.get_xlabel() == "" and len(ax.figure.axes) == 2  # residual panel below
     assert len(ax.lines) >= 1
 
@@ -288,7 +289,7 @@ def test_default_budget_takes_the_case_uncertainties_and_names_the_dominant_term
     assert res.budget["dominant"] == {"k_eff": "source.heat_flux", "d_air": "source.heat_flux"}
     row = next(r for r in res.budget["inputs"] if r["path"] == "source.heat_flux")
     assert row["uncertainty"] == pytest.approx(0.1 * case.source.heat_flux)
-    report = res.fit_report()
+    report = res.report()
     assert "dominant: k_eff: source.heat_flux" in report
     rows = report.split("[[Uncertainty budget]]")[1].splitlines()[2:8]
     largest = [max(float(c.rstrip("%")) for c in r.split()[-2:]) for r in rows]
@@ -301,23 +302,23 @@ def test_result_json_round_trip(case1d, tmp_path):
     res = fit_sweep(synthetic(case1d, seed=4), case1d, budget={"source.heat_flux": "2%"},
                     intervals="profile", rtol=1e-6)
     res = dataclasses.replace(res, inputs={"sweep.csv": "ab" * 32})
-    res.to_json(tmp_path / "r.json")
+    res.write_json(tmp_path / "r.json")
     d = json.loads((tmp_path / "r.json").read_text())
     assert d["granheat_version"] and d["inputs"] == {"sweep.csv": "ab" * 32}
     assert d["cases"][0]["bed"]["conductivity"] == res["k_eff"]
-    back = FitResult.from_json(tmp_path / "r.json")
+    back = FitResult.read_json(tmp_path / "r.json")
     assert json.dumps(back.to_dict(), default=float) == json.dumps(res.to_dict(), default=float)
     assert back.case == res.case and back["d_air"] == res["d_air"]
     np.testing.assert_array_equal(back.data[0].amplitude, res.data[0].amplitude)
-    assert back.fit_report() == res.fit_report()
+    assert back.report() == res.report()
     (tmp_path / "x.json").write_text('{"parameters": {}}')
     with pytest.raises(DataError, match="x.json: not a granheat fit result"):
-        FitResult.from_json(tmp_path / "x.json")
+        FitResult.read_json(tmp_path / "x.json")
 
 
 def test_fit_figure_has_a_phase_panel_and_the_legend_in_um(case1d):
     res = fit_sweep(synthetic(case1d, seed=5), case1d, use_phase=True, rtol=1e-6)
-    ax = res.plot_fit()
+    ax = plot_fit(res)
     fig = ax.figure
     assert len(fig.axes) == 4  # amplitude, phase, and their residuals
     phase_ax = fig.axes[1]
@@ -329,7 +330,7 @@ def test_fit_figure_has_a_phase_panel_and_the_legend_in_um(case1d):
     d, e = res["d_air"] * 1e6, res.stderr_of("d_air") * 1e6
     assert f"d_air = {d:.2f} ± {e:.2f} µm" in legend and "k_eff = " in legend
     assert "chi^2_{red}" in ax.get_title() and "condition" in ax.get_title()
-    amp_only = fit_sweep(synthetic(case1d, seed=5), case1d, rtol=1e-6).plot_fit()
+    amp_only = plot_fit(fit_sweep(synthetic(case1d, seed=5), case1d, rtol=1e-6))
     assert len(amp_only.figure.axes) == 2
 
 

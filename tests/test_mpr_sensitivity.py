@@ -21,6 +21,7 @@ from granheat.mpr.sensitivity import (
     sensitivities,
 )
 from granheat.mpr.sweep_data import sweep_from_phasor
+from granheat.outputs import csv_text
 
 PAPER_F = (0.03, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0)  # Hz
 
@@ -88,8 +89,8 @@ def test_case_parameters_table_and_figure():
     paths = case_parameters(case)
     assert "bed.velocity" in paths and "layers.air_gap.thickness" in paths
     s = sensitivities(case, ["k_eff", "d_air"], [0.03, 1.0], rtol=1e-4)
-    assert s.table().splitlines()[1].startswith("k_eff")
-    assert s.to_csv().splitlines()[0].startswith("frequency_Hz,S_amplitude[k_eff]")
+    assert s.report().splitlines()[1].startswith("k_eff")
+    assert csv_text(s.table()).splitlines()[0].startswith("frequency_Hz,S_amplitude[k_eff]")
     ax = plot_sensitivity(s)
     assert len(ax.lines) >= 2
 
@@ -103,7 +104,7 @@ def test_sensitivity_dataframe_matches_its_csv():
                                                                 beam_width=math.inf))
     sens = sensitivities(case, ("k_eff", "d_air"), (0.1, 1.0, 10.0))
     df = sens.to_dataframe()
-    from_csv = pandas.read_csv(io.StringIO(sens.to_csv()), index_col="frequency_Hz")
+    from_csv = pandas.read_csv(io.StringIO(csv_text(sens.table())), index_col="frequency_Hz")
     assert list(df.columns) == list(from_csv.columns)
     np.testing.assert_allclose(df.to_numpy(), from_csv.to_numpy(), rtol=1e-7)
     np.testing.assert_array_equal(df["S_amplitude[k_eff]"].to_numpy(), sens.amplitude[:, 0])

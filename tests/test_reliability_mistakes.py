@@ -94,7 +94,7 @@ def test_a_fit_the_data_cannot_constrain_is_not_identifiable(cli, tmp_path):
     c, data = _sweep(np.array([0.3, 1.0, 3.0]))
     result = fit_sweep(data, c)
     assert not result.identifiable and not result.converged
-    assert "not identifiable" in result.fit_report()
+    assert "not identifiable" in result.report()
     assert "3 points for 2 parameters" in result.message
     assert result.to_dict()["identifiable"] is False
 

@@ -29,22 +29,28 @@ from granheat.errors import DataError, NotRunError
 
 def to_data(value):
     """``value`` as JSON-ready data: dataclasses as dicts of their fields, numpy arrays and
-    tuples as lists, numpy scalars as Python numbers."""
+    tuples as lists, numpy scalars as Python numbers, complex arrays as
+    ``{"real": [...], "imag": [...]}``, paths as strings."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value)
                 if f.init and f.compare}
+    if getattr(value, "dtype", None) is not None and value.dtype.kind == "c":
+        return {"real": value.real.tolist(), "imag": value.imag.tolist()}
     if hasattr(value, "tolist"):  # numpy arrays and scalars
         return value.tolist()
     if isinstance(value, (list, tuple)):
         return [to_data(v) for v in value]
     if isinstance(value, dict):
         return {str(k): to_data(v) for k, v in value.items()}
+    if isinstance(value, Path):
+        return str(value)
     return value
 
 
 def from_data(hint, data):
     """``data`` (from :func:`to_data`) as the type ``hint``: dataclasses from dicts of their
-    fields, numpy arrays and tuples from lists; other values as they are."""
+    fields, numpy arrays, tuples and paths from their JSON forms, dicts entry by entry;
+    other values as they are."""
     import numpy as np
 
     origin = typing.get_origin(hint)
@@ -57,7 +63,13 @@ def from_data(hint, data):
         return hint(**{f.name: from_data(hints[f.name], data[f.name])
                        for f in dataclasses.fields(hint)
                        if f.init and f.compare and f.name in data})
+    if hint is Path:
+        return Path(data)
+    if origin is dict and typing.get_args(hint):
+        return {k: from_data(typing.get_args(hint)[1], v) for k, v in data.items()}
     if hint is np.ndarray:
+        if isinstance(data, dict):
+            return np.asarray(data["real"], float) + 1j * np.asarray(data["imag"], float)
         return np.asarray(data, dtype=float if not data else None)
     if origin is tuple or hint is tuple:
         args = typing.get_args(hint)
@@ -69,6 +81,13 @@ def from_data(hint, data):
     if hint is float:
         return float(data)
     return data
+
+
+def rows_of(columns: dict) -> list[dict]:
+    """Equal-length ``columns`` ({name: array or list}) as rows ({name: value}), the form of
+    a result's ``table()``; numpy values become Python numbers."""
+    lists = {k: v.tolist() if hasattr(v, "tolist") else list(v) for k, v in columns.items()}
+    return [dict(zip(lists, row, strict=True)) for row in zip(*lists.values(), strict=True)]
 
 
 class Result:

@@ -1,5 +1,6 @@
 """``granheat keff PACKING... --temperature 300degC``: effective conductivity of packings."""
 
+import json
 from pathlib import Path
 
 import typer
@@ -40,7 +41,7 @@ def _keff(packings, temperature, direction, model, particles, resolution, as_jso
         keff_vs_temperature,
         plot_keff_temperature,
     )
-    from granheat.outputs import save_figure, write_text
+    from granheat.outputs import csv_text, save_figure, write_text
     from granheat.packing import read_packing
 
     temps = [argument(t, "K", "--temperature", positive=True)
@@ -55,13 +56,13 @@ def _keff(packings, temperature, direction, model, particles, resolution, as_jso
     sweep = keff_vs_temperature(samples, temps, direction, model, particles=particles,
                                 **options)
     if as_json:
-        typer.echo("[" + ",\n".join(r.to_json() for row in sweep.results for r in row) + "]")
+        typer.echo(json.dumps([r.to_dict() for row in sweep.results for r in row], indent=2))
     elif len(temps) == 1 and len(samples) == 1:
         typer.echo(sweep.results[0][0].report())
     else:
-        typer.echo(sweep.table(), nl=False)
+        typer.echo(csv_text(sweep.table()), nl=False)
     if table is not None:
-        write_text(table, sweep.table())
+        write_text(table, csv_text(sweep.table()))
     if figure is not None:
         ax = plot_keff_temperature(sweep)
         save_figure(ax.figure, figure)

@@ -152,12 +152,14 @@ def fit_command(
                            {("max_nfev" if method == "least_squares" else "max_iter"): max_nfev})
         result = dataclasses.replace(result, inputs=_hashes(
             data, case, detector_calibration, str(Path(data).with_suffix(".toml"))))
-        typer.echo(result.fit_report())
+        typer.echo(result.report())
         if out:
-            result.to_json(out)
+            result.write_json(out)
             typer.echo(f"wrote {out}")
         if plot:
-            save_figure(result.plot_fit().figure, plot)
+            from granheat.mpr.plots import plot_fit
+
+            save_figure(plot_fit(result).figure, plot)
             typer.echo(f"wrote {plot}")
     for w in result.warnings:
         log.warning(w)
@@ -351,7 +353,7 @@ def sensitivity_command(
         predicted_errors,
         sensitivities,
     )
-    from granheat.outputs import save_figure, write_text
+    from granheat.outputs import csv_text, save_figure, write_text
 
     if (case is None) == (from_result is None):
         raise ConfigError("give a CASE file or --from-result" +
@@ -366,7 +368,7 @@ def sensitivity_command(
     options = {"min_ratio": min_ratio, "periods": periods, "max_time": t_max}
     with transaction(files=[out], figures=[plot]):
         if from_result:
-            previous = FitResult.from_json(from_result)
+            previous = FitResult.read_json(from_result)
             model = previous.case
             names = tuple(p.name for p in previous.params)
         else:
@@ -374,9 +376,9 @@ def sensitivity_command(
             names = _names(fit)
         sens = sensitivities(model, None if params is None else _names(params),
                              scheme=scheme)
-        typer.echo(sens.table())
+        typer.echo(sens.report())
         if out:
-            write_text(out, sens.to_csv())
+            write_text(out, csv_text(sens.table()))
             typer.echo(f"wrote {out}")
         if plot:
             from matplotlib.figure import Figure

@@ -1,21 +1,23 @@
 """The result of an effective-conductivity calculation, for every model."""
 
-import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
+
+from granheat.results import Result
 
 _AXIS_NAMES = "xyz"
 
 
 @dataclass(frozen=True)
-class KeffResult:
+class KeffResult(Result):
     """Effective conductivity of one sample at one temperature.
 
     ``model`` ("network", "voxel", "zbs"), ``value`` k_eff [W/m/K], ``temperature`` [K],
     ``direction`` (0, 1, 2), ``heat_balance_error`` [-] (see each model; NaN where the
     model has no heat balance), ``solid_fraction`` [-], ``n_particles`` [-], ``boundary``
     ("periodic", "faces" or "none"), ``length`` L [m] and ``area`` A [m2] of Eq. 2, and
-    model-specific ``details`` (documented in docs/conduction.md).
+    model-specific ``details`` (documented in docs/conduction.md). The result face of
+    :mod:`granheat.results`: :meth:`report`, :meth:`table`, ``to_dict``, ``write_json``.
     """
 
     model: str
@@ -43,15 +45,10 @@ class KeffResult:
             lines.append(f"  {key}: {text}")
         return "\n".join(lines)
 
-    def to_json(self) -> str:
-        """The result as JSON (NaN written as null)."""
-        data = asdict(self)
-
-        def clean(v):
-            if isinstance(v, float) and not math.isfinite(v):
-                return None
-            if isinstance(v, dict):
-                return {k: clean(x) for k, x in v.items()}
-            return v
-
-        return json.dumps(clean(data), indent=2)
+    def table(self) -> list[dict]:
+        """One row: model, direction, T [K], k_eff [W/m/K], solid fraction, particles,
+        heat balance error."""
+        return [{"model": self.model, "direction": _AXIS_NAMES[self.direction],
+                 "temperature_K": self.temperature, "k_eff_W_m_K": self.value,
+                 "solid_fraction": self.solid_fraction, "n_particles": self.n_particles,
+                 "heat_balance_error": self.heat_balance_error}]

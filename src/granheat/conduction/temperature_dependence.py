@@ -3,7 +3,7 @@
 The paper's Fig. 3c sets the simulated k_eff of the bulk cube (the region the THW probe
 sees) beside that of the near-wall slab (the region the MPR sees). :func:`keff_vs_temperature`
 computes both over 300-650 degC with any model; :func:`plot_keff_temperature` draws them
-in that form, and :meth:`TemperatureSweep.table` writes the numbers.
+in that form, and :meth:`TemperatureSweep.table` gives the numbers.
 """
 
 from dataclasses import dataclass
@@ -13,32 +13,34 @@ import numpy as np
 from granheat.conduction.result import KeffResult
 from granheat.errors import ConfigError
 from granheat.packing import Packing
+from granheat.results import Result
 
 
 @dataclass(frozen=True)
-class TemperatureSweep:
+class TemperatureSweep(Result):
     """k_eff [W/m/K] of each sample (``labels``) at each of ``temperatures`` [K]
-    (``values`` (n_samples, n_T)), with the full ``results`` and the ``model`` used."""
+    (``values`` (n_samples, n_T)), with the full ``results`` (one :class:`KeffResult` per
+    sample and temperature) and the ``model`` used."""
 
     model: str
-    labels: tuple
+    labels: tuple[str, ...]
     temperatures: np.ndarray
     values: np.ndarray
-    results: tuple
+    results: tuple[tuple[KeffResult, ...], ...]
 
-    def table(self) -> str:
-        """CSV text: T_degC, then one column of k_eff [W/m/K] per sample, then the ratio
-        of the last sample to the first."""
-        head = ["T_degC"] + [f"k_eff_{label}_W_m_K" for label in self.labels]
-        if len(self.labels) > 1:
-            head.append(f"ratio_{self.labels[-1]}_to_{self.labels[0]}")
-        lines = [",".join(head)]
+    def table(self) -> list[dict]:
+        """One row per temperature: ``T_degC``, then k_eff [W/m/K] of each sample
+        (``k_eff_LABEL_W_m_K``), then the ratio of the last sample to the first."""
+        rows = []
         for k, t in enumerate(self.temperatures):
-            row = [f"{t - 273.15:.1f}"] + [f"{v:.5f}" for v in self.values[:, k]]
+            row = {"T_degC": round(float(t) - 273.15, 6)}
+            row.update({f"k_eff_{label}_W_m_K": float(self.values[s, k])
+                        for s, label in enumerate(self.labels)})
             if len(self.labels) > 1:
-                row.append(f"{self.values[-1, k] / self.values[0, k]:.4f}")
-            lines.append(",".join(row))
-        return "\n".join(lines) + "\n"
+                row[f"ratio_{self.labels[-1]}_to_{self.labels[0]}"] = float(
+                    self.values[-1, k] / self.values[0, k])
+            rows.append(row)
+        return rows
 
 
 def keff_vs_temperature(samples: dict, temperatures, direction="y", model: str = "network",

@@ -30,6 +30,7 @@ from granheat.errors import ConfigError
 from granheat.hx import graetz
 from granheat.hx.transverse_conduction import solve_transverse
 from granheat.materials import PropertyTable, air, material
+from granheat.results import Result, rows_of
 
 SHAPES = ("plates", "tube")
 CONDITIONS = ("temperature", "flux")
@@ -314,8 +315,9 @@ class Design:
 
 
 @dataclass(frozen=True)
-class Rating:
-    """Result of :func:`rate`. Arrays are along ``x`` [m] (x[0] = 0, the inlet).
+class Rating(Result):
+    """Result of :func:`rate`, with the result face of :mod:`granheat.results` (figures in
+    :mod:`granheat.hx.figures`). Arrays are along ``x`` [m] (x[0] = 0, the inlet).
 
     ``bulk_temperature`` and ``wall_temperature`` [K]; ``h_local`` wall-to-bulk coefficient
     q/(T_w - T_b) [W/m2/K] (x = 0: 1/R_NW, inf without a gap); ``heat_flux`` [W/m2];
@@ -365,6 +367,15 @@ class Rating:
             "heated_area_m2": d.channel.heated_area,
             "near_wall_resistance_inlet_m2K_W": self.extra.get("resistance_inlet"),
         }
+
+    def table(self) -> list[dict]:
+        """One row per point along the channel: x [m], bulk and wall temperature [K], local
+        h [W/m2/K], heat flux [W/m2], local Nusselt number, Fourier and Biot numbers."""
+        columns = {"x_m": self.x, "bulk_temperature_K": self.bulk_temperature,
+                   "wall_temperature_K": self.wall_temperature, "h_local_W_m2K": self.h_local,
+                   "heat_flux_W_m2": self.heat_flux, "nusselt_local": self.nusselt_local,
+                   "fourier": self.fourier, "biot": self.biot}
+        return rows_of(columns)
 
     def report(self) -> str:
         """A short text report."""
@@ -633,7 +644,7 @@ def _finish(design, method, x, t_b, t_w, h, q, fo, biot, resistances) -> Rating:
                   fourier=fo, biot=biot, h_mean=float(h_mean),
                   nusselt_mean=float(h_mean * ch.hydraulic_diameter / k_mean),
                   duty=duty, wall_heat=wall_heat,
-                  extra={"fully_developed_h": fd * k_local[-1] / ch.conduction_length,
+                  extra={"fully_developed_h": float(fd * k_local[-1] / ch.conduction_length),
                          "resistance_inlet": float(resistances[0])})
 
 

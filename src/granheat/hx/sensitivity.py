@@ -16,6 +16,7 @@ from granheat.hx.channel import Design, NearWall, Rating, rate
 from granheat.hx.correlations import SULLIVAN_SABERSKY_CHI
 from granheat.hx.sizing import size
 from granheat.materials import PropertyTable
+from granheat.results import Result
 
 
 @dataclass(frozen=True)
@@ -31,8 +32,10 @@ class SensitivityCase:
 
 
 @dataclass(frozen=True)
-class Sensitivity:
-    """All variants of :func:`sensitivity`; ``target`` outlet temperature [K] or None."""
+class Sensitivity(Result):
+    """All variants of :func:`sensitivity`; ``target`` outlet temperature [K] or None. The
+    result face of :mod:`granheat.results`; the figure is
+    :func:`granheat.hx.figures.plot_sensitivity`."""
 
     cases: tuple[SensitivityCase, ...]
     target: float | None
@@ -47,6 +50,7 @@ class Sensitivity:
                 for c in self.cases]
 
     def report(self) -> str:
+        """The :meth:`table` as text (temperatures in degC)."""
         lines = ["granheat hx sensitivity to D_air and k_eff",
                  f"{'case':<22}{'D_air um':>9}{'k x':>6}{'h_mean':>10}{'T_out C':>10}"
                  f"{'T_w,max C':>10}{'length m':>10}"]

@@ -19,14 +19,16 @@ import numpy as np
 from granheat.errors import ConfigError
 from granheat.hx import graetz
 from granheat.hx.channel import Design, Rating, rate, with_count, with_length
+from granheat.results import Result
 
 SOLVE_FOR = ("length", "count")
 
 
 @dataclass(frozen=True)
-class Sizing:
+class Sizing(Result):
     """Result of :func:`size`: ``solve_for`` "length" or "count", the ``target`` outlet
-    temperature [K], and the ``rating`` of the sized design (its channel holds the answer)."""
+    temperature [K], and the ``rating`` of the sized design (its channel holds the answer);
+    the result face of :mod:`granheat.results`, :meth:`table` that of the rating."""
 
     solve_for: str
     target: float
@@ -48,7 +50,12 @@ class Sizing:
         out.update({f"rating_{k}": v for k, v in self.rating.summary().items()})
         return out
 
+    def table(self) -> list[dict]:
+        """The sized design's :meth:`Rating.table`."""
+        return self.rating.table()
+
     def report(self) -> str:
+        """A short text report: the answer, then the rating's report."""
         head = (f"granheat hx sizing: {self.solve_for} for T_out = "
                 f"{self.target - 273.15:.2f} degC -> {self.count} channel(s) x "
                 f"{self.length:.4g} m (heated area {self.rating.design.channel.heated_area:.4g}"

@@ -24,7 +24,7 @@ from granheat.micromechanics.pipeline import (
                                               analyze_run,
     cut_samples,
                                               open_trajectory,
-                                              profiles_table,
+                                              profiles_columns,
                                               write_profiles_csv,
                                               write_summary_csv,
 )
@@ -45,7 +45,7 @@ __all__ = [
     "carnahan_starling_g0", "contact_pairs", "coordination_numbers", "cut_samples",
     "diffusion_length",
     "flowing_air_gap", "frame_to_packing", "geometry_from_metadata", "granular_temperature",
-    "near_wall_slab", "open_trajectory", "packing_to_frame", "profiles_table", "read_dump",
+    "near_wall_slab", "open_trajectory", "packing_to_frame", "profiles_columns", "read_dump",
     "savage_dai_self_diffusivity", "sphere_slab_volume", "write_dump", "write_profiles_csv",
     "write_summary_csv",
 ]

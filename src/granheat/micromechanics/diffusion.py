@@ -25,12 +25,13 @@ tau would share most of their displacements; this keeps them nearly independent.
 
 import math
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
 from granheat.errors import ConfigError, DataError
 from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_window
-from granheat.results import Computation
+from granheat.results import Computation, Result
 
 
 class TransverseMSD(Computation):
@@ -119,12 +120,23 @@ class TransverseMSD(Computation):
             self.step(frame)
         return self.finish()
 
-class MSDResult:
-    """Per-origin MSD sums: ``lags`` (O,L) [s] (NaN where an origin did not reach the lag),
-    ``sums`` (O,L,B) [m2], ``counts`` (O,L,B), for O time origins in frame order."""
+@dataclass(frozen=True, eq=False)
+class MSDResult(Result):
+    """Per-origin MSD sums: ``edges`` (B+1,) [m] of the starting distance, ``lags`` (O,L) [s]
+    (NaN where an origin did not reach the lag), ``sums`` (O,L,B) [m2], ``counts`` (O,L,B),
+    for O time origins in frame order; the result face of :mod:`granheat.results`."""
 
-    def __init__(self, edges, lags, sums, counts):
-        self.edges, self.lags, self.sums, self.counts = edges, lags, sums, counts
+    edges: np.ndarray
+    lags: np.ndarray
+    sums: np.ndarray
+    counts: np.ndarray
+
+    def table(self) -> list[dict]:
+        """One row per lag and starting bin: ``tau_s``, ``y_m``, ``msd_m2`` (all origins
+        pooled)."""
+        msd = self.msd()
+        return [{"tau_s": float(t), "y_m": float(y), "msd_m2": float(msd[k, b])}
+                for k, t in enumerate(self.tau) for b, y in enumerate(self.y)]
 
     @property
     def y(self) -> np.ndarray:

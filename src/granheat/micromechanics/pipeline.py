@@ -3,7 +3,7 @@ the predicted air gap: the API the ``granheat analyze`` command and the study pi
 
 ``analyze_run(path, options)`` reads the frames once, runs :class:`WallProfiles` and (when
 frame times are known) :class:`TransverseMSD` side by side, and returns a
-:class:`RunAnalysis`; :func:`profiles_table` and :func:`write_profiles_csv` give the tidy
+:class:`RunAnalysis`; :func:`profiles_columns` and :func:`write_profiles_csv` give the tidy
 table (one row per run and bin, every value with ``_err``).
 
 A granheat run whose sampling ends in a fine-frame tail (``sampling.tail_frames``, frames a
@@ -44,6 +44,7 @@ from granheat.micromechanics.wall_frame import (
     geometry_from_metadata,
 )
 from granheat.outputs import atomic_path
+from granheat.results import Result, rows_of
 
 #: Default distance [D_p] that the profiles keep from spanwise walls (walls on the lateral
 #: axis): the corner particles next to them are not the x-wall's first layer (about 13 % of
@@ -203,13 +204,14 @@ def _lateral_window(path, meta, geometry: WallGeometry, clearance) -> dict:
 
 
 @dataclass(frozen=True)
-class RunAnalysis:
+class RunAnalysis(Result):
     """Results of one run: profiles, MSD (or None), bed velocity U [m/s], the first layer
     (the ``"paper"`` layer at y = 0.5 D_p), L_D [m] (Eq. 6) and the predicted D_air [m],
     each with errors, ``notes`` on what was skipped or assumed and why, and (beyond the
     paper) the first layer's D_yy(D_p/U) from its MSD [m2/s] with the L_D [m] that Eq. 6
     gives with it. NaN where a value has no meaning (see the module docstring); the notes
-    then say why."""
+    then say why. The result face of :mod:`granheat.results` (figures in
+    :mod:`granheat.micromechanics.plots`)."""
 
     label: str
     path: Path
@@ -218,20 +220,24 @@ class RunAnalysis:
     msd: MSDResult | None
     velocity: float
     velocity_err: float
-    first_layer: dict
+    first_layer: dict[str, tuple[float, float]]
     diffusion_length: float
     diffusion_length_err: float
     air_gap: float
     air_gap_err: float
-    notes: tuple = ()
-    first_layer_msd: tuple = (math.nan, math.nan)
-    diffusion_length_msd: tuple = (math.nan, math.nan)
+    notes: tuple[str, ...] = ()
+    first_layer_msd: tuple[float, float] = (math.nan, math.nan)
+    diffusion_length_msd: tuple[float, float] = (math.nan, math.nan)
     passage_time: float = math.nan
 
-    def table(self) -> dict:
+    def table(self) -> list[dict]:
+        """:meth:`columns` as rows, one per bin."""
+        return rows_of(self.columns())
+
+    def columns(self) -> dict:
         """Tidy columns for this run (see :data:`TABLE_COLUMNS`); ``D_yy_msd`` is the MSD's
         D_yy at the lag D_p/U per starting bin (NaN where it cannot be read)."""
-        t = self.profiles.table()
+        t = self.profiles.columns()
         n = len(t["y_m"])
         out = {"run": np.array([self.label] * n, dtype=object),
                "U_m_s": np.full(n, self.velocity)}
@@ -371,10 +377,11 @@ def _eq6_length(d, d_err, diameter, u, u_err) -> tuple[float, float]:
                                          0.0 if not np.isfinite(u_err) else u_err)))
 
 
-def profiles_table(analyses) -> dict:
-    """One tidy table (dict of equal-length columns) for several :class:`RunAnalysis`;
-    repeated run labels get a suffix ``#2``, ``#3``, ... so rows stay distinguishable."""
-    tables = [a.table() for a in analyses]
+def profiles_columns(analyses) -> dict:
+    """The tidy columns (equal-length arrays) of several :class:`RunAnalysis`, one after
+    another; repeated run labels get a suffix ``#2``, ``#3``, ... so rows stay
+    distinguishable."""
+    tables = [a.columns() for a in analyses]
     seen: dict = {}
     for t in tables:
         label = t["run"][0] if len(t["run"]) else ""
@@ -404,7 +411,7 @@ def _csv_text(columns: dict, header: str) -> str:
 
 def write_profiles_csv(path, analyses) -> Path:
     """Write the tidy table of ``analyses`` to ``path`` atomically (empty cell = no value)."""
-    table = profiles_table(analyses)
+    table = profiles_columns(analyses)
     a = analyses[0]
     header = ("# granheat micromechanics profiles (SI units; see docs/micromechanics.md)\n"
               f"# contacts: {a.profiles.contacts.describe() if a.profiles.contacts else 'off'}\n"

@@ -53,7 +53,7 @@ from granheat.micromechanics.kinetic_theory import (
 )
 from granheat.micromechanics.slab_volume import binned_solid_volume
 from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_window
-from granheat.results import Computation
+from granheat.results import Computation, Result, rows_of
 from granheat.trajectory import transit_velocity
 
 # per-particle columns of the moment arrays
@@ -90,12 +90,13 @@ class FrameSummaries:
 
 
 @dataclass(frozen=True)
-class ProfileResult:
+class ProfileResult(Result):
     """Profiles across the wall with block-averaged standard errors (see module docstring).
 
     ``edges`` (B+1,) [m] of the wall distance y, ``diameter`` D_p [m], ``restitution`` e_p
     [-], ``temperature`` the default T reading of D_yy, ``contacts`` the criterion,
-    ``n_blocks`` the requested number of blocks, ``frames`` the accumulators.
+    ``n_blocks`` the requested number of blocks, ``frames`` the accumulators. The result
+    face of :mod:`granheat.results` (figures in :mod:`granheat.micromechanics.plots`).
     """
 
     edges: np.ndarray
@@ -223,13 +224,18 @@ class ProfileResult:
         blocks = [avg(s) for s in block_slices(self.n_frames, self.n_blocks)]
         return avg(np.arange(self.n_frames)), float(block_error(blocks))
 
-    def table(self) -> dict:
-        """Tidy columns: ``y_m``, ``y_Dp`` and every :data:`COLUMNS` entry with ``_err``."""
+    def columns(self) -> dict:
+        """Tidy columns (arrays, one entry per bin): ``y_m``, ``y_Dp`` and every
+        :data:`COLUMNS` entry with ``_err``."""
         out = {"y_m": self.y, "y_Dp": self.y_dp}
         for name in COLUMNS:
             out[name] = self.value(name)
             out[f"{name}_err"] = self.error(name)
         return out
+
+    def table(self) -> list[dict]:
+        """:meth:`columns` as rows, one per bin."""
+        return rows_of(self.columns())
 
 
 def _fluctuation_energy(energy_mean, v_mean, m2, n, components=slice(None)):

@@ -23,7 +23,7 @@ class WallGeometry:
     axis, ``flow_axis`` (0-2, not the wall axis), ``fold`` both walls onto one profile."""
 
     axis: int
-    walls: tuple
+    walls: tuple[tuple[float, int], ...]
     flow_axis: int
     fold: bool = True
 

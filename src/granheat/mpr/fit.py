@@ -32,16 +32,15 @@ The paper fits k_eff and D_air to |theta_s|(omega) with its own Levenberg-Marqua
   under known sigmas, and the paper method stopping short of the minimum.
 """
 
-import json
 import math
 from dataclasses import dataclass, field, fields, replace
-from pathlib import Path
 
 import numpy as np
 
 from granheat.errors import ConfigError, DataError, FitError
 from granheat.mpr.case import Case, validate
 from granheat.mpr.sweep_data import SweepData
+from granheat.results import Result
 
 ALIASES = {"k_eff": "bed.conductivity", "d_air": "layers.air_gap.thickness"}
 DEFAULT_PARAMETERS = ("k_eff", "d_air")
@@ -327,12 +326,14 @@ class _Problem:
 # --------------------------------------------------------------------------- result
 
 @dataclass(frozen=True, eq=False)
-class FitResult:
+class FitResult(Result):
     """What a fit found: the fitted parameters (``params``, starting values replaced by the
     best values), standard errors [SI], 95 % intervals, correlation and covariance [SI],
     chi-square, the noise model, solver options and outcome, warnings, and optional
     profile/bootstrap intervals and an uncertainty budget. ``cases`` are the fitted cases,
-    ``data`` the sweeps; :meth:`fit_report`, :meth:`to_dict`, :meth:`plot_fit` report it."""
+    ``data`` the sweeps. The result face of :mod:`granheat.results`: :meth:`report`,
+    :meth:`table`, :meth:`to_dict` and :meth:`from_dict`, ``write_json`` and ``read_json``;
+    the figure is :func:`granheat.mpr.plots.plot_fit`."""
 
     params: tuple
     stderr: np.ndarray
@@ -411,9 +412,9 @@ class FitResult:
                 f"n = {self.n_points}, condition = {self.condition_number:.3g}, {state}</p>"
                 + (f"<ul>{warn}</ul>" if warn else ""))
 
-    def to_dataframe(self):
-        """The parameters as a pandas DataFrame (SI values): name, value, stderr, ci95_lo,
-        ci95_hi, unit, path, and stderr_total with a budget (needs pandas)."""
+    def table(self) -> list[dict]:
+        """One row per parameter (SI values): parameter, value, stderr, ci95_lo, ci95_hi,
+        unit, path, and stderr_total with a budget."""
         rows = []
         for i, p in enumerate(self.params):
             row = {"parameter": p.name, "value": p.value, "stderr": float(self.stderr[i]),
@@ -422,7 +423,11 @@ class FitResult:
             if p.name in self.budget.get("total", {}):
                 row["stderr_total"] = self.budget["total"][p.name]
             rows.append(row)
-        return dataframe(rows).set_index("parameter")
+        return rows
+
+    def to_dataframe(self):
+        """:meth:`table` as a pandas DataFrame indexed by parameter (needs pandas)."""
+        return dataframe(self.table()).set_index("parameter")
 
     def __getitem__(self, name: str) -> float:
         for p in self.params:
@@ -520,25 +525,7 @@ class FitResult:
             raise DataError(f"{where}: not a granheat fit result ({type(exc).__name__}: "
                             f"{exc})") from exc
 
-    @classmethod
-    def from_json(cls, path) -> "FitResult":
-        """Read a ``result.json`` that :meth:`to_json` (``mpr fit --out``) wrote."""
-        from granheat.inputs import read_text
-
-        try:
-            d = json.loads(read_text(path))
-        except json.JSONDecodeError as exc:
-            raise DataError(f"{path}: not JSON ({exc})") from exc
-        if not isinstance(d, dict):
-            raise DataError(f"{path}: not a granheat fit result")
-        return cls.from_dict(d, str(path))
-
-    def to_json(self, path) -> Path:
-        from granheat.outputs import write_text
-
-        return write_text(path, json.dumps(self.to_dict(), indent=2, default=float) + "\n")
-
-    def fit_report(self) -> str:
+    def report(self) -> str:
         """A text report in the manner of lmfit's fit_report()."""
         lines = ["[[Fit]]",
                  f"    method          = {self.solver['method']}",
@@ -575,65 +562,6 @@ class FitResult:
             lines.append("[[Warnings]]")
             lines.extend(f"    - {w}" for w in self.warnings)
         return "\n".join(lines)
-
-    def plot_fit(self, ax=None, residual_ax=None, dataset: int = 0, phase_ax=None,
-                 phase_residual_ax=None):
-        """|theta_s| data with error bars and the fitted model vs 1/sqrt(omega) (the form of
-        Fig. 1d / S8), with normalised residuals below; for a fit of amplitude and phase a
-        second column with the phase. The legend gives the fitted values with their
-        standard errors (lengths in µm), the title chi2_red and the condition number.
-        Returns the amplitude axes."""
-        from matplotlib.figure import Figure
-
-        phase = self.use_phase
-        if ax is None:
-            fig = Figure(figsize=(10 if phase else 5.5, 5.5))
-            axes = fig.subplots(2, 2 if phase else 1, sharex=True, squeeze=False,
-                                gridspec_kw={"height_ratios": [3, 1]})
-            ax, residual_ax = axes[0, 0], axes[1, 0]
-            if phase:
-                phase_ax, phase_residual_ax = axes[0, 1], axes[1, 1]
-            fig.set_layout_engine("tight")
-        d = self.data[dataset]
-        x = 1.0 / np.sqrt(2 * math.pi * d.frequency)
-        fine = np.geomspace(d.frequency.min(), d.frequency.max(), 60)
-        xf = 1.0 / np.sqrt(2 * math.pi * fine)
-        th = model_phasor(self.cases[dataset], fine, self.rtol)
-        label = ", ".join(f"{p.name} = {with_error(p.value, self.stderr[i], p.unit)}"
-                          for i, p in enumerate(self.params))
-        ax.errorbar(x, d.amplitude, yerr=d.amplitude_std, fmt="o", ms=4, capsize=2,
-                    label="data")
-        ax.plot(xf, np.abs(th), "-", label=f"fit: {label}")
-        ax.set_ylabel(r"$|\theta_s|$ [K]")
-        ax.legend(fontsize=7)
-        meta = ", ".join(f"{k} {v}" for k, v in d.metadata.as_dict().items())
-        merit = (rf"$\chi^2_{{red}}$ = {self.reduced_chi2:.3g}, condition "
-                 f"{self.condition_number:.3g}")
-        ax.set_title(f"{meta}\n{merit}" if meta else merit, fontsize=8)
-        n = d.n_points
-        start = sum(dd.n_points for dd in self.data[:dataset])
-        weighted = "known" in self.noise_model or phase
-        xlabel = r"$1/\sqrt{\omega}$ [s$^{1/2}$]"
-        panels = [(ax, residual_ax, self.residuals[start:start + n])]
-        if phase and phase_ax is not None:
-            total = sum(dd.n_points for dd in self.data)
-            phase_ax.errorbar(x, np.degrees(d.phase), yerr=None if d.phase_std is None
-                              else np.degrees(d.phase_std), fmt="o", ms=4, capsize=2,
-                              label="data")
-            phase_ax.plot(xf, np.degrees(np.angle(th)), "-", label="fit")
-            phase_ax.set_ylabel(r"phase of $\theta_s$ [deg]")
-            phase_ax.legend(fontsize=7)
-            panels.append((phase_ax, phase_residual_ax,
-                           self.residuals[total + start:total + start + n]))
-        for main, below, r in panels:
-            if below is None:
-                main.set_xlabel(xlabel)
-                continue
-            below.axhline(0, color="0.5", lw=0.8)
-            below.plot(x, r, "o", ms=4)
-            below.set_ylabel("residual / sigma" if weighted else "residual [K]")
-            below.set_xlabel(xlabel)
-        return ax
 
 
 def _sweep_dict(d: SweepData) -> dict:

@@ -26,6 +26,7 @@ import numpy as np
 from granheat.bounds import BY_UNIT, RECORD_TIME, VOLTAGE
 from granheat.errors import DataError
 from granheat.inputs import read_text
+from granheat.results import Result
 
 
 @dataclass(frozen=True)
@@ -156,10 +157,11 @@ def estimate_frequency(time, signal, where: str = "reference") -> float:
 
 
 @dataclass(frozen=True)
-class LockinResult:
+class LockinResult(Result):
     """Lock-in output at one frequency [Hz]: the detector's sine fit and, when a laser
     reference was given, its sine fit; ``phase`` [rad] is the detector phase relative to the
-    reference (or absolute without one) with its standard error [rad]."""
+    reference (or absolute without one) with its standard error [rad]. The result face of
+    :mod:`granheat.results`."""
 
     frequency: float
     detector: SineFit
@@ -176,6 +178,20 @@ class LockinResult:
         if self.reference is None:
             return self.detector.phase_std
         return math.hypot(self.detector.phase_std, self.reference.phase_std)
+
+    def table(self) -> list[dict]:
+        """One row: frequency [Hz], detector amplitude [V] and phase [rad] with their
+        standard errors."""
+        return [{"frequency_Hz": self.frequency, "amplitude_V": self.detector.amplitude,
+                 "amplitude_std_V": self.detector.amplitude_std, "phase_rad": self.phase,
+                 "phase_std_rad": self.phase_std}]
+
+    def report(self) -> str:
+        """One line: amplitude and phase with their standard errors."""
+        relative = "relative to the reference" if self.reference is not None else "absolute"
+        return (f"lock-in at {self.frequency:.6g} Hz: amplitude {self.detector.amplitude:.6g}"
+                f" +/- {self.detector.amplitude_std:.2g} V, phase {self.phase:.6g} +/- "
+                f"{self.phase_std:.2g} rad ({relative})")
 
 
 def lockin(time, detector, reference=None, frequency: float | None = None, *,

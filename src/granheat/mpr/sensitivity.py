@@ -26,6 +26,7 @@ import numpy as np
 from granheat.errors import ConfigError
 from granheat.mpr.case import Case
 from granheat.mpr.fit import ALIASES, get_value, model_phasor, resolve, set_values
+from granheat.results import Result
 
 _NAMES = {v: k for k, v in ALIASES.items()}
 
@@ -57,13 +58,14 @@ def case_parameters(case: Case) -> list[str]:
 
 
 @dataclass(frozen=True, eq=False)
-class Sensitivity:
+class Sensitivity(Result):
     """Normalised sensitivities at ``frequency`` [Hz] (rows) for ``paths`` (columns):
     ``amplitude`` (Eq. S9, dimensionless) and ``phase`` [rad per unit relative change];
-    ``theta`` the nominal phasors [K]; ``step`` and ``scheme`` of the differences."""
+    ``theta`` the nominal phasors [K]; ``step`` and ``scheme`` of the differences. The
+    result face of :mod:`granheat.results`; the figure is :func:`plot_sensitivity`."""
 
     frequency: np.ndarray
-    paths: tuple
+    paths: tuple[str, ...]
     amplitude: np.ndarray
     phase: np.ndarray
     theta: np.ndarray
@@ -78,7 +80,7 @@ class Sensitivity:
         j = list(self.paths).index(resolve(name))
         return (self.phase if phase else self.amplitude)[:, j]
 
-    def table(self) -> str:
+    def report(self) -> str:
         """Text table of S_A (Eq. S9): one row per parameter, one column per frequency."""
         names = self.names
         width = max(len(n) for n in names)
@@ -87,27 +89,21 @@ class Sensitivity:
             rows.append(f"{n:{width}s} " + " ".join(f"{v:7.3f}" for v in self.amplitude[:, j]))
         return "\n".join(rows)
 
+    def table(self) -> list[dict]:
+        """One row per frequency: ``frequency_Hz``, then ``S_amplitude[NAME]`` and
+        ``S_phase_rad[NAME]`` of each parameter."""
+        return [{"frequency_Hz": float(f),
+                 **{f"S_amplitude[{n}]": float(a)
+                    for n, a in zip(self.names, self.amplitude[i], strict=True)},
+                 **{f"S_phase_rad[{n}]": float(p)
+                    for n, p in zip(self.names, self.phase[i], strict=True)}}
+                for i, f in enumerate(self.frequency)]
+
     def to_dataframe(self):
-        """The sensitivities as a pandas DataFrame indexed by frequency [Hz], columns
-        ``S_amplitude[NAME]`` and ``S_phase_rad[NAME]`` as in :meth:`to_csv` (needs pandas)."""
+        """:meth:`table` as a pandas DataFrame indexed by frequency [Hz] (needs pandas)."""
         from granheat.mpr.fit import dataframe
 
-        rows = [{"frequency_Hz": f,
-                 **{f"S_amplitude[{n}]": a for n, a in zip(self.names, self.amplitude[i],
-                                                           strict=True)},
-                 **{f"S_phase_rad[{n}]": p for n, p in zip(self.names, self.phase[i],
-                                                           strict=True)}}
-                for i, f in enumerate(self.frequency)]
-        return dataframe(rows).set_index("frequency_Hz")
-
-    def to_csv(self) -> str:
-        cols = ["frequency_Hz"] + [f"S_amplitude[{n}]" for n in self.names] + \
-               [f"S_phase_rad[{n}]" for n in self.names]
-        lines = [",".join(cols)]
-        for i, f in enumerate(self.frequency):
-            vals = [f, *self.amplitude[i], *self.phase[i]]
-            lines.append(",".join(f"{v:.8g}" for v in vals))
-        return "\n".join(lines) + "\n"
+        return dataframe(self.table()).set_index("frequency_Hz")
 
 
 def sensitivities(case: Case, paths=None, frequencies=None, *, step: float = 0.01,
@@ -346,7 +342,7 @@ def design_from_result(result, n: int, fmin: float = 0.03, fmax: float = 20.0, *
     determined, at its fitted case (the design is local: at the best values, not the
     nominal ones), with the noise of its data unless given: the median relative amplitude
     standard deviation [-] and, for a phase fit, the median phase standard deviation
-    [rad]. ``result`` is a :class:`~granheat.mpr.fit.FitResult` (``FitResult.from_json``
+    [rad]. ``result`` is a :class:`~granheat.mpr.fit.FitResult` (``FitResult.read_json``
     reads one)."""
     d = result.data[0]
     if noise is None:
