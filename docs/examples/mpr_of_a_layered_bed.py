@@ -37,9 +37,7 @@ import numpy as np
 
 from granheat.conduction.wall_resistance import wall_resistance
 from granheat.materials import material
-from granheat.mpr.forward import sweep
-from granheat.mpr.layered_bed import apparent_parameters, layered_case, seen_by_mpr
-from granheat.mpr.presets import paper_case
+from granheat.mpr import apparent_parameters, layered_case, paper_case, seen_by_mpr, sweep
 from granheat.packing import read_packing
 from granheat.units import to_si
 
