@@ -133,12 +133,12 @@ def test_detector_lockin_and_sensitivity_commands(files, capsys):
     # without the calibration the sweep is labelled in volts, and the fit applies it
     assert run(["mpr", "lockin", str(tmp / "rec.csv"), "--out", str(tmp / "swv.csv")]) == 0
     assert (tmp / "swv.csv").read_text().startswith("frequency_Hz,amplitude (V),")
-    from granheat.mpr.calibration import read_detector_calibration
+    from granheat.mpr.calibration import DetectorCalibration
     from granheat.mpr.sweep_data import read_sweep
     with pytest.raises(DataError, match="in volts"):
         read_sweep(tmp / "swv.csv")
     later = read_sweep(tmp / "swv.csv",
-                       detector_calibration=read_detector_calibration(tmp / "det.json"))
+                       detector_calibration=DetectorCalibration.read_json(tmp / "det.json"))
     assert later.amplitude[0] == pytest.approx(float(line[1]), rel=1e-9)
     assert run(["mpr", "sensitivity", str(tmp / "case.toml"), "--params", "k_eff,d_air",
                 "--design", "4", "--plot", str(tmp / "s.png")]) == 0

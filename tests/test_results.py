@@ -17,6 +17,7 @@ from granheat.conduction import (
     effective_conductivity,
 )
 from granheat.conduction.temperature_dependence import TemperatureSweep, keff_vs_temperature
+from granheat.conduction.wall_resistance import WallResistance, wall_resistance
 from granheat.errors import DataError, NotRunError
 from granheat.hx import Rating, Sizing, material_bed, rate, size
 from granheat.hx import Sensitivity as HxSensitivity
@@ -35,15 +36,23 @@ from granheat.micromechanics import (
 )
 from granheat.micromechanics.synthetic import lattice_flow
 from granheat.mpr import (
+    DetectorCalibration,
     FitResult,
+    FluxCalibration,
     LockinResult,
     Sensitivity,
+    SurfaceProfile,
+    Sweep,
+    calibrate_detector,
     fit_sweep,
     model_phasor,
     paper_case,
     sensitivities,
+    surface_temperature_phasor,
+    sweep,
     sweep_from_phasor,
 )
+from granheat.mpr.calibration import calibrate_slope, reference_case, reference_properties
 from granheat.mpr.lockin import lockin
 from granheat.testing import fcc, simple_cubic
 from granheat.trajectory import write_frames
@@ -86,6 +95,10 @@ def round_trips(result, tmp_path):
 
 def test_keff_results(tmp_path):
     packing = simple_cubic(3, R)
+    walled = simple_cubic(6, R, wall_axis=2)
+    resistance = wall_resistance(walled, 573.15, "z", interior=(4 * R, 8 * R))
+    assert isinstance(resistance, WallResistance)
+    assert len(round_trips(resistance, tmp_path)) == 2
     for model in ("network", "zbs"):
         result = effective_conductivity(packing, 573.15, "y", model)
         assert isinstance(result, KeffResult)
@@ -121,6 +134,27 @@ def test_fit_and_mpr_results(tmp_path):
     assert isinstance(result, LockinResult)
     round_trips(result, tmp_path)
     assert "lock-in at 0.1 Hz" in result.report()
+
+
+def test_forward_and_calibration_results(tmp_path):
+    case = paper_case("hsp-40-70", 573.15, 0.010)
+    forward = sweep(case)
+    assert isinstance(forward, Sweep)
+    assert len(round_trips(forward, tmp_path)) == len(forward.frequencies)
+    profile = SurfaceProfile(1.0, np.linspace(0.0, 1e-3, 5), np.exp(1j * np.arange(5.0)))
+    round_trips(profile, tmp_path)
+    detector = calibrate_detector([0.1, 0.2, 0.3, 0.4], [1.0, 2.1, 2.9, 4.0])
+    assert isinstance(detector, DetectorCalibration)
+    round_trips(detector, tmp_path)
+    assert "gain   =" in detector.report()
+    glass, u_e = reference_properties()
+    bare = reference_case(coating_thickness=0.0, emissivity=0.0, heat_flux=1e4)
+    freq = np.geomspace(0.03, 20.0, 6)
+    flux = calibrate_slope(sweep_from_phasor(freq, surface_temperature_phasor(bare, freq)),
+                           glass.effusivity, u_e)
+    assert isinstance(flux, FluxCalibration)
+    round_trips(flux, tmp_path)
+    assert flux.report().startswith("method")
 
 
 def test_hx_results(tmp_path):

@@ -57,9 +57,9 @@ def _hashes(*paths) -> dict:
 
 
 def _detector(path: str | None):
-    from granheat.mpr.calibration import read_detector_calibration
+    from granheat.mpr.calibration import DetectorCalibration
 
-    return None if path is None else read_detector_calibration(path)
+    return None if path is None else DetectorCalibration.read_json(path)
 
 
 def _names(text: str) -> tuple[str, ...]:
@@ -235,7 +235,7 @@ def calibrate_command(
         typer.echo(f"q0 = {chosen.heat_flux:.2f} +/- {chosen.heat_flux_std:.2f} W/m2 "
                    f"({chosen.method})")
         if out:
-            write_text(out, json.dumps({"calibrations": [r.as_dict() for r in results],
+            write_text(out, json.dumps({"calibrations": [r.to_dict() for r in results],
                                         "heat_flux": chosen.heat_flux,
                                         "heat_flux_std": chosen.heat_flux_std,
                                         "reference": reference, "data": str(reference_data)},
@@ -259,18 +259,14 @@ def calibrate_detector_command(
 ):
     """Fit the linear detector map |theta_s| = g V_rms + b to pyrometer readings (Fig. S3b)."""
     from granheat.mpr.calibration import calibrate_detector, read_detector_pairs
-    from granheat.outputs import write_text
 
     with transaction(files=[out]):
         v, theta, std = read_detector_pairs(pairs)
         cal = calibrate_detector(v, theta, std, through_origin=through_origin,
                                  where=str(pairs))
-        cov = cal.covariance
-        typer.echo(f"gain   = {cal.gain:.6g} +/- {math.sqrt(cov[0, 0]):.3g} K/V")
-        typer.echo(f"offset = {cal.offset:.6g} +/- {math.sqrt(cov[1, 1]):.3g} K")
-        typer.echo(f"residual std = {cal.residual_std:.3g} K over {cal.n_points} pairs")
+        typer.echo(cal.report())
         if out:
-            write_text(out, json.dumps(cal.as_dict(), indent=2) + "\n")
+            cal.write_json(out)
             typer.echo(f"wrote {out}")
 
 
@@ -286,13 +282,13 @@ def lockin_command(
     """Digital lock-in of raw detector records into a sweep CSV (amplitude, phase, errors)."""
     import numpy as np
 
-    from granheat.mpr.calibration import read_detector_calibration
+    from granheat.mpr.calibration import DetectorCalibration
     from granheat.mpr.lockin import lockin, read_time_series
     from granheat.mpr.sweep_data import SweepData, write_sweep
     from granheat.outputs import check_file
 
     check_file(out)
-    cal = read_detector_calibration(detector_calibration) if detector_calibration else None
+    cal = DetectorCalibration.read_json(detector_calibration) if detector_calibration else None
     rows = []
     for path in records:
         t, v, ref, f = read_time_series(path)

@@ -29,6 +29,7 @@ from granheat.conduction.network import ThermalNetwork
 from granheat.conduction.properties import BedProperties, bed_properties
 from granheat.errors import ConfigError, DataError
 from granheat.packing import Packing
+from granheat.results import Result
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ class WallLayers:
 
 
 @dataclass(frozen=True)
-class WallResistance:
+class WallResistance(Result):
     """The near-wall resistance of each wall of a sample and the interior conductivity.
 
     ``resistance`` R_NW [m2 K/W] and ``air_gap`` D_air = R_NW k_air [m] per wall (in the order
@@ -52,7 +53,8 @@ class WallResistance:
     from the slope of the line, with standard errors ``resistance_error`` [m2 K/W] and
     ``conductivity_error`` [W/m/K] from the least-squares fit, ``gas_conductivity`` k_air
     [W/m/K], the number of interior particles ``n_interior``, ``temperature`` [K], and per
-    wall the near-wall zone as :class:`WallLayers` (``profile``)."""
+    wall the near-wall zone as :class:`WallLayers` (``profile``). The result face of
+    :mod:`granheat.results`."""
 
     resistance: tuple[float, ...]
     resistance_error: tuple[float, ...]
@@ -63,6 +65,16 @@ class WallResistance:
     n_interior: int
     temperature: float
     profile: tuple[WallLayers, ...] = ()
+
+    def table(self) -> list[dict]:
+        """One row per wall: R_NW [m2 K/W] and D_air [m] with the error of R_NW, the
+        interior conductivity [W/m/K] with its error, and T [K]."""
+        return [{"wall": i, "resistance_m2K_W": r, "resistance_error_m2K_W": e,
+                 "air_gap_m": d, "interior_conductivity_W_m_K": self.conductivity,
+                 "interior_conductivity_error_W_m_K": self.conductivity_error,
+                 "temperature_K": self.temperature}
+                for i, (r, e, d) in enumerate(zip(self.resistance, self.resistance_error,
+                                                  self.air_gap, strict=True))]
 
     def layer_conductivity(self, thickness: float) -> tuple[float, ...]:
         """Mean conductivity [W/m/K] of the bed's first ``thickness`` [m] from each wall in

@@ -13,8 +13,7 @@ lock-in, calibration, campaigns and figures.
 from granheat.faces import lazy_face
 
 __getattr__, __dir__, __all__ = lazy_face(__name__, {
-    "calibration": ("DetectorCalibration", "FluxCalibration", "calibrate_detector",
-                    "read_detector_calibration"),
+    "calibration": ("DetectorCalibration", "FluxCalibration", "calibrate_detector"),
     "campaign": ("read_manifest", "run_campaign"),
     "case": ("Bed", "Case", "Detector", "Layer", "Source", "Surface", "case_to_toml",
              "read_case"),

@@ -29,14 +29,17 @@ from granheat.errors import ConfigError, DataError, FitError
 from granheat.inputs import read_text
 from granheat.mpr.case import Bed, Case, Detector, Layer, Source, Surface, validate
 from granheat.mpr.sweep_data import SweepData
+from granheat.results import Result
 
 # --------------------------------------------------------------------------- detector
 
 @dataclass(frozen=True)
-class DetectorCalibration:
+class DetectorCalibration(Result):
     """|theta_s| = gain * V_rms + offset: gain [K/V], offset [K], their covariance
     [[K^2/V^2, K^2/V], [K^2/V, K^2]], residual standard deviation [K], number of pairs, and
-    whether the covariance was scaled by the reduced chi-square."""
+    whether the covariance was scaled by the reduced chi-square. The result face of
+    :mod:`granheat.results`; its JSON (``granheat mpr calibrate-detector --out``) is read
+    back by :meth:`read_json`."""
 
     gain: float
     offset: float
@@ -62,11 +65,41 @@ class DetectorCalibration:
         x = np.column_stack([v, np.ones_like(v)])
         return np.sqrt(np.einsum("ij,jk,ik->i", x, self.covariance, x))
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
+        """The calibration as JSON-ready data: ``gain_K_per_V``, ``offset_K``,
+        ``covariance``, ``residual_std_K``, ``n_points``, ``noise_model``."""
         return {"gain_K_per_V": self.gain, "offset_K": self.offset,
                 "covariance": self.covariance.tolist(), "residual_std_K": self.residual_std,
                 "n_points": self.n_points,
                 "noise_model": "scaled by reduced chi2" if self.scaled else "known sigma"}
+
+    @classmethod
+    def from_dict(cls, data: dict, where: str = "detector calibration") -> "DetectorCalibration":
+        """The calibration that :meth:`to_dict` gave; :class:`DataError` naming ``where`` if
+        it is not one, or its gain is not positive or its offset not finite."""
+        try:
+            cal = cls(float(data["gain_K_per_V"]), float(data["offset_K"]),
+                      np.array(data["covariance"], float).reshape(2, 2),
+                      float(data["residual_std_K"]), int(data["n_points"]),
+                      "scaled" in data["noise_model"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise DataError(f"{where}: not a detector calibration JSON ({exc})") from exc
+        if not (math.isfinite(cal.gain) and cal.gain > 0 and math.isfinite(cal.offset)):
+            raise DataError(f"{where}: gain_K_per_V must be positive and offset_K finite")
+        return cal
+
+    def table(self) -> list[dict]:
+        """One row: gain [K/V] and offset [K] with their standard errors."""
+        return [{"gain_K_per_V": self.gain, "gain_std_K_per_V": math.sqrt(self.covariance[0, 0]),
+                 "offset_K": self.offset, "offset_std_K": math.sqrt(self.covariance[1, 1]),
+                 "residual_std_K": self.residual_std, "n_points": self.n_points}]
+
+    def report(self) -> str:
+        """Gain, offset and residual, one line each."""
+        row = self.table()[0]
+        return (f"gain   = {self.gain:.6g} +/- {row['gain_std_K_per_V']:.3g} K/V\n"
+                f"offset = {self.offset:.6g} +/- {row['offset_std_K']:.3g} K\n"
+                f"residual std = {self.residual_std:.3g} K over {self.n_points} pairs")
 
 
 def calibrate_detector(v_rms, theta, theta_std=None, *, through_origin: bool = False,
@@ -109,25 +142,6 @@ def calibrate_detector(v_rms, theta, theta_std=None, *, through_origin: bool = F
     raw = y - (coef[0] * v + coef[1])
     return DetectorCalibration(float(coef[0]), float(coef[1]), cov,
                                float(np.sqrt(raw @ raw / dof)), len(v), scaled)
-
-
-def read_detector_calibration(path) -> DetectorCalibration:
-    """Read the JSON that ``granheat mpr calibrate-detector --out`` writes
-    (:meth:`DetectorCalibration.as_dict`); :class:`ConfigError` naming the file otherwise."""
-    import json
-
-    text = read_text(path, ConfigError)
-    try:
-        d = json.loads(text)
-        cal = DetectorCalibration(float(d["gain_K_per_V"]), float(d["offset_K"]),
-                                  np.array(d["covariance"], float).reshape(2, 2),
-                                  float(d["residual_std_K"]), int(d["n_points"]),
-                                  "scaled" in d["noise_model"])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ConfigError(f"{path}: not a detector calibration JSON ({exc})") from exc
-    if not (math.isfinite(cal.gain) and cal.gain > 0 and math.isfinite(cal.offset)):
-        raise ConfigError(f"{path}: gain_K_per_V must be positive and offset_K finite")
-    return cal
 
 
 def read_detector_pairs(path):
@@ -173,12 +187,13 @@ def read_detector_pairs(path):
 # --------------------------------------------------------------------------- laser flux
 
 @dataclass(frozen=True)
-class FluxCalibration:
+class FluxCalibration(Result):
     """A laser-flux calibration: q0 [W/m2], its total standard uncertainty [W/m2], the
     statistical part [W/m2] and the part from the reference effusivity [W/m2]; the method
     ("slope" or "full"), the effusivity used [W s^0.5/m2/K] and its uncertainty, the fitted
     slope [K s^-0.5] and intercept [K] of the slope rule (None for the full fit), the
-    reduced chi-square and the number of points."""
+    reduced chi-square and the number of points; the result face of :mod:`granheat.results`
+    (:func:`calibration_report` sets several side by side)."""
 
     heat_flux: float
     heat_flux_std: float
@@ -192,9 +207,13 @@ class FluxCalibration:
     reduced_chi2: float
     n_points: int
 
-    def as_dict(self) -> dict:
-        return {k: (v.tolist() if isinstance(v, np.ndarray) else v)
-                for k, v in self.__dict__.items()}
+    def table(self) -> list[dict]:
+        """One row: :meth:`to_dict`."""
+        return [self.to_dict()]
+
+    def report(self) -> str:
+        """:func:`calibration_report` of this calibration alone."""
+        return calibration_report([self])
 
 
 def reference_properties(reference: str = "borosilicate", effusivity: float | None = None,

@@ -61,11 +61,11 @@ class DatasetEntry:
 
     def read(self, combine: str = "mean"):
         """The dataset's sweep (:func:`granheat.mpr.sweep_data.read_sweep`)."""
-        from granheat.mpr.calibration import read_detector_calibration
+        from granheat.mpr.calibration import DetectorCalibration
         from granheat.mpr.sweep_data import read_sweep
 
         cal = (None if self.detector_calibration is None
-               else read_detector_calibration(self.detector_calibration))
+               else DetectorCalibration.read_json(self.detector_calibration))
         return read_sweep(self.file, combine=combine, columns=dict(self.columns),
                           detector_calibration=cal)
 

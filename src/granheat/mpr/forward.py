@@ -34,15 +34,17 @@ from scipy.special import spherical_jn
 from granheat.errors import ConfigError
 from granheat.mpr.case import Case, validate
 from granheat.mpr.impedance import apply_layer, bed_impedance, layer_factors, surface_response
+from granheat.results import Result, rows_of
 
 _GL = {n: np.polynomial.legendre.leggauss(n) for n in (6, 8)}
 _MAX_LEVELS = 5
 
 
 @dataclass(frozen=True)
-class Sweep:
+class Sweep(Result):
     """Result of a forward sweep: frequencies [Hz], complex phasor [K], estimated absolute
-    quadrature error [K] per frequency."""
+    quadrature error [K] per frequency; the result face of :mod:`granheat.results` (figure:
+    :func:`granheat.mpr.plots.plot_sweeps`)."""
 
     frequencies: np.ndarray
     phasor: np.ndarray
@@ -57,6 +59,12 @@ class Sweep:
     def phase_deg(self) -> np.ndarray:
         """Phase of theta_s relative to the heat flux [deg] (negative = lag)."""
         return np.angle(self.phasor, deg=True)
+
+    def table(self) -> list[dict]:
+        """One row per frequency: ``frequency_Hz``, ``amplitude_K``, ``phase_deg``,
+        ``error_K``."""
+        return rows_of({"frequency_Hz": self.frequencies, "amplitude_K": self.amplitude,
+                        "phase_deg": self.phase_deg, "error_K": self.error})
 
 
 # --------------------------------------------------------------------------- quadrature

@@ -41,6 +41,7 @@ from scipy.special import erf
 
 from granheat.errors import ConfigError
 from granheat.mpr.case import Case, validate
+from granheat.results import Result, rows_of
 
 SAMPLES_PER_CELL = 16  # sampling of the grid map, per finest cell
 
@@ -178,13 +179,19 @@ class FVSolution:
 
 
 @dataclass(frozen=True)
-class SurfaceProfile:
+class SurfaceProfile(Result):
     """Surface temperature phasor ``theta`` [K] at cell centres ``x`` [m] along the flow,
-    for one frequency [Hz]."""
+    for one frequency [Hz]; the result face of :mod:`granheat.results` (figure:
+    :func:`plot_surface_profile`)."""
 
     frequency: float
     x: np.ndarray
     theta: np.ndarray
+
+    def table(self) -> list[dict]:
+        """One row per cell: ``x_m``, ``amplitude_K``, ``phase_deg``."""
+        return rows_of({"x_m": self.x, "amplitude_K": np.abs(self.theta),
+                        "phase_deg": np.angle(self.theta, deg=True)})
 
 
 # --------------------------------------------------------------------------- grid
