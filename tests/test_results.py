@@ -109,6 +109,7 @@ def test_keff_results(tmp_path):
     assert isinstance(sweep, TemperatureSweep)
     rows = round_trips(sweep, tmp_path)
     assert [r["T_degC"] for r in rows] == [300.0, 650.0] and rows[0]["ratio_b_to_a"] == 1.0
+    assert sweep.report().split()[:2] == ["T_degC", "k_eff_a_W_m_K"]
 
 
 def test_fit_and_mpr_results(tmp_path):
@@ -141,6 +142,7 @@ def test_forward_and_calibration_results(tmp_path):
     forward = sweep(case)
     assert isinstance(forward, Sweep)
     assert len(round_trips(forward, tmp_path)) == len(forward.frequencies)
+    assert len(forward.report().splitlines()) == len(forward.frequencies) + 1
     profile = SurfaceProfile(1.0, np.linspace(0.0, 1e-3, 5), np.exp(1j * np.arange(5.0)))
     round_trips(profile, tmp_path)
     detector = calibrate_detector([0.1, 0.2, 0.3, 0.4], [1.0, 2.1, 2.9, 4.0])

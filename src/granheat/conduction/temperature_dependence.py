@@ -42,6 +42,14 @@ class TemperatureSweep(Result):
             rows.append(row)
         return rows
 
+    def report(self) -> str:
+        """:meth:`table` as aligned text (k_eff in W/m/K)."""
+        rows = self.table()
+        width = max(12, *(len(k) for k in rows[0]))
+        lines = ["".join(f"{k:>{width + 1}s}" for k in rows[0])]
+        lines += ["".join(f"{v:>{width + 1}.5g}" for v in row.values()) for row in rows]
+        return "\n".join(lines)
+
 
 def keff_vs_temperature(samples: dict, temperatures, direction="y", model: str = "network",
                         *, particles: str = "hsp-40-70", progress: bool = True,

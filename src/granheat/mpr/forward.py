@@ -66,6 +66,14 @@ class Sweep(Result):
         return rows_of({"frequency_Hz": self.frequencies, "amplitude_K": self.amplitude,
                         "phase_deg": self.phase_deg, "error_K": self.error})
 
+    def report(self) -> str:
+        """:meth:`table` as aligned text."""
+        lines = [f"{'f [Hz]':>10s} {'|theta_s| [K]':>14s} {'phase [deg]':>12s} "
+                 f"{'error [K]':>10s}"]
+        lines += [f"{r['frequency_Hz']:10.4g} {r['amplitude_K']:14.6g} {r['phase_deg']:12.3f} "
+                  f"{r['error_K']:10.2g}" for r in self.table()]
+        return "\n".join(lines)
+
 
 # --------------------------------------------------------------------------- quadrature
 
