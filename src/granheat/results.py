@@ -131,7 +131,7 @@ class Computation:
     object has computed one. A subclass names its computing call in ``compute_call`` and
     stores what it computed in ``_result`` (other outputs through :meth:`_computed`)."""
 
-    compute_call = "compute(...)"
+    compute_call: str  # the call that computes, as the guard's message names it
     _result = None
 
     @property
