@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from granheat.errors import ConfigError
@@ -97,3 +98,28 @@ def test_units_accept_strings_and_reject_nonsense():
     for bad in ("abc", "3 kg", float("nan"), True, [1]):
         with pytest.raises(ConfigError):
             to_si(bad, "m", "t")
+
+
+def test_one_atmosphere_table_is_coolprops_air():
+    """At 101 325 Pa granheat interpolates CoolProp's air from a 1 K table instead of
+    importing CoolProp. Against CoolProp itself: at the table's temperatures to its 10
+    significant digits (1e-9), between them within the linear interpolation bound
+    (1 K)^2 |f''| / 8 of the most curved property, the ideal-gas density ~ 1/T, whose
+    bound 1 / (4 T^2) is 6.3e-6 at 200 K: 1e-5. Other pressures ask CoolProp."""
+    from CoolProp.CoolProp import PropsSI
+
+    keys = {"conductivity": "L", "density": "D", "specific_heat": "C", "viscosity": "V"}
+    for t in (200.0, 573.0, 1999.0):
+        for name, key in keys.items():
+            ref = PropsSI(key, "T", t, "P", air.ATMOSPHERE, "Air")
+            assert getattr(air, name)(t) == pytest.approx(ref, rel=1e-9)
+    for t in np.arange(200.5, 2000.0, 13.0):
+        for name, key in keys.items():
+            ref = PropsSI(key, "T", t, "P", air.ATMOSPHERE, "Air")
+            assert getattr(air, name)(t) == pytest.approx(ref, rel=1e-5)
+        gamma = (PropsSI("C", "T", t, "P", air.ATMOSPHERE, "Air")
+                 / PropsSI("O", "T", t, "P", air.ATMOSPHERE, "Air"))
+        assert air.heat_capacity_ratio(t) == pytest.approx(gamma, rel=1e-5)
+    # off the table: CoolProp, exactly
+    for t, p in ((150.0, air.ATMOSPHERE), (573.0, 5e4)):
+        assert air.conductivity(t, p) == PropsSI("L", "T", t, "P", p, "Air")

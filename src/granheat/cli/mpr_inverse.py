@@ -57,9 +57,9 @@ def _hashes(*paths) -> dict:
 
 
 def _detector(path: str | None):
-    from granheat.mpr.calibration import read_detector_calibration
+    from granheat.mpr.calibration import DetectorCalibration
 
-    return None if path is None else read_detector_calibration(path)
+    return None if path is None else DetectorCalibration.read_json(path)
 
 
 def _names(text: str) -> tuple[str, ...]:
@@ -152,12 +152,14 @@ def fit_command(
                            {("max_nfev" if method == "least_squares" else "max_iter"): max_nfev})
         result = dataclasses.replace(result, inputs=_hashes(
             data, case, detector_calibration, toml_sidecar_path(data), sidecar_path(data)))
-        typer.echo(result.fit_report())
+        typer.echo(result.report())
         if out:
-            result.to_json(out)
+            result.write_json(out)
             typer.echo(f"wrote {out}")
         if plot:
-            save_figure(result.plot_fit().figure, plot)
+            from granheat.mpr.plots import plot_fit
+
+            save_figure(plot_fit(result).figure, plot)
             typer.echo(f"wrote {plot}")
     for w in result.warnings:
         log.warning(w)
@@ -233,7 +235,7 @@ def calibrate_command(
         typer.echo(f"q0 = {chosen.heat_flux:.2f} +/- {chosen.heat_flux_std:.2f} W/m2 "
                    f"({chosen.method})")
         if out:
-            write_text(out, json.dumps({"calibrations": [r.as_dict() for r in results],
+            write_text(out, json.dumps({"calibrations": [r.to_dict() for r in results],
                                         "heat_flux": chosen.heat_flux,
                                         "heat_flux_std": chosen.heat_flux_std,
                                         "reference": reference, "data": str(reference_data)},
@@ -257,18 +259,14 @@ def calibrate_detector_command(
 ):
     """Fit the linear detector map |theta_s| = g V_rms + b to pyrometer readings (Fig. S3b)."""
     from granheat.mpr.calibration import calibrate_detector, read_detector_pairs
-    from granheat.outputs import write_text
 
     with transaction(files=[out]):
         v, theta, std = read_detector_pairs(pairs)
         cal = calibrate_detector(v, theta, std, through_origin=through_origin,
                                  where=str(pairs))
-        cov = cal.covariance
-        typer.echo(f"gain   = {cal.gain:.6g} +/- {math.sqrt(cov[0, 0]):.3g} K/V")
-        typer.echo(f"offset = {cal.offset:.6g} +/- {math.sqrt(cov[1, 1]):.3g} K")
-        typer.echo(f"residual std = {cal.residual_std:.3g} K over {cal.n_points} pairs")
+        typer.echo(cal.report())
         if out:
-            write_text(out, json.dumps(cal.as_dict(), indent=2) + "\n")
+            cal.write_json(out)
             typer.echo(f"wrote {out}")
 
 
@@ -284,13 +282,13 @@ def lockin_command(
     """Digital lock-in of raw detector records into a sweep CSV (amplitude, phase, errors)."""
     import numpy as np
 
-    from granheat.mpr.calibration import read_detector_calibration
+    from granheat.mpr.calibration import DetectorCalibration
     from granheat.mpr.lockin import lockin, read_time_series
     from granheat.mpr.sweep_data import SweepData, write_sweep
     from granheat.outputs import check_file
 
     check_file(out)
-    cal = read_detector_calibration(detector_calibration) if detector_calibration else None
+    cal = DetectorCalibration.read_json(detector_calibration) if detector_calibration else None
     rows = []
     for path in records:
         t, v, ref, f = read_time_series(path)
@@ -351,7 +349,7 @@ def sensitivity_command(
         predicted_errors,
         sensitivities,
     )
-    from granheat.outputs import save_figure, write_text
+    from granheat.outputs import csv_text, save_figure, write_text
 
     if (case is None) == (from_result is None):
         raise ConfigError("give a CASE file or --from-result" +
@@ -366,7 +364,7 @@ def sensitivity_command(
     options = {"min_ratio": min_ratio, "periods": periods, "max_time": t_max}
     with transaction(files=[out], figures=[plot]):
         if from_result:
-            previous = FitResult.from_json(from_result)
+            previous = FitResult.read_json(from_result)
             model = previous.case
             names = tuple(p.name for p in previous.params)
         else:
@@ -374,9 +372,9 @@ def sensitivity_command(
             names = _names(fit)
         sens = sensitivities(model, None if params is None else _names(params),
                              scheme=scheme)
-        typer.echo(sens.table())
+        typer.echo(sens.report())
         if out:
-            write_text(out, sens.to_csv())
+            write_text(out, csv_text(sens.table()))
             typer.echo(f"wrote {out}")
         if plot:
             from matplotlib.figure import Figure

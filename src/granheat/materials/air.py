@@ -6,16 +6,47 @@ transport) is used in place of the textbook table of Table S1 (Cengel); the two 
 relation of a hard-sphere gas, lambda = (mu/p) * sqrt(pi R T / (2 M)) (Chapman & Cowling;
 e.g. Bird, Molecular Gas Dynamics, Eq. 4.52), which is the standard choice for
 Smoluchowski gap corrections.
+
+At one atmosphere (exactly 101 325 Pa) and 200-2000 K the values are CoolProp's own,
+tabulated every 1 K (``data/air-1atm.csv``, written by scripts/make_air_table.py) and
+interpolated linearly: CoolProp's import costs about 1.3 s of CPU (its fluid library loads
+then), twice a whole ``granheat mpr fit``. The interpolation error, (1 K)^2 |f''| / 8, is
+below 1e-6 of the value for these smooth properties above 200 K; tests/test_materials.py
+checks the table and the midpoints against CoolProp. Any other pressure or temperature asks
+CoolProp.
 """
 
+import functools
 import math
+from importlib.resources import files
 
-from CoolProp.CoolProp import PropsSI
+import numpy as np
 
 from granheat.errors import ConfigError
 
 ATMOSPHERE = 101325.0  # Pa
 _R_AIR = 8.314462618 / 0.02896546  # J/kg/K, CoolProp's molar mass of Air
+#: CoolProp's output keys in the order of the table's columns after the temperature
+_KEYS = ("L", "D", "C", "O", "V")
+
+
+@functools.lru_cache(maxsize=1)
+def _table() -> np.ndarray:
+    """(N, 6) [SI]: temperature and CoolProp's L, D, C, O, V at one atmosphere."""
+    path = files("granheat.materials") / "data" / "air-1atm.csv"
+    return np.loadtxt(str(path), delimiter=",", skiprows=1)
+
+
+def _props(key: str, temperature: float, pressure: float) -> float:
+    """CoolProp's ``key`` of air at ``temperature`` [K], ``pressure`` [Pa] (SI), from the
+    one-atmosphere table where it applies."""
+    _check(temperature, pressure)
+    table = _table() if pressure == ATMOSPHERE else None
+    if table is not None and table[0, 0] <= temperature <= table[-1, 0]:
+        return float(np.interp(temperature, table[:, 0], table[:, 1 + _KEYS.index(key)]))
+    from CoolProp.CoolProp import PropsSI
+
+    return float(PropsSI(key, "T", temperature, "P", pressure, "Air"))
 
 
 def _check(temperature: float, pressure: float) -> None:
@@ -27,33 +58,27 @@ def _check(temperature: float, pressure: float) -> None:
 
 def conductivity(temperature: float, pressure: float = ATMOSPHERE) -> float:
     """Thermal conductivity of air [W/m/K] at ``temperature`` [K], ``pressure`` [Pa]."""
-    _check(temperature, pressure)
-    return float(PropsSI("L", "T", temperature, "P", pressure, "Air"))
+    return _props("L", temperature, pressure)
 
 
 def density(temperature: float, pressure: float = ATMOSPHERE) -> float:
     """Density of air [kg/m3]."""
-    _check(temperature, pressure)
-    return float(PropsSI("D", "T", temperature, "P", pressure, "Air"))
+    return _props("D", temperature, pressure)
 
 
 def specific_heat(temperature: float, pressure: float = ATMOSPHERE) -> float:
     """Isobaric specific heat of air [J/kg/K]."""
-    _check(temperature, pressure)
-    return float(PropsSI("C", "T", temperature, "P", pressure, "Air"))
+    return _props("C", temperature, pressure)
 
 
 def viscosity(temperature: float, pressure: float = ATMOSPHERE) -> float:
     """Dynamic viscosity of air [Pa s]."""
-    _check(temperature, pressure)
-    return float(PropsSI("V", "T", temperature, "P", pressure, "Air"))
+    return _props("V", temperature, pressure)
 
 
 def heat_capacity_ratio(temperature: float, pressure: float = ATMOSPHERE) -> float:
     """cp/cv of air [-]."""
-    _check(temperature, pressure)
-    return float(PropsSI("C", "T", temperature, "P", pressure, "Air")
-                 / PropsSI("O", "T", temperature, "P", pressure, "Air"))
+    return _props("C", temperature, pressure) / _props("O", temperature, pressure)
 
 
 def prandtl(temperature: float, pressure: float = ATMOSPHERE) -> float:

@@ -25,15 +25,16 @@ tau would share most of their displacements; this keeps them nearly independent.
 
 import math
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
 from granheat.errors import ConfigError, DataError
-from granheat.micromechanics.profiles import NotRunError
 from granheat.micromechanics.wall_frame import WallGeometry, checked_window, in_window
+from granheat.results import Computation, Result
 
 
-class TransverseMSD:
+class TransverseMSD(Computation):
     """Wall-normal MSD per bin of starting distance from the wall.
 
     ``geometry`` a :class:`WallGeometry`; ``edges`` (B+1,) [m] of the starting distance y0;
@@ -43,6 +44,8 @@ class TransverseMSD:
     section of a DEM channel, as in
     :class:`~granheat.micromechanics.profiles.WallProfiles`).
     """
+
+    compute_call = "run(frames)"
 
     def __init__(self, geometry: WallGeometry, edges, *, max_lag: int = 10,
                  origin_stride: int = 1, window: dict | None = None):
@@ -99,8 +102,9 @@ class TransverseMSD:
             self._lags.append(np.full(L, np.nan))
 
     def finish(self) -> "TransverseMSD":
-        """Build :attr:`results` from every time origin that reached at least one lag (an
-        origin near the end of the frames contributes its shorter lags only)."""
+        """Build :attr:`result` (an :class:`MSDResult`) from every time origin that reached
+        at least one lag (an origin near the end of the frames contributes its shorter lags
+        only)."""
         reached = [i for i in range(len(self._sums)) if np.isfinite(self._lags[i][0])]
         if not reached:
             raise DataError(f"TransverseMSD: need at least 2 frames, got {self._index}")
@@ -116,20 +120,23 @@ class TransverseMSD:
             self.step(frame)
         return self.finish()
 
-    @property
-    def results(self) -> "MSDResult":
-        """The :class:`MSDResult`; raises before :meth:`run`."""
-        if self._result is None:
-            raise NotRunError("TransverseMSD: no results yet; call run(frames) first")
-        return self._result
+@dataclass(frozen=True, eq=False)
+class MSDResult(Result):
+    """Per-origin MSD sums: ``edges`` (B+1,) [m] of the starting distance, ``lags`` (O,L) [s]
+    (NaN where an origin did not reach the lag), ``sums`` (O,L,B) [m2], ``counts`` (O,L,B),
+    for O time origins in frame order; the result face of :mod:`granheat.results`."""
 
+    edges: np.ndarray
+    lags: np.ndarray
+    sums: np.ndarray
+    counts: np.ndarray
 
-class MSDResult:
-    """Per-origin MSD sums: ``lags`` (O,L) [s] (NaN where an origin did not reach the lag),
-    ``sums`` (O,L,B) [m2], ``counts`` (O,L,B), for O time origins in frame order."""
-
-    def __init__(self, edges, lags, sums, counts):
-        self.edges, self.lags, self.sums, self.counts = edges, lags, sums, counts
+    def table(self) -> list[dict]:
+        """One row per lag and starting bin: ``tau_s``, ``y_m``, ``msd_m2`` (all origins
+        pooled)."""
+        msd = self.msd()
+        return [{"tau_s": float(t), "y_m": float(y), "msd_m2": float(msd[k, b])}
+                for k, t in enumerate(self.tau) for b, y in enumerate(self.y)]
 
     @property
     def y(self) -> np.ndarray:
