@@ -107,7 +107,7 @@ def test_the_estimate_on_a_cluster_runs_the_cases_side_by_side(tmp_path, monkeyp
     each.)"""
     from granheat.dem import presets
     from granheat.study.config import preset_study
-    from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds, stop_source
+    from granheat.study.plan import dem_recipe, dem_runs, estimate_seconds, stop_source
 
     monkeypatch.setattr(presets, "MIN_ATOMS_PER_RANK", 1)
     study = preset_study("quick")
@@ -192,7 +192,7 @@ def test_parsl_runs_cases_and_a_fork_and_retries_a_killed_worker(tmp_path):
     from granheat.dem.recipe import recipe_from_dict
     from granheat.dem.run import prepare_run, run_recipe
     from granheat.study.cluster import ParslCases
-    from granheat.study.steps import STOPPED_SAMPLING
+    from granheat.study.plan import STOPPED_SAMPLING
     from granheat.trajectory import read_frames
 
     shutil.copy(EXAMPLES / "local.toml", tmp_path / "local.toml")
@@ -277,7 +277,7 @@ def test_the_dem_step_hands_sources_before_their_forks_to_parsl(tmp_path, monkey
     from granheat.study import cluster as cluster_mod
     from granheat.study.config import preset_study
     from granheat.study.runner import StudyRun
-    from granheat.study.steps import step_dem
+    from granheat.study.steps import STEPS
 
     given = []
 
@@ -293,7 +293,7 @@ def test_the_dem_step_hands_sources_before_their_forks_to_parsl(tmp_path, monkey
     cluster = read_cluster(EXAMPLES / "local.toml")
     run = StudyRun(preset_study("quick"), tmp_path, progress=False, cluster=cluster)
     with pytest.raises(EngineError, match="1 of 2 DEM cases did not finish.*_0mm_s: exit"):
-        step_dem(run)
+        STEPS["dem"](run.context())
     names = [folder.name for _, folder, _ in given]
     sources = [None if source is None else source.name for _, _, source in given]
     assert names[-1].endswith("_0mm_s") and sources[-1] == names[0]

@@ -198,7 +198,7 @@ def test_a_study_counts_a_started_run_at_its_own_rate(tmp_path):
     from granheat.dem.run import prepare_run
     from granheat.dem.status import remaining_run_time
     from granheat.study.config import preset_study
-    from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds
+    from granheat.study.plan import dem_recipe, dem_runs, estimate_seconds
 
     study = preset_study("demo")
     (p, u, name), *rest = dem_runs(study)

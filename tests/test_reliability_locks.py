@@ -144,7 +144,7 @@ def test_a_study_holds_its_out_while_worker_processes_lock_its_dem_cases(tmp_pat
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from granheat.study.steps import _dem_case
+    from granheat.study.steps.dem import _dem_case
 
     out = tmp_path / "study"
     recipe = preset("demo")

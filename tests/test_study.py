@@ -47,8 +47,8 @@ def test_short_channel_example_is_the_paper_study_on_a_changed_channel():
     """docs/examples/study/paper-short-channel.toml: the paper's matrix, and its DEM cases
     are the paper channel with only the [dem.channel] changes (height, stiffness, blocks,
     sampling); the particles, velocities and the stopped U = 0 case stay the study's."""
+    from granheat.study.plan import dem_recipe
     from granheat.study.runner import fingerprint
-    from granheat.study.steps import dem_recipe
 
     study = read_study(EXAMPLE.with_name("paper-short-channel.toml"))
     paper = preset_study("paper")
@@ -223,7 +223,7 @@ def test_dem_run_times_are_the_cases_own_counts_over_all_sessions(quick_study):
     Run times table. The forked stationary case names its source."""
     import json
 
-    from granheat.study.steps import DEM_TOTAL
+    from granheat.study.steps.report import DEM_TOTAL
 
     folder = quick_study.folder
     rows = claims_mod.read_csv(folder / "dem_run_times.csv")
@@ -301,7 +301,7 @@ def test_frames_of_one_sample_count_once_in_the_errors():
     rows = [{"run": "a", "particles": "p", "U_target_m_s": "0.0", "temperature_K": "573.15",
              "sample": "bulk", "frame": str(f), "position": str(pos), "wall": "-1",
              "k_eff": str(k + 1e-4 * f)} for pos, k in ((0, 0.20), (1, 0.21)) for f in range(3)]
-    from granheat.study.steps import group_means
+    from granheat.study.steps.conduction import group_means
 
     (mean, err, n), = group_means(rows, "k_eff").values()
     assert n == 2 and mean == pytest.approx(0.2051) and err == pytest.approx(0.005)
@@ -527,7 +527,7 @@ def test_estimate_follows_how_the_dem_runs_are_spread():
     """One rank: the sum of the runs' estimates; N ranks each: that sum over N; enough
     side-by-side workers: the longest run."""
     from granheat.dem.presets import estimate_run_time, estimated_steps
-    from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds
+    from granheat.study.plan import dem_recipe, dem_runs, estimate_seconds
 
     study = preset_study("paper")
     # the stationary cases are forked from their finished flowing source: they only come
@@ -556,7 +556,8 @@ def test_side_by_side_dem_cases_show_their_progress_from_their_folders(tmp_path)
 
     from granheat.dem.run import prepare_run
     from granheat.dem.status import steps_left
-    from granheat.study.steps import _CaseWatch, dem_recipe
+    from granheat.study.plan import dem_recipe
+    from granheat.study.steps.dem import _CaseWatch
 
     study = preset_study("paper")
     run = StudyRun(study, tmp_path, progress=True)
@@ -596,7 +597,8 @@ def test_a_failing_case_side_by_side_stops_only_itself_and_its_fork(tmp_path):
     from granheat.dem.run import prepare_run
     from granheat.dem.status import run_phase
     from granheat.errors import EngineError
-    from granheat.study.steps import dem_recipe, step_dem
+    from granheat.study.plan import dem_recipe
+    from granheat.study.steps import STEPS
 
     quick = preset_study("quick")
     study = replace(quick, dem=replace(quick.dem, velocities=(0.0, 0.010, 0.020)))
@@ -606,7 +608,7 @@ def test_a_failing_case_side_by_side_stops_only_itself_and_its_fork(tmp_path):
     (bad / "state.json").write_text(json.dumps(
         {"phase": "settle", "step": 0, "frames": 0, "blocks": []}))
     with pytest.raises(EngineError) as exc:
-        step_dem(run)
+        STEPS["dem"](run.context())
     message = str(exc.value)
     assert message.startswith("2 of 3 DEM cases did not finish")
     assert "hsp-40-70_10mm_s: " in message and "another recipe" in message
@@ -625,7 +627,7 @@ def test_a_dead_worker_process_is_reported_and_stops_the_cases_not_yet_started(t
 
     from rich.progress import Progress
 
-    from granheat.study.steps import _CaseWatch, _side_by_side
+    from granheat.study.steps.dem import _CaseWatch, _side_by_side
 
     class Pool:
         def __init__(self):
@@ -665,8 +667,8 @@ def test_a_fork_starts_as_soon_as_its_source_is_done(tmp_path, monkeypatch):
 
     from rich.progress import Progress
 
-    from granheat.study import steps
-    from granheat.study.steps import _CaseWatch, _side_by_side
+    from granheat.study.steps import dem as steps
+    from granheat.study.steps.dem import _CaseWatch, _side_by_side
 
     monkeypatch.setattr(steps, "WATCH_SECONDS", 0.05)
 
@@ -710,7 +712,7 @@ def test_estimate_of_a_resumed_study_counts_only_what_is_left(tmp_path):
     from granheat.dem.presets import estimate_run_time, estimated_steps
     from granheat.dem.run import prepare_run
     from granheat.dem.status import remaining_run_time
-    from granheat.study.steps import dem_recipe, dem_runs, estimate_seconds, estimate_text
+    from granheat.study.plan import dem_recipe, dem_runs, estimate_seconds, estimate_text
 
     study = preset_study("paper")
     cases = dem_runs(study)
@@ -741,7 +743,7 @@ def test_estimate_of_a_resumed_study_counts_only_what_is_left(tmp_path):
 def test_the_stationary_case_is_the_channel_stopped_after_its_slowest_flow():
     """U = 0 is the study's channel with ``flow.stop``, flowing first at the slowest DEM
     velocity of the study; the flowing cases are the same channel at their velocity."""
-    from granheat.study.steps import dem_recipe
+    from granheat.study.plan import dem_recipe
 
     study = preset_study("paper")
     still, flowing = dem_recipe(study, "hsp-40-70", 0.0), dem_recipe(study, "hsp-40-70", 0.005)
@@ -761,7 +763,8 @@ def test_a_dem_folder_of_another_recipe_is_refused_not_resumed(tmp_path):
     import json
 
     from granheat.dem.run import prepare_run
-    from granheat.study.steps import _dem_case, dem_recipe
+    from granheat.study.plan import dem_recipe
+    from granheat.study.steps.dem import _dem_case
 
     study = preset_study("paper")
     old = dem_recipe(study, "hsp-40-70", 0.005)

@@ -204,7 +204,7 @@ def test_own_particles_without_sweeps_get_synthetic_ones_at_their_expected_value
     15 mm/s: 0.28 -> 0.2427 at 300 degC and 10 mm/s; D_air 18 -> 27 um), says so in each
     file, and its fits recover them (noise 1 %, 2 replicates: within 5 % and 2.5 um, a
     few standard errors)."""
-    from granheat.study.steps import step_mpr
+    from granheat.study.steps import STEPS
 
     monkeypatch.setenv(MATERIALS_ENV, "")  # the study's own change of it is undone after
     own_material(tmp_path)
@@ -213,7 +213,7 @@ def test_own_particles_without_sweeps_get_synthetic_ones_at_their_expected_value
                     .replace("replicates = 1", "replicates = 2")
                     .replace("[dem]", EXPECTED + "\n[dem]"))
     run = StudyRun(read_study(path), tmp_path / "out", progress=False)
-    step_mpr(run)
+    STEPS["mpr"](run.context())
     notes = (run.folder / "mpr" / "sweeps" / "my-beads_300C_10mm_s_r1.csv").read_text()
     assert "SYNTHETIC: forward model with the study's expected k_eff = 0.2427" in notes
     fits = {(round(float(r["temperature_K"])), r["velocity_m_s"], r["parameter"]):

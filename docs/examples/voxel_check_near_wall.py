@@ -38,7 +38,7 @@ from granheat.conduction.wall_resistance import voxel_wall_resistance, wall_resi
 from granheat.micromechanics.pipeline import AnalysisOptions, open_trajectory
 from granheat.micromechanics.samples import WALL_INTERIOR_DP, wall_to_wall_slab
 from granheat.study.claims import mean_and_error
-from granheat.study.steps import samples_of, voxel_check_row
+from granheat.study.steps.conduction import samples_of, voxel_check_row
 
 INFLATION = 1.03  # the default radii of the wall-jump check: necks of ~0.25 r
 

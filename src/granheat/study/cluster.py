@@ -8,7 +8,7 @@ study folder (on the shared file system) and runs the case's MPI ranks under the
 The folder decides what that does: a new case starts from its recipe, a folder with a
 checkpoint resumes from it, so a task that dies (a walltime kill, a lost node) is retried
 by Parsl and continues where its last checkpoint stands. A stationary case (forked from its
-flowing source, :func:`granheat.study.steps.prepare_case`) depends on its source's task and
+flowing source, :func:`granheat.study.steps.dem.prepare_case`) depends on its source's task and
 starts when that finishes. Cases whose folder says ``done`` are not submitted at all.
 
 Every value that reaches a command line is validated here (numbers, enumerations, names)
@@ -188,7 +188,7 @@ def _command(t: Table, i: int, line: str) -> tuple[str, ...]:
 def case_command(folder: str, recipe, source: str | None, launch: list[str], python: str,
                  inputs=(), stdout=None, stderr=None) -> str:
     """The body of a case's Parsl task, run on the worker: prepare the run folder
-    (:func:`granheat.study.steps.prepare_case`: new, resumed or forked from ``source``) and
+    (:func:`granheat.study.steps.dem.prepare_case`: new, resumed or forked from ``source``) and
     return the command line that runs its ranks. ``inputs`` holds the source's future for a
     fork (Parsl starts the task when it is done). The ranks run under ``flock`` on the
     folder's lock file (:mod:`granheat.locks`, the same flock(2) lock): a task resubmitted
@@ -196,7 +196,7 @@ def case_command(folder: str, recipe, source: str | None, launch: list[str], pyt
     the run done; a ``granheat dem resume`` meanwhile is refused."""
     from granheat.dem.engine import library_path
     from granheat.locks import LOCK
-    from granheat.study.steps import prepare_case
+    from granheat.study.steps.dem import prepare_case
 
     prepare_case(recipe, Path(folder), None if source is None else Path(source))
     words = ["flock", str(Path(folder) / LOCK), "env", f"LD_LIBRARY_PATH={library_path()}",
@@ -216,10 +216,10 @@ class ParslCases:
 
     def run(self, cases, watch=None) -> dict:
         """Run ``cases`` ((recipe, folder, source folder or None), sources before the cases
-        forked from them) to the end; ``watch`` (:class:`granheat.study.steps._CaseWatch`
+        forked from them) to the end; ``watch`` (:class:`granheat.study.steps.dem._CaseWatch`
         or None) shows them. Returns {folder: why} of the cases that did not finish."""
         from granheat.dem.status import run_phase
-        from granheat.study.steps import prepare_case
+        from granheat.study.steps.dem import prepare_case
 
         todo, failed = [], {}
         for recipe, folder, source in cases:

@@ -19,6 +19,8 @@ from pathlib import Path
 from granheat.errors import ConfigError
 from granheat.outputs import write_text
 from granheat.study.config import Study
+from granheat.study.plan import dem_runs, estimate_text
+from granheat.study.steps import STEPS, StepContext
 
 INTERIM = "interim"
 
@@ -63,7 +65,7 @@ class StudyRun:
     or, with a ``cluster`` (:class:`granheat.study.cluster.Cluster`), runs as a Parsl task
     there."""
 
-    STEPS = ("mpr", "dem", "micromechanics", "conduction", "comparison", "report")
+    STEPS = tuple(STEPS)
 
     def __init__(self, study: Study, folder, *, workers: int = 2, ranks: int = 1,
                  progress: bool = True, inputs_text: str | None = None, cluster=None):
@@ -78,12 +80,19 @@ class StudyRun:
         self.inputs_text = inputs_text or json.dumps(asdict(study), indent=2, default=str)
         self.key = fingerprint(study)
         self.timings: dict[str, float] = {}
-        from granheat.study.steps import dem_runs
-
         #: (particles, U [m/s], folder name) of the DEM cases the steps use
         self.dem_cases = dem_runs(study)
         #: set on an interim run (:meth:`interim`): says which cases the report lacks
         self.interim_note = ""
+
+    def context(self) -> StepContext:
+        """What the steps are given: this run's study, folder, DEM cases and options, and
+        the seconds of the steps done so far."""
+        return StepContext(study=self.study, folder=self.folder,
+                           dem_cases=tuple(self.dem_cases), workers=self.workers,
+                           ranks=self.ranks, cluster=self.cluster, progress=self.progress,
+                           inputs_text=self.inputs_text, timings=dict(self.timings),
+                           interim_note=self.interim_note)
 
     def _record_path(self, step: str) -> Path:
         return self.folder / "steps" / f"{step}.json"
@@ -104,27 +113,23 @@ class StudyRun:
         """Run the steps not yet done, holding the study folder's lock
         (:func:`granheat.locks.folder_lock`: a second study on it is refused)."""
         from granheat.locks import folder_lock
-        from granheat.study import steps
 
         with folder_lock(self.folder):
             write_text(self.folder / "inputs.txt", self.inputs_text)
             log(f"study {self.study.name!r} -> {self.folder}")
-            log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder,
-                                    self.cluster))
+            log(estimate_text(self.study, self.ranks, self.workers, self.folder, self.cluster))
             for step in self.STEPS:
                 self._step(step, log)
         return self
 
     def _step(self, step: str, log) -> None:
         """Run ``step`` unless its record says it is done, then write the record."""
-        from granheat.study import steps
-
         if self.done(step):
             log(f"  {step}: done earlier ({self.timings[step]:.1f} s), skipped")
             return
         log(f"  {step}: running")
         start = time.perf_counter()
-        getattr(steps, f"step_{step}")(self)
+        STEPS[step](self.context())
         seconds = time.perf_counter() - start
         self.timings[step] = seconds
         write_text(self._record_path(step), json.dumps(
@@ -138,14 +143,12 @@ class StudyRun:
         status (:func:`granheat.dem.status.status_text`) or "not started"."""
         from granheat.dem.run import RECIPE
         from granheat.dem.status import status_text
-        from granheat.study import steps
 
         log(f"study {self.study.name!r} in {self.folder}")
         for step in self.STEPS:
             log(f"  {step}: " + (f"done ({self.timings[step]:.1f} s)" if self.done(step)
                                  else "not done"))
-        log(steps.estimate_text(self.study, self.ranks, self.workers, self.folder,
-                                self.cluster))
+        log(estimate_text(self.study, self.ranks, self.workers, self.folder, self.cluster))
         for _, _, name in self.dem_cases:
             folder = self.folder / "dem" / name
             log(status_text(folder) if (folder / RECIPE).is_file()
