@@ -189,6 +189,7 @@ def test_parsl_runs_cases_and_a_fork_and_retries_a_killed_worker(tmp_path):
     pytest.importorskip("parsl")
     pytest.importorskip("psutil")
     pytest.importorskip("lammps")
+    from granheat.dem.batch import DemJob
     from granheat.dem.recipe import recipe_from_dict
     from granheat.dem.run import prepare_run, run_recipe
     from granheat.study.cluster import ParslCases
@@ -199,14 +200,17 @@ def test_parsl_runs_cases_and_a_fork_and_retries_a_killed_worker(tmp_path):
     cluster = read_cluster(tmp_path / "local.toml")
     bed, channel = recipe_from_dict(TINY_BED), recipe_from_dict(TINY_CHANNEL)
     dem = tmp_path / "dem"
-    cases = [(channel, dem / "channel", None), (bed, dem / "bed", None),
-             (recipe_from_dict({**TINY_CHANNEL, "flow": {"velocity": "20 mm/s", "stop": True},
-                                "sampling": {**TINY_CHANNEL["sampling"], **STOPPED_SAMPLING}},
-                               name="channel-stopped"), dem / "stopped", dem / "channel")]
+    cases = [DemJob(channel, dem / "channel"), DemJob(bed, dem / "bed"),
+             DemJob(recipe_from_dict({**TINY_CHANNEL, "flow": {"velocity": "20 mm/s",
+                                                               "stop": True},
+                                      "sampling": {**TINY_CHANNEL["sampling"],
+                                                   **STOPPED_SAMPLING}},
+                                     name="channel-stopped"), dem / "stopped", dem / "channel",
+                    STOPPED_SAMPLING)]
     other = prepare_run(channel, dem / "other")  # a folder holding another recipe's run
     (other / "state.json").write_text(json.dumps(
         {"phase": "settle", "step": 0, "frames": 0, "blocks": []}))
-    cases.append((bed, other, None))
+    cases.append(DemJob(bed, other))
     killed: list = []
     killer = threading.Thread(target=_kill_worker_when, args=(dem / "bed", 2, 120, killed),
                               daemon=True)
@@ -250,6 +254,7 @@ def test_a_case_through_a_real_slurm(tmp_path):
     ``GRANHEAT_SLURM_LAUNCHER`` says (default mpirun: the wheel's MPICH)."""
     import sys
 
+    from granheat.dem.batch import DemJob
     from granheat.dem.recipe import recipe_from_dict
     from granheat.study.cluster import ParslCases
 
@@ -261,7 +266,7 @@ def test_a_case_through_a_real_slurm(tmp_path):
     cluster = read_cluster(path)
     folder = tmp_path / "dem" / "bed"
     assert ParslCases(cluster, tmp_path / "parsl", poll=2.0).run(
-        [(recipe_from_dict(TINY_BED), folder, None)]) == {}
+        [DemJob(recipe_from_dict(TINY_BED), folder)]) == {}
     assert json.loads((folder / "state.json").read_text())["phase"] == "done"
     scripts = [p for p in (tmp_path / "parsl").rglob("submit_scripts/parsl.*")
                if p.suffix not in (".stdout", ".stderr")]
@@ -287,15 +292,15 @@ def test_the_dem_step_hands_sources_before_their_forks_to_parsl(tmp_path, monkey
 
         def run(self, cases, watch):
             given.extend(cases)
-            return {cases[-1][1]: "exit code 1 in each of 4 tries"}
+            return {cases[-1].folder: "exit code 1 in each of 4 tries"}
 
     monkeypatch.setattr(cluster_mod, "ParslCases", Cases)
     cluster = read_cluster(EXAMPLES / "local.toml")
     run = StudyRun(preset_study("quick"), tmp_path, progress=False, cluster=cluster)
     with pytest.raises(EngineError, match="1 of 2 DEM cases did not finish.*_0mm_s: exit"):
         STEPS["dem"](run.context())
-    names = [folder.name for _, folder, _ in given]
-    sources = [None if source is None else source.name for _, _, source in given]
+    names = [job.folder.name for job in given]
+    sources = [None if job.source is None else job.source.name for job in given]
     assert names[-1].endswith("_0mm_s") and sources[-1] == names[0]
     assert sources[:-1] == [None] * (len(given) - 1)
 
@@ -325,6 +330,7 @@ def test_a_case_cut_off_at_its_walltime_resumes_in_a_new_real_slurm_job(tmp_path
     shortened so that the lost worker is noticed in seconds, not 2 min."""
     import sys
 
+    from granheat.dem.batch import DemJob
     from granheat.dem.recipe import recipe_from_dict
     from granheat.study.cluster import Cluster, ParslCases
     from granheat.trajectory import read_frames
@@ -346,7 +352,7 @@ def test_a_case_cut_off_at_its_walltime_resumes_in_a_new_real_slurm_job(tmp_path
     folder = tmp_path / "dem" / "bed"
     start = time.time()
     assert ParslCases(read_cluster(path), tmp_path / "parsl", poll=2.0).run(
-        [(long_bed, folder, None)]) == {}
+        [DemJob(long_bed, folder)]) == {}
     scripts = [p for p in (tmp_path / "parsl").rglob("submit_scripts/parsl.*")
                if p.suffix not in (".stdout", ".stderr")]
     assert len(scripts) >= 2, f"one job did it all in {time.time() - start:.0f} s"
@@ -357,11 +363,12 @@ def test_a_case_cut_off_at_its_walltime_resumes_in_a_new_real_slurm_job(tmp_path
 DRIVER = """
 import sys
 from pathlib import Path
+from granheat.dem.batch import DemJob
 from granheat.dem.recipe import recipe_from_dict
 from granheat.study.cluster import ParslCases, read_cluster
 tmp, bed = Path(sys.argv[1]), recipe_from_dict({bed!r})
 ParslCases(read_cluster(tmp / "local.toml"), tmp / "parsl", poll=1.0).run(
-    [(bed, tmp / "dem" / "bed", None)])
+    [DemJob(bed, tmp / "dem" / "bed")])
 """
 
 
@@ -377,6 +384,7 @@ def test_a_driver_killed_mid_case_is_resumed_by_the_next(tmp_path):
     pytest.importorskip("lammps")
     import sys
 
+    from granheat.dem.batch import DemJob
     from granheat.dem.recipe import recipe_from_dict
     from granheat.dem.run import run_recipe
     from granheat.study.cluster import ParslCases
@@ -414,7 +422,7 @@ def test_a_driver_killed_mid_case_is_resumed_by_the_next(tmp_path):
     assert json.loads(state.read_text())["frames"] == frames
     bed = recipe_from_dict(TINY_BED)
     assert ParslCases(read_cluster(tmp_path / "local.toml"), tmp_path / "parsl",
-                      poll=1.0).run([(bed, folder, None)]) == {}
+                      poll=1.0).run([DemJob(bed, folder)]) == {}
     reference = run_recipe(bed, tmp_path / "reference", progress=False)
     a = list(read_frames(reference / "frames.h5"))
     b = list(read_frames(folder / "frames.h5"))
@@ -431,6 +439,7 @@ def test_a_finished_folder_of_another_recipe_is_refused_without_parsl(tmp_path,
     of it, without starting Parsl (nothing is left to submit)."""
     import sys
 
+    from granheat.dem.batch import DemJob
     from granheat.dem.recipe import recipe_from_dict
     from granheat.dem.run import prepare_run
     from granheat.study.cluster import ParslCases
@@ -443,10 +452,10 @@ def test_a_finished_folder_of_another_recipe_is_refused_without_parsl(tmp_path,
         {"phase": "done", "step": 1, "frames": 30, "blocks": []}))
     cluster = read_cluster(EXAMPLES / "local.toml")
     with pytest.raises(ImportError):  # Parsl is imported only when there is work
-        ParslCases(cluster, tmp_path / "parsl").run([(channel, folder, None),
-                                                     (bed, tmp_path / "dem" / "new", None)])
+        ParslCases(cluster, tmp_path / "parsl").run([DemJob(channel, folder),
+                                                     DemJob(bed, tmp_path / "dem" / "new")])
     failed = ParslCases(cluster, tmp_path / "parsl").run(
-        [(channel, folder, None), (channel, tmp_path / "dem" / "stopped", folder)])
+        [DemJob(channel, folder), DemJob(channel, tmp_path / "dem" / "stopped", folder)])
     assert "another recipe" in failed[folder]
     assert failed[tmp_path / "dem" / "stopped"] == "not run: its source failed"
     assert not (tmp_path / "parsl").exists()
@@ -459,12 +468,13 @@ def test_a_case_task_runs_its_ranks_under_the_folder_lock(tmp_path):
     import subprocess
     import sys
 
+    from granheat.dem.batch import DemJob
     from granheat.dem.recipe import recipe_from_dict as recipe_of
     from granheat.locks import LOCK, folder_lock
     from granheat.study.cluster import case_command
 
     folder = tmp_path / "bed"
-    line = case_command(str(folder), recipe_of(TINY_BED), None, ["true"], sys.executable)
+    line = case_command(DemJob(recipe_of(TINY_BED), folder), ["true"], sys.executable)
     words = shlex.split(line)
     assert words[:2] == ["flock", str(folder / LOCK)] and (folder / "recipe.toml").is_file()
     waiting = ["flock", str(folder / LOCK), "true"]

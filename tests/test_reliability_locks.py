@@ -143,8 +143,9 @@ def test_a_study_holds_its_out_while_worker_processes_lock_its_dem_cases(tmp_pat
     spawned worker processes (``reproduce --workers 2``) or in the study's own process."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
+    from functools import partial
 
-    from granheat.study.steps.dem import _dem_case
+    from granheat.dem.batch import DemJob, run_case
 
     out = tmp_path / "study"
     recipe = preset("demo")
@@ -152,12 +153,12 @@ def test_a_study_holds_its_out_while_worker_processes_lock_its_dem_cases(tmp_pat
     for name in ("a", "b"):
         folder = prepare_run(recipe, out / "dem" / name)
         (folder / STATE).write_text(json.dumps({"phase": "done", "step": 1, "frames": 0}))
-        jobs.append((recipe, folder, 1, False, None))
+        jobs.append(DemJob(recipe, folder))
     with folder_lock(out):
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(2, mp_context=context) as pool:
-            assert sorted(pool.map(_dem_case, jobs)) == ["a", "b"]
-        assert _dem_case(jobs[0]) == "a"  # one after the other, in this process
+            assert sorted(pool.map(partial(run_case, progress=False), jobs)) == ["a", "b"]
+        assert run_case(jobs[0], progress=False) == "a"  # one after the other, in this process
     assert not list(out.rglob(LOCK))
     assert sorted(p.name for p in (out / "dem" / "a").iterdir()) == [RECIPE, STATE]
 

@@ -554,10 +554,11 @@ def test_side_by_side_dem_cases_show_their_progress_from_their_folders(tmp_path)
     from rich.console import Console
     from rich.progress import Progress
 
+    from granheat.dem.batch import CaseWatch
     from granheat.dem.run import prepare_run
     from granheat.dem.status import steps_left
     from granheat.study.plan import dem_recipe
-    from granheat.study.steps.dem import _CaseWatch
+    from granheat.study.steps.dem import time_left
 
     study = preset_study("paper")
     run = StudyRun(study, tmp_path, progress=True)
@@ -568,7 +569,7 @@ def test_side_by_side_dem_cases_show_their_progress_from_their_folders(tmp_path)
     missing = tmp_path / "dem" / name2
     out = io.StringIO()
     with Progress(console=Console(file=out, width=200)) as bar:
-        watch = _CaseWatch(run, bar, 2)
+        watch = CaseWatch(bar, 2, lambda: time_left(run.context()))
         before = bar.tasks[0].fields["left"]
         watch.update([folder, missing])
         task = next(t for t in bar.tasks if name in t.description)
@@ -627,29 +628,28 @@ def test_a_dead_worker_process_is_reported_and_stops_the_cases_not_yet_started(t
 
     from rich.progress import Progress
 
-    from granheat.study.steps.dem import _CaseWatch, _side_by_side
+    from granheat.dem.batch import CaseWatch, DemJob, side_by_side
 
     class Pool:
         def __init__(self):
             self.ran = []
 
-        def submit(self, fn, job):
-            self.ran.append(job[1].name)
+        def submit(self, fn, job, progress):
+            self.ran.append(job.folder.name)
             future = Future()
-            if "crash" in job[1].name:
+            if "crash" in job.folder.name:
                 future.set_exception(BrokenProcessPool("a process terminated abruptly"))
             else:
-                future.set_result(job[1].name)
+                future.set_result(job.folder.name)
             return future
 
     def job(name, source=None):
-        return (None, tmp_path / name, 1, False, None if source is None else tmp_path / source)
+        return DemJob(None, tmp_path / name, None if source is None else tmp_path / source)
 
     pool = Pool()
-    run = StudyRun(preset_study("quick"), tmp_path / "study", progress=False)
     with Progress(disable=True) as bar:
-        failed = _side_by_side(pool, [job("crash"), job("fine"), job("fork-of-fine", "fine")],
-                               _CaseWatch(run, bar, 3))
+        failed = side_by_side(pool, [job("crash"), job("fine"), job("fork-of-fine", "fine")],
+                              CaseWatch(bar, 3, show=False))
     assert pool.ran == ["crash", "fine"]
     assert {f.name for f in failed} == {"crash", "fork-of-fine"}
     assert "worker process died" in failed[tmp_path / "crash"]
@@ -667,25 +667,25 @@ def test_a_fork_starts_as_soon_as_its_source_is_done(tmp_path, monkeypatch):
 
     from rich.progress import Progress
 
-    from granheat.study.steps import dem as steps
-    from granheat.study.steps.dem import _CaseWatch, _side_by_side
+    from granheat.dem import batch
+    from granheat.dem.batch import CaseWatch, DemJob, side_by_side
 
-    monkeypatch.setattr(steps, "WATCH_SECONDS", 0.05)
+    monkeypatch.setattr(batch, "WATCH_SECONDS", 0.05)
 
     class Pool:
         def __init__(self):
             self.ran, self.slow, self.slow_running_at_fork = [], Future(), None
 
-        def submit(self, fn, job):
-            self.ran.append(job[1].name)
-            if job[1].name == "slow":
+        def submit(self, fn, job, progress):
+            self.ran.append(job.folder.name)
+            if job.folder.name == "slow":
                 threading.Timer(1.0, self.finish_slow).start()
                 return self.slow
-            if job[1].name == "fork-of-fast":
+            if job.folder.name == "fork-of-fast":
                 self.slow_running_at_fork = not self.slow.done()
                 self.finish_slow()
             future = Future()
-            future.set_result(job[1].name)
+            future.set_result(job.folder.name)
             return future
 
         def finish_slow(self):
@@ -693,13 +693,12 @@ def test_a_fork_starts_as_soon_as_its_source_is_done(tmp_path, monkeypatch):
                 self.slow.set_result("slow")
 
     def job(name, source=None):
-        return (None, tmp_path / name, 1, False, None if source is None else tmp_path / source)
+        return DemJob(None, tmp_path / name, None if source is None else tmp_path / source)
 
     pool = Pool()
-    run = StudyRun(preset_study("quick"), tmp_path / "study", progress=False)
     with Progress(disable=True) as bar:
-        failed = _side_by_side(pool, [job("fork-of-fast", "fast"), job("slow"), job("fast")],
-                               _CaseWatch(run, bar, 3))
+        failed = side_by_side(pool, [job("fork-of-fast", "fast"), job("slow"), job("fast")],
+                              CaseWatch(bar, 3, show=False))
     assert failed == {}
     assert pool.ran == ["slow", "fast", "fork-of-fast"] and pool.slow_running_at_fork
 
@@ -762,9 +761,9 @@ def test_a_dem_folder_of_another_recipe_is_refused_not_resumed(tmp_path):
     recipe (an older preset, an edited file) stops the study with a clear error."""
     import json
 
+    from granheat.dem.batch import DemJob, run_case
     from granheat.dem.run import prepare_run
     from granheat.study.plan import dem_recipe
-    from granheat.study.steps.dem import _dem_case
 
     study = preset_study("paper")
     old = dem_recipe(study, "hsp-40-70", 0.005)
@@ -772,8 +771,8 @@ def test_a_dem_folder_of_another_recipe_is_refused_not_resumed(tmp_path):
     (folder / "state.json").write_text(json.dumps(
         {"phase": "done", "step": 1, "frames": 1, "blocks": []}))
     with pytest.raises(ConfigError, match="another recipe"):
-        _dem_case((dem_recipe(study, "hsp-40-70", 0.0), folder, 1, False, None))
-    _dem_case((old, folder, 1, False, None))  # its own recipe: resumed (here: already done)
+        run_case(DemJob(dem_recipe(study, "hsp-40-70", 0.0), folder), progress=False)
+    run_case(DemJob(old, folder), progress=False)  # its own recipe: resumed (here: already done)
 
 
 

@@ -8,7 +8,7 @@ study folder (on the shared file system) and runs the case's MPI ranks under the
 The folder decides what that does: a new case starts from its recipe, a folder with a
 checkpoint resumes from it, so a task that dies (a walltime kill, a lost node) is retried
 by Parsl and continues where its last checkpoint stands. A stationary case (forked from its
-flowing source, :func:`granheat.study.steps.dem.prepare_case`) depends on its source's task and
+flowing source, :func:`granheat.dem.batch.prepare_case`) depends on its source's task and
 starts when that finishes. Cases whose folder says ``done`` are not submitted at all.
 
 Every value that reaches a command line is validated here (numbers, enumerations, names)
@@ -185,22 +185,23 @@ def _command(t: Table, i: int, line: str) -> tuple[str, ...]:
     return words
 
 
-def case_command(folder: str, recipe, source: str | None, launch: list[str], python: str,
-                 inputs=(), stdout=None, stderr=None) -> str:
-    """The body of a case's Parsl task, run on the worker: prepare the run folder
-    (:func:`granheat.study.steps.dem.prepare_case`: new, resumed or forked from ``source``) and
-    return the command line that runs its ranks. ``inputs`` holds the source's future for a
-    fork (Parsl starts the task when it is done). The ranks run under ``flock`` on the
-    folder's lock file (:mod:`granheat.locks`, the same flock(2) lock): a task resubmitted
-    by a restarted driver while the old job still runs the case waits for it, then finds
-    the run done; a ``granheat dem resume`` meanwhile is refused."""
+def case_command(job, launch: list[str], python: str, inputs=(), stdout=None,
+                 stderr=None) -> str:
+    """The body of a case's Parsl task, run on the worker: prepare the run folder of ``job``
+    (:class:`granheat.dem.batch.DemJob`; :func:`granheat.dem.batch.prepare_case`: new,
+    resumed or forked from its source) and return the command line that runs its ranks.
+    ``inputs`` holds the source's future for a fork (Parsl starts the task when it is
+    done). The ranks run under ``flock`` on the folder's lock file (:mod:`granheat.locks`,
+    the same flock(2) lock): a task resubmitted by a restarted driver while the old job
+    still runs the case waits for it, then finds the run done; a ``granheat dem resume``
+    meanwhile is refused."""
+    from granheat.dem.batch import prepare_case
     from granheat.dem.engine import library_path
     from granheat.locks import LOCK
-    from granheat.study.steps.dem import prepare_case
 
-    prepare_case(recipe, Path(folder), None if source is None else Path(source))
-    words = ["flock", str(Path(folder) / LOCK), "env", f"LD_LIBRARY_PATH={library_path()}",
-             *launch, python, "-m", "granheat.dem.run", folder, "--quiet"]
+    prepare_case(job)
+    words = ["flock", str(job.folder / LOCK), "env", f"LD_LIBRARY_PATH={library_path()}",
+             *launch, python, "-m", "granheat.dem.run", str(job.folder), "--quiet"]
     return " ".join(shlex.quote(word) for word in words)
 
 
@@ -215,23 +216,24 @@ class ParslCases:
         self.poll = poll
 
     def run(self, cases, watch=None) -> dict:
-        """Run ``cases`` ((recipe, folder, source folder or None), sources before the cases
-        forked from them) to the end; ``watch`` (:class:`granheat.study.steps.dem._CaseWatch`
-        or None) shows them. Returns {folder: why} of the cases that did not finish."""
+        """Run ``cases`` (:class:`granheat.dem.batch.DemJob`, sources before the cases
+        forked from them) to the end; ``watch`` (:class:`granheat.dem.batch.CaseWatch` or
+        None) shows them. Returns {folder: why} of the cases that did not finish."""
+        from granheat.dem.batch import prepare_case
         from granheat.dem.status import run_phase
-        from granheat.study.steps.dem import prepare_case
 
         todo, failed = [], {}
-        for recipe, folder, source in cases:
-            if source in failed:
+        for job in cases:
+            folder = job.folder
+            if job.source in failed:
                 failed[folder] = "not run: its source failed"
             elif (folder / "state.json").is_file() and run_phase(folder) == "done":
                 try:  # a finished folder is only checked to hold this case's recipe
-                    prepare_case(recipe, folder, source)
+                    prepare_case(job)
                 except GranheatError as exc:
                     failed[folder] = str(exc)
             else:
-                todo.append((recipe, folder, source))
+                todo.append(job)
                 continue
             if watch is not None:
                 watch.finished(folder, f"FAILED: {failed[folder]}" if folder in failed
@@ -246,14 +248,13 @@ class ParslCases:
         try:
             app = bash_app(case_command, executors=["granheat-dem"])
             futures = {}
-            for recipe, folder, source in todo:
-                dep = futures.get(source)
-                name = str(self.run_dir / folder.name)
-                futures[folder] = app(str(folder), recipe,
-                                      None if source is None else str(source),
-                                      self.cluster.launch_words(), self.cluster.python,
-                                      inputs=[dep] if dep is not None else [],
-                                      stdout=name + ".out", stderr=name + ".err")
+            for job in todo:
+                dep = futures.get(job.source)
+                name = str(self.run_dir / job.folder.name)
+                futures[job.folder] = app(job, self.cluster.launch_words(),
+                                          self.cluster.python,
+                                          inputs=[dep] if dep is not None else [],
+                                          stdout=name + ".out", stderr=name + ".err")
             return {**failed, **self._wait(futures, watch)}
         finally:
             dfk.cleanup()
