@@ -151,7 +151,7 @@ SERIES = (("bulk", "s-", "C0"), ("near_wall", "o-", "C1"), ("mpr_depth", "D-", "
           ("first_1.3Dp", "v:", "C3"), ("mpr_view", "P--", "C5"))
 
 
-def _keff_figure(ctx, mpr: list[dict], means: dict, name: str, against: str) -> None:
+def _keff_figure(ctx: StepContext, mpr: list[dict], means: dict, name: str, against: str) -> None:
     """k_eff of the DEM samples (``means``: group means keyed (run, particles, U, T,
     sample)) beside the MPR fits, one panel per particle type: against U at the lowest
     conduction temperature (``against`` "U": Fig. 3c) or, beyond the paper, the bed at
@@ -216,7 +216,7 @@ def _extra_means(path: Path, column: str, sample: str, at_rest: bool = False) ->
     return {k + (sample,): v for k, v in group_means(rows, column, sample=False).items()}
 
 
-def _wall_gap_figure(ctx, mpr: list[dict], t_ref: float) -> dict:
+def _wall_gap_figure(ctx: StepContext, mpr: list[dict], t_ref: float) -> dict:
     """The air gap of the packings' wall resistance (D_air = R_NW k_air, mean over walls
     and frames) against U at ``t_ref`` [K], beside the MPR fits (beyond the paper):
     ``figures/wall_gap.png`` and ``wall_gap.csv``. Returns {(particles, U [m/s]): (mean

@@ -11,7 +11,7 @@ from granheat.outputs import write_text
 from granheat.study.steps.context import StepContext
 
 
-def _stationary_air_gap(ctx, particles: str) -> tuple[float, float]:
+def _stationary_air_gap(ctx: StepContext, particles: str) -> tuple[float, float]:
     """D_air(0) [m] from the MPR fits of the stationary bed (mean and spread over
     temperatures), the reference of Fig. 4d."""
     from granheat.study.claims import read_csv
@@ -25,7 +25,7 @@ def _stationary_air_gap(ctx, particles: str) -> tuple[float, float]:
     return float(values.mean()), float(values.std(ddof=1)) if len(values) > 1 else 0.0
 
 
-def _analyses(ctx):
+def _analyses(ctx: StepContext):
     """The micromechanics of every DEM case (the MSD read at D_p/U wherever the frames
     allow it; the notes say why not elsewhere)."""
     from granheat.materials import material

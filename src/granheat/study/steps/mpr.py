@@ -36,7 +36,7 @@ def run(ctx: StepContext) -> None:
     _figs9(ctx, summary)
 
 
-def _fig1d(ctx, sweeps: Path, entries, summary) -> None:
+def _fig1d(ctx: StepContext, sweeps: Path, entries, summary) -> None:
     from granheat.study.measurements import fitted_values, plot_sweeps_and_fits
 
     fitted = fitted_values(summary)
@@ -54,7 +54,7 @@ def _fig1d(ctx, sweeps: Path, entries, summary) -> None:
     write_text(ctx.folder / "fig1d.csv", _csv(rows))
 
 
-def _figs9(ctx, summary) -> None:
+def _figs9(ctx: StepContext, summary) -> None:
     """Fig. S9 for the first particle type: the sensitivities at the paper's reported k_eff
     and D_air, or at the fitted ones for particles the paper did not measure."""
     from matplotlib.figure import Figure

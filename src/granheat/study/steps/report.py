@@ -53,7 +53,7 @@ DEM_TOTAL = "dem cases, all sessions (one rank each; sum)"
 DEM_TIMES = "dem_run_times.csv"
 
 
-def _dem_run_times(ctx) -> float:
+def _dem_run_times(ctx: StepContext) -> float:
     """Write dem_run_times.csv, one row per DEM case of the report: its phase, steps, the
     wall time [s] its state.json has counted over every session that ran it (a resumed
     study's dem step only times its last session) and the steps that count covers (the
