@@ -55,7 +55,6 @@ velocities = ["0 mm/s", "10 mm/s"]
 temperatures = ["300 degC"]
 """
 
-
 def measured_sweeps(folder: Path, monkeypatch) -> str:
     """Sweeps of the own particles' case at K_TRUE, D_TRUE with 0.5 % noise, written as a
     user's measured files, and their [[mpr.sweep]] tables."""
