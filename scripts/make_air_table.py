@@ -20,7 +20,7 @@ COLUMNS = (("conductivity_W_m_K", "L"), ("density_kg_m3", "D"),
 
 def main() -> None:
     t = np.arange(200.0, 2001.0, 1.0)
-    rows = [[f"{x:.1f}"] + [f"{PropsSI(key, 'T', x, 'P', ATMOSPHERE, 'Air'):.10e}"
+    rows = [[f"{x:.1f}"] + [f"{PropsSI(key, 'T', x, 'P', ATMOSPHERE, 'Air'):.16e}"
                             for _, key in COLUMNS] for x in t]
     header = ",".join(["temperature_K"] + [name for name, _ in COLUMNS])
     TABLE.write_text("\n".join([header] + [",".join(r) for r in rows]) + "\n")

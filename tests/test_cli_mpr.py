@@ -152,11 +152,13 @@ def test_case_command_names_the_gas_so_an_edited_temperature_is_followed(tmp_pat
     path.write_text(out.replace("temperature = 723.15", "temperature = 573.15"))
     case = read_case(path)
     gap = case.layer("air_gap")
+    # CoolProp's values, through granheat's one-atmosphere table: within its 2e-10 above
+    # 300 K (docs/materials.md, "Air")
     assert gap.conductivity == pytest.approx(PropsSI("L", "T", 573.15, "P", 101325.0, "Air"),
-                                             rel=1e-12)
+                                             rel=2e-10)
     assert gap.conductivity == pytest.approx(0.0444, abs=1e-4)
     assert gap.density == pytest.approx(PropsSI("D", "T", 573.15, "P", 101325.0, "Air"),
-                                        rel=1e-12)
+                                        rel=2e-10)
     assert case.layer("coating").conductivity == material("pyromark-2500").value(
         "conductivity", 573.15)
     assert case.bed.specific_heat == material("cp-40-100").value("specific_heat", 573.15)

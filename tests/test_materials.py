@@ -101,25 +101,27 @@ def test_units_accept_strings_and_reject_nonsense():
 
 
 def test_one_atmosphere_table_is_coolprops_air():
-    """At 101 325 Pa granheat interpolates CoolProp's air from a 1 K table instead of
-    importing CoolProp. Against CoolProp itself: at the table's temperatures to its 10
-    significant digits (1e-9), between them within the linear interpolation bound
-    (1 K)^2 |f''| / 8 of the most curved property, the ideal-gas density ~ 1/T, whose
-    bound 1 / (4 T^2) is 6.3e-6 at 200 K: 1e-5. Other pressures ask CoolProp."""
+    """At 101 325 Pa granheat interpolates CoolProp's air from a 1 K table (17 digits)
+    instead of importing CoolProp. Against CoolProp itself: at the table's temperatures to
+    1e-15; between them within the cubic interpolation error (3/128) (1 K)^4 |d4f/dT4|, which
+    for the ideal-gas density (~ 1/T, d4f/dT4 / f = 24/T^4) is 5.5e-11 at 300 K: 2e-10 from
+    300 K up. Below 300 K the conductivity curves more (its dilute-gas and critical terms):
+    3.8e-9 measured at 200-300 K, 1e-8 there. Other pressures and temperatures ask CoolProp."""
     from CoolProp.CoolProp import PropsSI
 
     keys = {"conductivity": "L", "density": "D", "specific_heat": "C", "viscosity": "V"}
-    for t in (200.0, 573.0, 1999.0):
+    for t in (200.0, 573.0, 2000.0):
         for name, key in keys.items():
             ref = PropsSI(key, "T", t, "P", air.ATMOSPHERE, "Air")
-            assert getattr(air, name)(t) == pytest.approx(ref, rel=1e-9)
-    for t in np.arange(200.5, 2000.0, 13.0):
+            assert getattr(air, name)(t) == pytest.approx(ref, rel=1e-15)
+    for t in np.arange(200.5, 2000.0, 7.0):
+        tolerance = 1e-8 if t < 300.0 else 2e-10
         for name, key in keys.items():
             ref = PropsSI(key, "T", t, "P", air.ATMOSPHERE, "Air")
-            assert getattr(air, name)(t) == pytest.approx(ref, rel=1e-5)
+            assert getattr(air, name)(t) == pytest.approx(ref, rel=tolerance)
         gamma = (PropsSI("C", "T", t, "P", air.ATMOSPHERE, "Air")
                  / PropsSI("O", "T", t, "P", air.ATMOSPHERE, "Air"))
-        assert air.heat_capacity_ratio(t) == pytest.approx(gamma, rel=1e-5)
+        assert air.heat_capacity_ratio(t) == pytest.approx(gamma, rel=tolerance)
     # off the table: CoolProp, exactly
     for t, p in ((150.0, air.ATMOSPHERE), (573.0, 5e4)):
         assert air.conductivity(t, p) == PropsSI("L", "T", t, "P", p, "Air")

@@ -8,12 +8,13 @@ e.g. Bird, Molecular Gas Dynamics, Eq. 4.52), which is the standard choice for
 Smoluchowski gap corrections.
 
 At one atmosphere (exactly 101 325 Pa) and 200-2000 K the values are CoolProp's own,
-tabulated every 1 K (``data/air-1atm.csv``, written by scripts/make_air_table.py) and
-interpolated linearly: CoolProp's import costs about 1.3 s of CPU (its fluid library loads
-then), twice a whole ``granheat mpr fit``. The interpolation error, (1 K)^2 |f''| / 8, is
-below 1e-6 of the value for these smooth properties above 200 K; tests/test_materials.py
-checks the table and the midpoints against CoolProp. Any other pressure or temperature asks
-CoolProp.
+tabulated every 1 K to 17 digits (``data/air-1atm.csv``, written by
+scripts/make_air_table.py) and interpolated by cubic Lagrange polynomials through the four
+nearest points: CoolProp's import costs about 1.3 s of CPU (its fluid library loads then),
+twice a whole ``granheat mpr fit``. The interpolation error in mid-interval,
+(3/128) (1 K)^4 |f''''|, is largest for the ideal-gas density (~ 1/T, f''''/f = 24/T^4):
+4e-10 of the value at 200 K and 4e-12 at 573 K (tests/test_materials.py). Any other pressure
+or temperature asks CoolProp.
 """
 
 import functools
@@ -37,13 +38,24 @@ def _table() -> np.ndarray:
     return np.loadtxt(str(path), delimiter=",", skiprows=1)
 
 
+def _cubic(grid: np.ndarray, values: np.ndarray, x: float) -> float:
+    """Cubic Lagrange interpolation through the four points of the uniform ``grid`` around
+    ``x`` (the stencil kept inside the table at its ends)."""
+    h = grid[1] - grid[0]
+    i = min(max(int((x - grid[0]) // h), 1), len(grid) - 3)
+    s = (x - grid[i]) / h
+    w = (-s * (s - 1) * (s - 2) / 6, (s + 1) * (s - 1) * (s - 2) / 2,
+         -(s + 1) * s * (s - 2) / 2, (s + 1) * s * (s - 1) / 6)
+    return float(sum(wk * values[i - 1 + k] for k, wk in enumerate(w)))
+
+
 def _props(key: str, temperature: float, pressure: float) -> float:
     """CoolProp's ``key`` of air at ``temperature`` [K], ``pressure`` [Pa] (SI), from the
     one-atmosphere table where it applies."""
     _check(temperature, pressure)
     table = _table() if pressure == ATMOSPHERE else None
     if table is not None and table[0, 0] <= temperature <= table[-1, 0]:
-        return float(np.interp(temperature, table[:, 0], table[:, 1 + _KEYS.index(key)]))
+        return _cubic(table[:, 0], table[:, 1 + _KEYS.index(key)], temperature)
     from CoolProp.CoolProp import PropsSI
 
     return float(PropsSI(key, "T", temperature, "P", pressure, "Air"))
