@@ -141,3 +141,48 @@ def test_presets_are_valid_and_paper_presets_are_the_papers_size():
     with pytest.raises(ConfigError, match="unknown DEM preset"):
         preset("nope")
     assert math.isclose(preset("demo", velocity=0.005).flow.velocity, 0.005)
+
+
+def test_parts_made_with_replace_are_the_ones_the_reader_gives():
+    """A recipe changed with dataclasses.replace (other particles, another velocity,
+    stopped) equals the one the TOML reader makes of the same data."""
+    from dataclasses import replace
+
+    from granheat.dem.recipe import Particles, stopped_channel
+
+    channel = recipe_from_dict(CHANNEL)
+    read = recipe_from_dict({"kind": "channel", "flow": {"velocity": "20 mm/s"},
+                             "particles": {"material": "cp-40-100", "friction": 0.4}})
+    assert replace(channel, particles=Particles.of_material("cp-40-100", friction=0.4),
+                   flow=replace(channel.flow, velocity=0.02)) == replace(
+        read, wall=channel.wall)  # (the reader's wall takes the particles' friction)
+    stopped = recipe_from_dict({"kind": "channel", "flow": {"velocity": "10 mm/s",
+                                                            "stop": True},
+                                "sampling": {"frames": 3, "interval": 0.005}})
+    assert stopped_channel(channel, {"frames": 3, "interval": 0.005}) == stopped
+    with pytest.raises(ConfigError, match="block_time: a fork keeps the source's"):
+        stopped_channel(channel, {"block_time": 0.01})
+
+
+@pytest.mark.parametrize("part, key, value", [
+    ("particles", "restitution", 1.5), ("particles", "youngs_modulus", 1e300),
+    ("particles", "twisting", "spin"), ("wall", "friction", 11.0),
+    ("geometry", "width_dp", 2.0), ("geometry", "spanwise", "open"),
+    ("stiffness", "hertz_steps", 5), ("flow", "velocity", -0.01),
+    ("flow", "driving", "gate"), ("flow", "axial_stress", 50.0),
+    ("sampling", "window", 3), ("sampling", "contacts", "yes"),
+    ("sampling", "packing_tolerance", 2.0),
+])
+def test_a_part_given_an_invalid_value_raises_the_readers_error(part, key, value):
+    """Each part of a recipe checks itself: a value out of range given in Python raises
+    the message the reader gives for it in a file (which also names the file)."""
+    from dataclasses import replace
+
+    channel = recipe_from_dict(CHANNEL)
+    with pytest.raises(ConfigError) as made:
+        replace(getattr(channel, part), **{key: value})
+    data = {**CHANNEL, part: {**CHANNEL.get(part, {}), key: value}}
+    with pytest.raises(ConfigError) as read:
+        recipe_from_dict(data)
+    assert str(read.value) == f"<recipe>: {made.value}"
+    assert str(made.value).startswith(part)

@@ -76,3 +76,29 @@ def test_the_stationary_case_is_the_channel_stopped_after_its_slowest_flow():
     assert (still.sampling.frames, still.sampling.interval) == (3, 0.005)
     for key in ("settle_energy", "block_time", "window", "tolerance"):
         assert getattr(still.sampling, key) == getattr(flowing.sampling, key)
+
+
+def test_each_case_recipe_made_by_replace_is_the_one_the_reader_gives():
+    """The case recipes are the study's channel changed with dataclasses.replace; each
+    equals the recipe the TOML reader makes of the same data (the channel with the case's
+    particles and velocity; for U = 0 stopped, sampled as a bed at rest), the wall's
+    contact values that [dem.channel] leaves unset following the particles."""
+    from dataclasses import replace
+
+    from granheat.dem.recipe import recipe_from_dict
+    from granheat.study.config import channel_data
+    from granheat.study.plan import STOPPED_SAMPLING, dem_recipe, dem_runs
+
+    study = preset_study("paper")
+    study = replace(study, dem=replace(study.dem, channel=(
+        ("geometry", (("height_dp", 40),)), ("wall", (("friction", 0.3),)))))
+    for p, u, _ in dem_runs(study):
+        data = channel_data("paper", study.dem.channel)
+        data["particles"]["material"] = p
+        data["flow"]["velocity"] = u or 0.005
+        if u == 0.0:
+            data["flow"]["stop"] = True
+            data["sampling"] = {**data["sampling"], **STOPPED_SAMPLING}
+        name = f"paper-{p}-{u * 1e3:g}mm_s"
+        assert dem_recipe(study, p, u) == recipe_from_dict(data, name=name)
+        assert dem_recipe(study, p, u).wall.friction == 0.3

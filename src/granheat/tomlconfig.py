@@ -28,6 +28,54 @@ def load_toml(path) -> dict:
         raise ConfigError(f"{path}: not valid TOML ({exc})") from exc
 
 
+def check_quantity(value, unit: str, where: str, raw=None, *, positive=False,
+                   nonnegative=False, maximum=None, bound=None) -> float:
+    """``value`` (a number in ``unit``, SI) checked: the sign rule (``positive``,
+    ``nonnegative``), ``maximum`` and then ``bound`` (default: its unit's,
+    :mod:`granheat.bounds`); a :class:`ConfigError` naming ``where`` and showing ``raw`` (what
+    was written, default ``value``) otherwise. What :meth:`Table.quantity` and the dataclasses
+    that check themselves (:mod:`granheat.dem.recipe`) check."""
+    raw = value if raw is None else raw
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where}: expected a number in {unit}, got {raw!r}")
+    if positive and not value > 0:
+        raise ConfigError(f"{where}: expected a positive value in {unit}, got {raw!r}")
+    if nonnegative and value < 0:
+        raise ConfigError(f"{where}: expected a value >= 0 in {unit}, got {raw!r}")
+    if maximum is not None and value > maximum:
+        raise ConfigError(f"{where}: expected at most {maximum} {unit}, got {raw!r}")
+    return bounds.check(value, unit, where, bound, raw)
+
+
+def check_integer(value, where: str, *, minimum=None, maximum=None) -> int:
+    """``value`` checked to be an integer in [``minimum``, ``maximum``] (either may be None);
+    a :class:`ConfigError` naming ``where`` otherwise."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f"{where}: expected an integer, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise ConfigError(f"{where}: expected an integer >= {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        raise ConfigError(f"{where}: expected an integer <= {maximum}, got {value}")
+    return value
+
+
+def check_choice(value, choices, where: str):
+    """``value`` checked to be one of ``choices`` (an enum); a :class:`ConfigError` naming
+    ``where`` otherwise."""
+    if value not in choices:
+        options = ", ".join(repr(c) for c in choices)
+        raise ConfigError(f"{where}: expected one of {options}, got {value!r}")
+    return value
+
+
+def check_boolean(value, where: str) -> bool:
+    """``value`` checked to be true or false; a :class:`ConfigError` naming ``where``
+    otherwise."""
+    if not isinstance(value, bool):
+        raise ConfigError(f"{where}: expected true or false, got {value!r}")
+    return value
+
+
 class Table:
     """A TOML table being read: ``source`` is the file, ``name`` the dotted key path."""
 
@@ -63,16 +111,9 @@ class Table:
             self._used.add(key)
             return default
         raw = self._raw(key, default)
-        value = to_si(raw, unit, self.where(key))
-        if positive and not value > 0:
-            raise ConfigError(f"{self.where(key)}: expected a positive value in {unit}, "
-                              f"got {raw!r}")
-        if nonnegative and value < 0:
-            raise ConfigError(f"{self.where(key)}: expected a value >= 0 in {unit}, got {raw!r}")
-        if maximum is not None and value > maximum:
-            raise ConfigError(f"{self.where(key)}: expected at most {maximum} {unit}, "
-                              f"got {raw!r}")
-        return bounds.check(value, unit, self.where(key), bound, raw)
+        return check_quantity(to_si(raw, unit, self.where(key)), unit, self.where(key), raw,
+                              positive=positive, nonnegative=nonnegative, maximum=maximum,
+                              bound=bound)
 
     def quantities(self, key, unit: str, default=_MISSING, *, positive=False, min_length=1,
                    bound=None):
@@ -97,25 +138,14 @@ class Table:
                 raw = int(raw)
             else:
                 raise ConfigError(f"{self.where(key)}: expected an integer, got {raw!r}")
-        if minimum is not None and raw < minimum:
-            raise ConfigError(f"{self.where(key)}: expected an integer >= {minimum}, got {raw}")
-        if maximum is not None and raw > maximum:
-            raise ConfigError(f"{self.where(key)}: expected an integer <= {maximum}, got {raw}")
-        return raw
+        return check_integer(raw, self.where(key), minimum=minimum, maximum=maximum)
 
     def choice(self, key, choices, default=_MISSING) -> str:
         """One of a fixed set of strings (an enum)."""
-        raw = self._raw(key, default)
-        if raw not in choices:
-            options = ", ".join(repr(c) for c in choices)
-            raise ConfigError(f"{self.where(key)}: expected one of {options}, got {raw!r}")
-        return raw
+        return check_choice(self._raw(key, default), choices, self.where(key))
 
     def boolean(self, key, default=_MISSING) -> bool:
-        raw = self._raw(key, default)
-        if not isinstance(raw, bool):
-            raise ConfigError(f"{self.where(key)}: expected true or false, got {raw!r}")
-        return raw
+        return check_boolean(self._raw(key, default), self.where(key))
 
     def string(self, key, default=_MISSING) -> str:
         raw = self._raw(key, default)

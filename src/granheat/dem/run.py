@@ -48,7 +48,7 @@ import numpy as np
 from granheat import __version__
 from granheat.dem import deck
 from granheat.dem.engine import EngineError, Session, library_path
-from granheat.dem.recipe import Recipe, load_recipe, recipe_from_dict, recipe_to_data
+from granheat.dem.recipe import Recipe, load_recipe, recipe_to_data, stopped_channel
 from granheat.dem.state import read_state
 from granheat.errors import ConfigError
 from granheat.locks import folder_lock
@@ -826,10 +826,6 @@ def _mpirun(folder: Path, np_ranks: int, progress: bool) -> None:
         print(tail, file=sys.stderr)
 
 
-FORK_SAMPLING = ("frames", "interval", "checkpoint_frames", "contacts", "tail_frames",
-                 "tail_interval")
-
-
 def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     """A stopped channel started from the last checkpoint of the steady flow in run folder
     ``source`` (phase ``sample`` or ``done``): the new run folder ``out`` holds the source's
@@ -838,7 +834,8 @@ def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     rest and samples it. This saves the settling and transient of a new channel (hours for
     the paper's), and the stopped bed has exactly the packing history of the flowing one.
     ``sampling`` may set how the stopped bed is sampled (the keys of
-    :data:`FORK_SAMPLING`, TOML values as in a recipe); everything else is the source's.
+    :data:`~granheat.dem.recipe.FORK_SAMPLING`, SI values); everything else is the
+    source's (:func:`~granheat.dem.recipe.stopped_channel`).
     """
     source = Path(source)
     recipe = load_recipe(source / RECIPE)
@@ -849,14 +846,7 @@ def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     if state.get("phase") not in ("sample", "done"):
         raise ConfigError(f"{source}: its flow is not steady yet (phase "
                           f"{state.get('phase', 'none')!r}); fork once it samples or is done")
-    unknown = sorted(set(sampling or {}) - set(FORK_SAMPLING))
-    if unknown:
-        raise ConfigError(f"fork_stopped: sampling {', '.join(unknown)}: a fork keeps the "
-                          f"source's; only {', '.join(FORK_SAMPLING)} may change")
-    data = recipe_to_data(recipe)
-    data["flow"]["stop"] = True
-    data["sampling"].update(sampling or {})
-    stopped = recipe_from_dict(data, name=f"{source.name}-stopped")
+    stopped = stopped_channel(recipe, sampling or {}, name=f"{source.name}-stopped")
     with folder_lock(out):
         folder = prepare_run(stopped, out)
         try:

@@ -1,6 +1,8 @@
 """The plan of a study's DEM cases: which runs, their recipes, and the time they take."""
 
 import time
+from dataclasses import replace
+from functools import lru_cache
 from pathlib import Path
 
 
@@ -32,28 +34,41 @@ STOPPED_SAMPLING = {"frames": 3, "interval": 0.005, "checkpoint_frames": 3,
                     "tail_frames": 0}
 
 
-def dem_recipe(study, particles: str, velocity: float):
-    """The DEM recipe of one study run: the study's channel
-    (:func:`granheat.study.config.channel_data`: the ``demo`` or ``paper`` preset with its
-    [dem.channel] changes) for these particles at ``velocity`` [m/s]. For U = 0 it is the
-    same channel stopped (``flow.stop``) once its flow is steady at the study's slowest DEM
-    velocity: a stationary bed with the packing history of the flow, so that the flowing
-    and the stationary cases differ only in the flow (a bed poured from the fill lattice is
-    looser, docs/reproduce.md)."""
+@lru_cache(maxsize=16)
+def _channel_recipe(preset: str, changes: tuple):
+    """The channel of a study, its ``preset`` family with the [dem.channel] ``changes``
+    (:func:`granheat.study.config.channel_data`), read once per process; each case's recipe
+    is made from it (:func:`dem_recipe`)."""
     from granheat.dem.recipe import recipe_from_dict
     from granheat.study.config import channel_data
 
-    family = study.dem.preset
-    data = channel_data(family, study.dem.channel)
-    data["particles"]["material"] = particles
-    if velocity == 0.0:
-        if _stop_velocity(study) is not None:
-            data["flow"]["velocity"] = _stop_velocity(study)
-        data["flow"]["stop"] = True
-        data["sampling"] = {**data["sampling"], **STOPPED_SAMPLING}
-    else:
-        data["flow"]["velocity"] = velocity
-    return recipe_from_dict(data, name=f"{family}-{particles}-{velocity * 1e3:g}mm_s")
+    return recipe_from_dict(channel_data(preset, changes), name="study channel")
+
+
+def dem_recipe(study, particles: str, velocity: float):
+    """The DEM recipe of one study run: the study's channel
+    (:func:`granheat.study.config.channel_data`: the ``demo`` or ``paper`` preset with its
+    [dem.channel] changes) with these particles (:meth:`Particles.of_material
+    <granheat.dem.recipe.Particles.of_material>`; the wall's contact values that
+    [dem.channel] does not set are theirs) at ``velocity`` [m/s]. For U = 0 it is the same
+    channel stopped once its flow is steady at the study's slowest DEM velocity
+    (:func:`granheat.dem.recipe.stopped_channel`, sampled as :data:`STOPPED_SAMPLING`): a
+    stationary bed with the packing history of the flow, so that the flowing and the
+    stationary cases differ only in the flow (a bed poured from the fill lattice is looser,
+    docs/reproduce.md)."""
+    from granheat.dem.recipe import Particles, Wall, stopped_channel
+
+    channel = _channel_recipe(study.dem.preset, study.dem.channel)
+    own = Particles.of_material(particles)
+    wall_set = dict(dict(study.dem.channel).get("wall", ()))
+    wall = Wall.of_material(channel.wall.material, own,
+                            **{key: getattr(channel.wall, key) for key in wall_set
+                               if key != "material"})
+    name = f"{study.dem.preset}-{particles}-{velocity * 1e3:g}mm_s"
+    flow_velocity = (velocity or _stop_velocity(study)) or channel.flow.velocity
+    recipe = replace(channel, particles=own, wall=wall, name=name,
+                     flow=replace(channel.flow, velocity=flow_velocity))
+    return stopped_channel(recipe, STOPPED_SAMPLING) if velocity == 0.0 else recipe
 
 
 def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None,
