@@ -172,3 +172,12 @@ def test_campaign_reads_lockin_logs_with_a_column_map_and_detector_calibration(t
         truth = case.bed.conductivity if r["parameter"] == "k_eff" else \
             case.layer("air_gap").thickness
         assert r["converged"] and abs(r["value"] - truth) < 3.5 * r["stderr"]
+
+
+def test_a_written_manifest_reads_back_to_its_campaign(tmp_path):
+    """write_manifest: the campaign as a manifest TOML, which read_manifest reads back."""
+    from granheat.mpr.campaign import write_manifest
+
+    camp = read_manifest(make_campaign(tmp_path, shared=True))
+    path = write_manifest(camp, tmp_path / "again.toml")
+    assert read_manifest(path) == dataclasses.replace(camp, source=str(path))

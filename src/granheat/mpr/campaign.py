@@ -158,6 +158,49 @@ def read_manifest(path) -> Campaign:
                     (base / case) if case else None, shared, group_by, str(path))
 
 
+def _relative(path: Path, folder: Path) -> str:
+    """``path`` as a manifest in ``folder`` names it: relative where it lies inside, else
+    absolute (a study's own sweep files, kept where the user has them)."""
+    try:
+        return str(path.resolve().relative_to(folder.resolve()))
+    except ValueError:
+        return str(path.resolve())
+
+
+def write_manifest(campaign: Campaign, path) -> Path:
+    """Write ``campaign`` as a manifest TOML at ``path`` (the layout of the module
+    docstring; :func:`read_manifest` reads it back), for the user to run again with
+    ``granheat mpr fit-campaign``; returns the path."""
+    import os
+
+    import tomli_w
+
+    path = Path(path)
+    folder = path.parent
+    top = {"fit": list(campaign.fit), "use_phase": campaign.use_phase,
+           "method": campaign.method, "workers": campaign.workers,
+           "output": os.path.relpath(campaign.output, folder)}
+    if campaign.case is not None:
+        top["case"] = _relative(campaign.case, folder)
+    data = {"campaign": top}
+    if campaign.shared or campaign.group_by:
+        data["global"] = {"shared": list(campaign.shared), "group_by": list(campaign.group_by)}
+    datasets = []
+    for e in campaign.datasets:
+        entry = {"file": _relative(e.file, folder)}
+        entry.update({k: getattr(e, k) for k in ("material", "temperature", "velocity",
+                                                  "replicate") if getattr(e, k) is not None})
+        if e.case is not None:
+            entry["case"] = _relative(e.case, folder)
+        if e.columns:
+            entry["columns"] = dict(e.columns)
+        if e.detector_calibration is not None:
+            entry["detector_calibration"] = _relative(e.detector_calibration, folder)
+        datasets.append(entry)
+    data["dataset"] = datasets
+    return write_text(path, tomli_w.dumps(data))
+
+
 def dataset_case(entry: DatasetEntry, campaign_case: Path | None):
     """The case for one dataset (see the module docstring for the rule)."""
     from granheat.mpr.case import read_case

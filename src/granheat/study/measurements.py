@@ -76,15 +76,17 @@ def write_sweeps(study: Study, folder: Path) -> list[dict]:
     return entries
 
 
-def manifest_text(entries: list[dict], output: str, workers: int) -> str:
-    """A campaign manifest (see :mod:`granheat.mpr.campaign`) for the entries."""
-    lines = ["[campaign]", 'fit = ["k_eff", "d_air"]', f"workers = {workers}",
-             f'output = "{output}"', ""]
-    for e in entries:
-        lines += ["[[dataset]]", f'file = "{e["file"]}"', f'material = "{e["material"]}"',
-                  f"temperature = {e['temperature']!r}", f"velocity = {e['velocity']!r}",
-                  f"replicate = {e['replicate']}", ""]
-    return "\n".join(lines)
+def campaign_of(entries: list[dict], sweeps: Path, output: Path, workers: int):
+    """The campaign (:class:`granheat.mpr.campaign.Campaign`) that fits k_eff and D_air
+    of every sweep of ``entries`` (:func:`write_sweeps`, their files relative to
+    ``sweeps``), in ``workers`` processes, its outputs in ``output``."""
+    from granheat.mpr.campaign import Campaign, DatasetEntry
+
+    datasets = tuple(DatasetEntry(sweeps / e["file"], e["material"], e["temperature"],
+                                  e["velocity"], e["replicate"], None) for e in entries)
+    return Campaign(datasets, ("k_eff", "d_air"), use_phase=False, method="least_squares",
+                    workers=workers, output=output, case=None, shared=(), group_by=(),
+                    source=str(sweeps / "manifest.toml"))
 
 
 def fitted_values(summary: list[dict]) -> dict:

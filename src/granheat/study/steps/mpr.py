@@ -18,16 +18,15 @@ from granheat.study.steps.context import StepContext
 
 def run(ctx: StepContext) -> None:
     """Sweeps -> campaign fits (Fig. 2), Fig. 1d / S8 per case, and Fig. S9."""
-    from granheat.mpr.campaign import read_manifest, run_campaign, summarise, write_outputs
-    from granheat.study.measurements import manifest_text, write_sweeps
+    from granheat.mpr.campaign import run_campaign, summarise, write_manifest, write_outputs
+    from granheat.study.measurements import campaign_of, write_sweeps
 
     study, folder = ctx.study, ctx.folder
     mpr = folder / "mpr"
     sweeps = mpr / "sweeps"
     entries = write_sweeps(study, sweeps)
-    manifest = write_text(sweeps / "manifest.toml",
-                          manifest_text(entries, "..", ctx.workers))
-    campaign = read_manifest(manifest)
+    campaign = campaign_of(entries, sweeps, mpr, ctx.workers)
+    write_manifest(campaign, campaign.source)  # for the user: granheat mpr fit-campaign
     outcome = run_campaign(campaign, progress=ctx.progress)
     write_outputs(campaign, outcome)
     summary = summarise(outcome["rows"])
