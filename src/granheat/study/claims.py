@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from granheat.study.tables import condition_key, velocity_key
+
 HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
 NOT_TESTABLE = "not testable here"
 VERDICTS = (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTABLE)
@@ -145,9 +147,9 @@ def _fits_by_condition(summary: list[dict], parameter: str) -> dict:
     for r in summary:
         if r["fit"] == "individual" and r["parameter"] == parameter:
             se = _f(r.get("stderr"))
-            out[(r["material"], round(_f(r["temperature_K"]), 2),
-                 round(_f(r["velocity_m_s"]), 6))] = (_f(r["mean"]),
-                                                      se if math.isfinite(se) else 0.0)
+            out[(r["material"], *condition_key(_f(r["temperature_K"]),
+                                               _f(r["velocity_m_s"])))] = (
+                _f(r["mean"]), se if math.isfinite(se) else 0.0)
     return out
 
 
@@ -382,7 +384,7 @@ def _reading_lengths(readings: list[dict]) -> dict:
     out: dict = {}
     for r in readings:
         name = Reading(r["temperature"], r["solid_fraction_source"]).name
-        out.setdefault(name, {})[(r["particles"], round(_f(r["U_target_m_s"]), 6))] = (
+        out.setdefault(name, {})[(r["particles"], velocity_key(_f(r["U_target_m_s"])))] = (
             _f(r["L_D_m"]), _f(r["L_D_m_err"]))
     return out
 
@@ -392,7 +394,7 @@ def _length_checks(rows, lengths, label: str):
     with ``lengths`` {(particles, U): (L, error)}; a row without L gives its notes."""
     outcomes, parts, reasons = [], [], []
     for r in rows:
-        key = (r["particles"], round(_f(r["U_m_s"]), 6))
+        key = (r["particles"], velocity_key(_f(r["U_m_s"])))
         L, eL = lengths.get(key, (math.nan, math.nan))
         dd, edd = _f(r["dD_air_m"]), _f(r.get("dD_air_m_err"))
         where = f"{r['particles']} {_f(r['U_m_s']) * 1e3:g} mm/s"
@@ -412,8 +414,8 @@ def _length_claim(key, text, fig4d, column, label, readings=()) -> Claim:
     if not rows:
         return Claim(key, text, "no flowing velocity in both the DEM and MPR parts",
                      NOT_TESTABLE, "fig4d.csv", "1/2 <= L / ΔD_air <= 2 at 2 s.e.")
-    lengths = {(r["particles"], round(_f(r["U_m_s"]), 6)): (_f(r.get(column)),
-                                                           _f(r.get(f"{column}_err")))
+    lengths = {(r["particles"], velocity_key(_f(r["U_m_s"]))): (_f(r.get(column)),
+                                                               _f(r.get(f"{column}_err")))
                for r in rows}
     outcomes, found, reasons = _length_checks(rows, lengths, label)
     verdict, alternatives, rule = combine(outcomes), {}, "1/2 <= L / ΔD_air <= 2 at 2 s.e."
@@ -473,7 +475,8 @@ def cross_particle_ratio(fig4d: list[dict], readings: list[dict] = ()) -> Claim:
     text = ("L_D of the two particle types stand in the ratio of their D_air increments "
             "(beyond the paper; within a factor of 2)")
     rule = f"1/2 <= (L_a/L_b) / (ΔD_a/ΔD_b) <= 2 at 2 s.e.; Eq. 4 reading {DEFAULT_READING.name}"
-    rows = {(r["particles"], round(_f(r["U_m_s"]), 6)): r for r in fig4d if _f(r["U_m_s"]) > 0}
+    rows = {(r["particles"], velocity_key(_f(r["U_m_s"]))): r for r in fig4d
+            if _f(r["U_m_s"]) > 0}
     pairs = []
     for u in sorted({u for _, u in rows}):
         types = sorted(p for p, uu in rows if uu == u)
@@ -608,16 +611,16 @@ def mpr_view_stationary(view: list[dict], mpr_summary: list[dict]) -> Claim:
     fits_d = _fits_by_condition(mpr_summary, "d_air")
     rest = [r for r in view if _f(r["U_target_m_s"]) == 0.0 and _f(r["seen_at_m_s"]) == 0.0]
 
-    def key(r):
-        return r["particles"], round(_f(r["temperature_K"]), 2)
+    def key(r):  # the condition at rest
+        return (r["particles"], *condition_key(_f(r["temperature_K"]), 0.0))
 
     k_view = independent_samples(rest, "k_eff", key)
     d_view = independent_samples(rest, "D_air_m", key)
     rows, outcomes = [], []
-    for (mat, t), ks in sorted(k_view.items()):
-        kf, df = fits_k.get((mat, t, 0.0)), fits_d.get((mat, t, 0.0))
+    for (mat, t, u), ks in sorted(k_view.items()):
+        kf, df = fits_k.get((mat, t, u)), fits_d.get((mat, t, u))
         if kf and df:
-            k, d = mean_and_error(ks), mean_and_error(d_view[(mat, t)])
+            k, d = mean_and_error(ks), mean_and_error(d_view[(mat, t, u)])
             qk, qd = ratio_error(*k, *kf), ratio_error(*d, *df)
             outcomes += [check(0.10 - abs(qk[0] - 1.0), qk[1]), within_factor(*qd)]
             rows.append((mat, t, k[0], kf[0], d[0], df[0]))

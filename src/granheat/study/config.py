@@ -41,6 +41,7 @@ import numpy as np
 
 from granheat.errors import ConfigError
 from granheat.mpr.presets import PARTICLES
+from granheat.study.tables import condition_key
 from granheat.tomlconfig import Table, load_toml
 
 PAPER_FREQUENCIES = (0.03, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0)
@@ -281,11 +282,11 @@ def study_from_table(top: Table, base: Path = Path(".")) -> Study:
     if any(v < 0 for v in mpr.velocities) or 0.0 not in mpr.velocities:
         raise ConfigError(f"{top.source}: mpr.velocities: expected values >= 0 including 0 "
                           "(the stationary bed is the reference of every comparison)")
-    measured = {(s.particles, round(s.temperature, 3), round(s.velocity, 6)) for s in sweeps}
+    measured = {(s.particles, *condition_key(s.temperature, s.velocity)) for s in sweeps}
     for own_name in own_names:
         missing = [f"{t - 273.15:g} degC {u * 1e3:g} mm/s" for t in mpr.temperatures
                    for u in mpr.velocities
-                   if (own_name, round(t, 3), round(u, 6)) not in measured]
+                   if (own_name, *condition_key(t, u)) not in measured]
         if missing and mpr.expected_values(own_name) is None:
             raise ConfigError(f"{top.source}: mpr.sweep: the paper has no values for "
                               f"{own_name!r} to make synthetic sweeps from; give a measured "

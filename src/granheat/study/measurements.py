@@ -18,6 +18,7 @@ from granheat.mpr.forward import surface_temperature_phasor
 from granheat.mpr.presets import paper_case, reported_d_air, reported_k_eff
 from granheat.mpr.sweep_data import SweepMetadata, sweep_from_phasor, write_sweep
 from granheat.study.config import MprPlan, Study
+from granheat.study.tables import condition_key
 
 
 def synthetic_sweep(particles: str, temperature: float, velocity: float, frequencies,
@@ -58,9 +59,9 @@ def write_sweeps(study: Study, folder: Path) -> list[dict]:
     plan: MprPlan = study.mpr
     rng = np.random.default_rng(plan.seed)
     entries = []
-    user = {(s.particles, round(s.temperature, 3), round(s.velocity, 6)): s for s in plan.sweeps}
+    user = {(s.particles, *condition_key(s.temperature, s.velocity)): s for s in plan.sweeps}
     for particles, t, u in conditions(study):
-        key = (particles, round(t, 3), round(u, 6))
+        key = (particles, *condition_key(t, u))
         if key in user:
             entries.append({"file": str(user[key].file.resolve()), "material": particles,
                             "temperature": t, "velocity": u, "replicate": 1,
@@ -96,7 +97,7 @@ def fitted_values(summary: list[dict]) -> dict:
     for r in summary:
         if r["fit"] != "individual":
             continue
-        key = (r["material"], round(r["temperature_K"], 3), round(r["velocity_m_s"], 6))
+        key = (r["material"], *condition_key(r["temperature_K"], r["velocity_m_s"]))
         out.setdefault(key, {})[r["parameter"]] = (r["mean"], r["std"])
     return out
 
@@ -113,8 +114,8 @@ def plot_sweeps_and_fits(study: Study, sweeps_dir: Path, entries: list[dict], fi
         ax = Figure(figsize=(5.5, 4.2)).subplots()
     for u in study.mpr.velocities:
         files = [e for e in entries if e["material"] == particles
-                 and math.isclose(e["temperature"], temperature)
-                 and math.isclose(e["velocity"], u)]
+                 and condition_key(e["temperature"], e["velocity"])
+                 == condition_key(temperature, u)]
         if not files:
             continue
         data = [read_sweep(Path(e["file"]) if Path(e["file"]).is_absolute()
@@ -125,7 +126,7 @@ def plot_sweeps_and_fits(study: Study, sweeps_dir: Path, entries: list[dict], fi
         std = amps.std(axis=0, ddof=1) if len(amps) > 1 else np.zeros(len(f))
         line = ax.errorbar(x, amps.mean(axis=0), yerr=std, fmt="o", ms=4, capsize=2,
                            label=f"U = {u * 1e3:g} mm/s")
-        fit = fitted.get((particles, round(temperature, 3), round(u, 6)))
+        fit = fitted.get((particles, *condition_key(temperature, u)))
         if fit and "k_eff" in fit and "d_air" in fit:
             case = replace(paper_case(particles, temperature, u, k_eff=fit["k_eff"][0],
                                       d_air=fit["d_air"][0]))

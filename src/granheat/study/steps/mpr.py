@@ -14,6 +14,7 @@ import numpy as np
 from granheat.outputs import csv_text as _csv
 from granheat.outputs import save_figure, write_text
 from granheat.study.steps.context import StepContext
+from granheat.study.tables import condition_key
 
 
 def run(ctx: StepContext) -> None:
@@ -46,7 +47,7 @@ def _fig1d(ctx: StepContext, sweeps: Path, entries, summary) -> None:
             ax = plot_sweeps_and_fits(ctx.study, sweeps, entries, fitted, p, t)
             save_figure(ax.figure, figures / f"fig1d_{p}_{t - 273.15:.0f}C.png")
             for u in ctx.study.mpr.velocities:
-                fit = fitted.get((p, round(t, 3), round(u, 6)), {})
+                fit = fitted.get((p, *condition_key(t, u)), {})
                 rows.append({"particles": p, "temperature_K": t, "velocity_m_s": u,
                              "k_eff_fit": fit.get("k_eff", (math.nan,))[0],
                              "d_air_fit_m": fit.get("d_air", (math.nan,))[0]})
@@ -72,7 +73,7 @@ def _figs9(ctx: StepContext, summary) -> None:
     axes = fig.subplots(1, len(temps), squeeze=False)
     freqs = np.geomspace(0.03, 10.0, 16)  # the range of Fig. S9
     for ax, t in zip(axes[0], temps, strict=True):
-        fit = fitted.get((p, round(t, 3), round(u, 6)), {})
+        fit = fitted.get((p, *condition_key(t, u)), {})
         case = replace(paper_case(p, t, u, k_eff=fit.get("k_eff", (None,))[0],
                                   d_air=fit.get("d_air", (None,))[0]),
                        frequencies=tuple(freqs))
