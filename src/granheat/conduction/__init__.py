@@ -20,6 +20,7 @@ from granheat.conduction.zbs import DEFAULT_FLATTENING, zbs_for_bed
 from granheat.errors import ConfigError
 from granheat.packing import Packing
 
+#: the models of :func:`effective_conductivity`
 MODELS = ("network", "voxel", "zbs")
 
 

@@ -58,8 +58,8 @@ def plot_temperature(rating: Rating, ax=None):
 
 
 def plot_sensitivity(result: Sensitivity, axes=None):
-    """(a) h(x) for each gap at k_eff x 1, with Sullivan & Sabersky's mean coefficient;
-    (b) against the k_eff factor per gap: the maximum wall temperature (wall flux), the
+    """Two panels: (a) h(x) for each gap at k_eff x 1, with Sullivan & Sabersky's mean
+    coefficient; (b) against the k_eff factor per gap: the maximum wall temperature (wall flux), the
     length needed (a target given) or the mean h."""
     if axes is None:
         axes = Figure(figsize=(10, 4)).subplots(1, 2)

@@ -198,9 +198,10 @@ class ProfileResult(Result):
     def bed_velocity(self) -> tuple[float, float]:
         """Bed velocity U [m/s] and its error: the mean transit velocity between successive
         frames (:func:`transit_velocity`, a time average) where every frame has one, else
-        |mean flow-axis velocity of the snapshots| (one frame, no ids or no times). In a
-        soft DEM column that rings elastically the snapshots can be biased: the paper
-        channel at 5 mm/s read 5.65 mm/s from 50 snapshots and 5.15 mm/s in transit."""
+        the magnitude of the snapshots' mean flow-axis velocity (one frame, no ids or no
+        times). In a soft DEM column that rings elastically the snapshots can be biased:
+        the paper channel at 5 mm/s read 5.65 mm/s from 50 snapshots and 5.15 mm/s in
+        transit."""
         u = self.frames.transit_velocity[1:]
         if not (len(u) and np.all(np.isfinite(u))):
             u = self.frames.flow_velocity
