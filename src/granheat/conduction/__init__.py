@@ -27,14 +27,37 @@ MODELS = ("network", "voxel", "zbs")
 def effective_conductivity(packing: Packing, temperature: float, direction="y",
                            model: str = "network", *, particles: str = "hsp-40-70",
                            properties: BedProperties | None = None, **options) -> KeffResult:
-    """k_eff of ``packing`` at ``temperature`` [K] along ``direction`` ("x", "y", "z").
+    """k_eff of ``packing`` at ``temperature`` along ``direction`` (Eq. 2).
 
-    ``model``: "network" (options of :class:`ThermalNetwork`), "voxel" (options of
-    :class:`VoxelConduction`; continuum gas, no radiation) or "zbs" (option
-    ``flattening``; uses only the packing's solid fraction). ``properties`` overrides the
-    :class:`BedProperties` built from ``particles`` (a material name) and air at
-    ``temperature``. Returns a :class:`KeffResult` (value [W/m/K], heat balance error,
-    details).
+    Parameters
+    ----------
+    packing : Packing
+        The particles, their box and walls.
+    temperature : float
+        Bed temperature [K].
+    direction : str, optional
+        Axis of the heat flow, "x", "y" or "z".
+    model : str, optional
+        "network" (options of :class:`ThermalNetwork`), "voxel" (options of
+        :class:`VoxelConduction`; continuum gas, no radiation) or "zbs" (option
+        ``flattening``; uses only the packing's solid fraction).
+    particles : str, optional
+        Material name (or file) of the particles.
+    properties : BedProperties, optional
+        Overrides the :class:`BedProperties` built from ``particles`` and air at
+        ``temperature``.
+    **options
+        Options of the model.
+
+    Returns
+    -------
+    KeffResult
+        k_eff [W/m/K], the heat balance error and the model's details.
+
+    Raises
+    ------
+    ConfigError
+        If the model or one of its options is unknown.
     """
     if model not in MODELS:
         raise ConfigError(f"model {model!r}: expected one of {', '.join(MODELS)}")

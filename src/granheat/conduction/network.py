@@ -452,19 +452,34 @@ def _shares(graph: Graph, temperatures: np.ndarray, periodic: bool) -> dict:
 class ThermalNetwork(Computation):
     """Effective conductivity of a packing from its particle-scale thermal network.
 
-    Configure with the :class:`~granheat.conduction.properties.BedProperties`, the pair
-    ``cutoff`` and the ``wall_cutoff`` (surface gaps, in mean radii [-]; see
-    :func:`pair_network`), the ``spreading`` coefficient of
-    :func:`~granheat.conduction.conductance.gas_gap_conductance`, the ``body`` coefficient
-    of :func:`~granheat.conduction.conductance.body_resistance`, the ``contact`` radius
-    model ("hertz" or "geometric", see :func:`pair_network`), ``solver`` ("auto",
-    "direct", "amg-cg") and ``tolerance`` (relative residual of AMG-CG [-]); then
-    ``compute(packing, direction)`` returns self, with :attr:`result` (a
-    :class:`~granheat.conduction.result.KeffResult`).
-    With ``wall_boundary`` (default) a wall at a fixed face is the isothermal face itself,
-    so the value includes the particle-wall gap; otherwise that face is a cut through the
-    bed, as a face without a wall is (module docstring). Walls parallel to the heat flow
-    are adiabatic.
+    Configure in the constructor; then ``compute(packing, direction)`` returns self, with
+    :attr:`result` (a :class:`~granheat.conduction.result.KeffResult`). Walls parallel to
+    the heat flow are adiabatic.
+
+    Parameters
+    ----------
+    properties : BedProperties
+        The bed's properties at its temperature.
+    cutoff : float, optional
+        Largest surface gap of a particle pair in the network, in mean radii [-] (see
+        :func:`pair_network`).
+    wall_cutoff : float, optional
+        Largest surface gap of a particle-wall pair, in mean radii [-].
+    spreading : float, optional
+        Spreading coefficient [-] of
+        :func:`~granheat.conduction.conductance.gas_gap_conductance`.
+    body : float, optional
+        Body coefficient [-] of :func:`~granheat.conduction.conductance.body_resistance`.
+    contact : str, optional
+        Contact radius model, "hertz" or "geometric" (see :func:`pair_network`).
+    solver : str, optional
+        "auto", "direct" or "amg-cg".
+    tolerance : float, optional
+        Relative residual of AMG-CG [-].
+    wall_boundary : bool, optional
+        True: a wall at a fixed face is the isothermal face itself, so the value includes
+        the particle-wall gap; False: that face is a cut through the bed, as a face
+        without a wall is (module docstring).
     """
 
     compute_call = "compute(packing, direction)"

@@ -61,13 +61,37 @@ def radiative_exchange_coefficient(temperature: float, emissivity_1: float,
 class BedProperties:
     """Everything the conduction models need at one bed temperature, SI units.
 
-    ``temperature`` [K], ``pressure`` [Pa], ``solid_conductivity`` k_s [W/m/K],
-    ``gas_conductivity`` k_g [W/m/K], ``jump_length`` l [m] (modified mean free path; 0
-    switches the Smoluchowski effect off), ``emissivity`` of particles and
-    ``wall_emissivity`` [-] (0 switches radiation off), ``particle_diameter`` [m] (mean, for
-    ZBS), ``accommodation`` [-] (the value used for ``jump_length``), ``modulus_ratio``
-    E_sim/E_real [-] of the DEM that produced the overlaps and ``contact_exponent`` [-] of
-    the contact-radius correction a_real = a_sim (E_sim/E_real)^exponent.
+    Parameters
+    ----------
+    temperature : float
+        Bed temperature [K].
+    pressure : float
+        Gas pressure [Pa].
+    solid_conductivity : float
+        Conductivity of the particles' solid, k_s [W/m/K].
+    gas_conductivity : float
+        Conductivity of the interstitial gas, k_g [W/m/K].
+    jump_length : float
+        Smoluchowski length l, the modified mean free path [m]; 0 switches the
+        temperature jump off.
+    emissivity : float
+        Emissivity of the particles [-]; 0 switches radiation off.
+    wall_emissivity : float
+        Emissivity of the wall [-].
+    particle_diameter : float
+        Mean particle diameter [m] (for ZBS).
+    accommodation : float, optional
+        Thermal accommodation coefficient [-], the value used for ``jump_length``.
+    modulus_ratio : float, optional
+        E_sim/E_real [-] of the DEM that produced the overlaps.
+    contact_exponent : float, optional
+        Exponent [-] of the contact-radius correction
+        a_real = a_sim (E_sim/E_real)^exponent.
+
+    Raises
+    ------
+    ConfigError
+        If a value is not finite or out of its range.
     """
 
     temperature: float
@@ -116,10 +140,39 @@ def bed_properties(temperature: float, particles: str = "hsp-40-70", *,
                    wall_emissivity: float | None = None, modulus_ratio: float = 1.0,
                    contact_exponent: float = 1.0 / 3.0, rarefaction: bool = True,
                    radiation: bool = True) -> BedProperties:
-    """:class:`BedProperties` of ``particles`` (a material name or file) in air at
-    ``temperature`` [K] and ``pressure`` [Pa]: k_s(T), emissivity and diameter from the
-    materials library, k_g and the Smoluchowski length from CoolProp air.
-    ``wall_emissivity`` [-] defaults to the particle emissivity."""
+    """:class:`BedProperties` of ``particles`` in air at ``temperature`` and ``pressure``.
+
+    k_s(T), emissivity and diameter come from the materials library, k_g and the
+    Smoluchowski length from CoolProp air (the accommodation coefficient of the VDI Heat
+    Atlas unless given).
+
+    Parameters
+    ----------
+    temperature : float
+        Bed temperature [K].
+    particles : str, optional
+        A material name or the path of a material file.
+    pressure : float, optional
+        Gas pressure [Pa].
+    accommodation : float, optional
+        Thermal accommodation coefficient [-]; None takes the VDI correlation at
+        ``temperature``.
+    wall_emissivity : float, optional
+        Emissivity of the wall [-]; None takes the particles' emissivity.
+    modulus_ratio : float, optional
+        E_sim/E_real [-] of the DEM that produced the overlaps.
+    contact_exponent : float, optional
+        Exponent [-] of the contact-radius correction.
+    rarefaction : bool, optional
+        False sets the Smoluchowski length to 0 (continuum gas).
+    radiation : bool, optional
+        False sets both emissivities to 0.
+
+    Returns
+    -------
+    BedProperties
+        The properties at ``temperature``.
+    """
     mat = material(particles)
     emissivity = mat.value("emissivity", temperature) if radiation else 0.0
     if wall_emissivity is None:

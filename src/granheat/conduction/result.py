@@ -12,12 +12,34 @@ _AXIS_NAMES = "xyz"
 class KeffResult(Result):
     """Effective conductivity of one sample at one temperature.
 
-    ``model`` ("network", "voxel", "zbs"), ``value`` k_eff [W/m/K], ``temperature`` [K],
-    ``direction`` (0, 1, 2), ``heat_balance_error`` [-] (see each model; NaN where the
-    model has no heat balance), ``solid_fraction`` [-], ``n_particles`` [-], ``boundary``
-    ("periodic", "faces" or "none"), ``length`` L [m] and ``area`` A [m2] of Eq. 2, and
-    model-specific ``details`` (documented in docs/conduction.md). The result face of
-    :mod:`granheat.results`: :meth:`report`, :meth:`table`, ``to_dict``, ``write_json``.
+    The result face of :mod:`granheat.results`: :meth:`report`, :meth:`table`,
+    ``to_dict``, ``write_json``.
+
+    Parameters
+    ----------
+    model : str
+        "network", "voxel" or "zbs".
+    value : float
+        k_eff [W/m/K].
+    temperature : float
+        Bed temperature [K].
+    direction : int
+        Axis of the heat flow (0, 1, 2).
+    heat_balance_error : float
+        Relative heat balance error [-] (see each model); NaN where the model has no heat
+        balance.
+    solid_fraction : float
+        Solid fraction of the sample [-].
+    n_particles : int
+        Number of particles [-].
+    boundary : str
+        "periodic", "faces" or "none".
+    length : float
+        Length L of the sample along the heat flow [m] (Eq. 2).
+    area : float
+        Cross-section A normal to the heat flow [m2] (Eq. 2).
+    details : dict, optional
+        Model-specific values (documented in docs/conduction.md).
     """
 
     model: str

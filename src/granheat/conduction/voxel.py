@@ -132,9 +132,37 @@ def mixed_conductivity(solid: np.ndarray, k_solid: float, k_gas: float, periodic
 
 
 class VoxelConduction(Computation):
-    """Finite-volume k_eff of a packing. ``k_solid``, ``k_gas`` [W/m/K]; ``resolution``
-    voxels per mean particle diameter [-]; ``solver`` and ``tolerance`` as for the network.
-    ``compute(packing, direction)`` returns self; :attr:`result` is a KeffResult."""
+    """Finite-volume k_eff of a packing.
+
+    ``compute(packing, direction)`` returns self; :attr:`result` is a
+    :class:`~granheat.conduction.result.KeffResult`.
+
+    Parameters
+    ----------
+    k_solid : float
+        Conductivity of the solid [W/m/K].
+    k_gas : float
+        Conductivity of the gas, a continuum [W/m/K].
+    resolution : int, optional
+        Voxels per mean particle diameter [-], at least 4.
+    subsamples : int, optional
+        Points per voxel edge at which the solid fraction is sampled [-] (see
+        :func:`voxelise`).
+    mixing : str, optional
+        Conductivity of a mixed voxel, "mean" or "tensor" (see
+        :func:`mixed_conductivity`).
+    solver : str, optional
+        "auto", "direct" or "amg-cg", as for the network.
+    tolerance : float, optional
+        Relative residual of AMG-CG [-].
+    temperature : float, optional
+        Bed temperature [K], only recorded in the result.
+
+    Raises
+    ------
+    ConfigError
+        If a conductivity is not positive or an option is out of its range.
+    """
 
     compute_call = "compute(packing, direction)"
 

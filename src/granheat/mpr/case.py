@@ -94,11 +94,27 @@ class PropertySource:
 
 @dataclass(frozen=True)
 class Layer(_ThermalBody):
-    """A solid (or stagnant) layer: thickness [m], conductivity [W/m/K], density [kg/m3],
-    specific heat [J/kg/K], and velocity [m/s] along x (0 for a stagnant layer).
-    ``properties_from`` names the gas or material at a temperature the properties were
-    taken from (None: given as numbers); a property that differs from it (a fitted
-    conductivity, say) is the layer's own."""
+    """A solid (or stagnant) layer of the stack.
+
+    Parameters
+    ----------
+    name : str
+        The layer's name (the fit's paths name it: ``layers.<name>.<field>``).
+    thickness : float
+        Thickness [m].
+    conductivity : float
+        Thermal conductivity [W/m/K].
+    density : float
+        Density [kg/m3].
+    specific_heat : float
+        Specific heat [J/kg/K].
+    velocity : float, optional
+        Velocity along x [m/s]; 0 for a stagnant layer.
+    properties_from : PropertySource, optional
+        The gas or material at a temperature the properties were taken from (None: given
+        as numbers); a property that differs from it (a fitted conductivity, say) is the
+        layer's own.
+    """
 
     name: str
     thickness: float
@@ -111,11 +127,31 @@ class Layer(_ThermalBody):
 
 @dataclass(frozen=True)
 class Bed(_ThermalBody):
-    """The particle bed as a continuum (Eq. S5): k_eff [W/m/K], bed density [kg/m3],
-    specific heat [J/kg/K], depth [m] (channel depth), plug-flow velocity U [m/s] along x,
-    and the condition at its back face. ``properties_from`` names the particle material at
-    a temperature that the density and specific heat were taken from
-    (:data:`BED_PROPERTIES`; None: given as numbers)."""
+    """The particle bed as a continuum (Eq. S5).
+
+    Parameters
+    ----------
+    conductivity : float
+        Effective conductivity k_eff [W/m/K].
+    density : float
+        Bed density [kg/m3].
+    specific_heat : float
+        Specific heat [J/kg/K].
+    depth : float
+        Channel depth [m].
+    velocity : float, optional
+        Plug-flow velocity U along x [m/s].
+    back : str, optional
+        The condition at its back face, one of :data:`BACK_BOUNDARIES`.
+    properties_from : PropertySource, optional
+        The particle material at a temperature that the density and specific heat were
+        taken from (:data:`BED_PROPERTIES`; None: given as numbers).
+
+    Raises
+    ------
+    ConfigError
+        If ``properties_from`` names a gas.
+    """
 
     conductivity: float
     density: float
@@ -132,10 +168,19 @@ class Bed(_ThermalBody):
 
 @dataclass(frozen=True)
 class Source:
-    """The modulated laser: absorbed heat-flux amplitude q0 [W/m2] (peak value for a Gaussian),
-    extent along the flow ``beam_width`` [m] (inf = 1D), across the flow ``beam_length`` [m]
-    (None = infinite: the paper's 2D strip), and shape: "uniform" (top hat) or "gaussian"
-    (width and length are then 1/e^2 diameters)."""
+    """The modulated laser.
+
+    Parameters
+    ----------
+    heat_flux : float
+        Absorbed heat-flux amplitude q0 [W/m2] (the peak value for a Gaussian).
+    beam_width : float, optional
+        Extent along the flow [m]; inf makes the model 1D.
+    beam_length : float, optional
+        Extent across the flow [m]; None is infinite (the paper's 2D strip).
+    shape : str, optional
+        "uniform" (top hat) or "gaussian" (width and length are then 1/e^2 diameters).
+    """
 
     heat_flux: float
     beam_width: float = 0.020
@@ -145,8 +190,17 @@ class Source:
 
 @dataclass(frozen=True)
 class Surface:
-    """Losses from the heated surface: emissivity [-], mean temperature [K] for the linearised
-    radiation loss, and a convective coefficient [W/m2/K]."""
+    """Losses from the heated surface.
+
+    Parameters
+    ----------
+    emissivity : float, optional
+        Emissivity of the surface [-].
+    temperature : float, optional
+        Mean surface temperature [K] about which the radiation loss is linearised.
+    convection : float, optional
+        Convective coefficient [W/m2/K].
+    """
 
     emissivity: float = 0.9
     temperature: float = 573.15
@@ -160,8 +214,15 @@ class Surface:
 
 @dataclass(frozen=True)
 class Detector:
-    """Where the surface temperature is read: ``position`` [m] from the beam centre along x,
-    and ``width`` [m] of the spot it averages over (0 = a point; in 3D a square spot)."""
+    """Where the surface temperature is read.
+
+    Parameters
+    ----------
+    position : float, optional
+        Distance from the beam centre along x [m].
+    width : float, optional
+        Width of the spot it averages over [m]; 0 is a point, in 3D the spot is a square.
+    """
 
     position: float = 0.0
     width: float = 0.0
@@ -169,10 +230,27 @@ class Detector:
 
 @dataclass(frozen=True)
 class Case:
-    """A complete MPR forward problem. ``layers`` run from the heated surface inwards.
-    ``uncertainty`` holds the standard uncertainties of inputs as (dotted path, u) pairs,
-    u an SI number or a percentage string ("2%"): ``mpr calibrate`` writes q0's there, and
-    the fit's uncertainty budget reads them (:func:`granheat.mpr.fit.case_budget`)."""
+    """A complete MPR forward problem.
+
+    Parameters
+    ----------
+    source : Source
+        The modulated laser.
+    surface : Surface
+        The losses from the heated surface.
+    layers : tuple of Layer
+        The layers, from the heated surface inwards.
+    bed : Bed
+        The bed behind the layers.
+    detector : Detector, optional
+        Where the surface temperature is read.
+    frequencies : tuple of float, optional
+        Modulation frequencies of the sweep [Hz].
+    uncertainty : tuple of (str, float or str), optional
+        Standard uncertainties of inputs as (dotted path, u) pairs, u an SI number or a
+        percentage string ("2%"): ``mpr calibrate`` writes q0's there, and the fit's
+        uncertainty budget reads them (:func:`granheat.mpr.fit.case_budget`).
+    """
 
     source: Source
     surface: Surface
@@ -351,7 +429,23 @@ def _read_uncertainty(t: Table, case: Case) -> tuple:
 
 
 def read_case(path) -> Case:
-    """Read a case TOML file into a :class:`Case`."""
+    """Read a case TOML file into a :class:`Case` (the keys are in docs/mpr.md).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The case file.
+
+    Returns
+    -------
+    Case
+        The validated case.
+
+    Raises
+    ------
+    ConfigError
+        If the file is not a valid case, naming the file and key.
+    """
     return case_from_table(Table(load_toml(path), str(path)))
 
 
@@ -406,10 +500,24 @@ def case_to_dict(case: Case, *, keep_derived: bool = True) -> dict:
 
 
 def case_to_toml(case: Case, header: str = "") -> str:
-    """TOML text of a case to edit, with a comment header and the units of each key: a layer
-    or bed of a named gas or material gets its name and temperature, and its properties only
-    where they differ from what the reader derives from those (:func:`case_to_dict` without
-    ``keep_derived``)."""
+    """TOML text of a case to edit, with a comment header and the units of each key.
+
+    A layer or bed of a named gas or material gets its name and temperature, and its
+    properties only where they differ from what the reader derives from those
+    (:func:`case_to_dict` without ``keep_derived``).
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+    header : str, optional
+        Text of the comment at the top, one ``#`` line per line.
+
+    Returns
+    -------
+    str
+        TOML text that :func:`read_case` reads back into ``case``.
+    """
     import tomli_w
 
     comment = "".join(f"# {line}\n" for line in header.splitlines())

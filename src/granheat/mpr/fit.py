@@ -165,9 +165,27 @@ def dataframe(rows: list[dict], columns=None):
 
 @dataclass(frozen=True)
 class Parameter:
-    """A fit parameter: display ``name``, dotted ``path`` into the case, starting ``value``,
-    bounds ``min``/``max`` [SI, the unit of the field], ``log`` (fitted as ln P) and the
-    datasets it applies to (``None`` = all; used by global fits)."""
+    """A fit parameter.
+
+    Parameters
+    ----------
+    name : str
+        Display name (an alias such as "k_eff", or the path).
+    path : str
+        Dotted path of the field in the case ("bed.conductivity").
+    value : float
+        Starting value before the fit, best value after it [SI, the unit of the field].
+    min : float, optional
+        Lower bound [SI].
+    max : float, optional
+        Upper bound [SI].
+    log : bool, optional
+        Fitted as ln P (a positive field) rather than P.
+    unit : str, optional
+        Display unit of the field.
+    datasets : tuple of int, optional
+        The datasets of a global fit it applies to; None is all.
+    """
 
     name: str
     path: str
@@ -215,7 +233,22 @@ def make_parameters(case: Case, names=DEFAULT_PARAMETERS, *, initial: dict | Non
 # --------------------------------------------------------------------------- the model
 
 def model_phasor(case: Case, frequency, rtol: float) -> np.ndarray:
-    """theta_s [K] of ``case`` at ``frequency`` [Hz] by the forward model."""
+    """theta_s of ``case`` by the forward model, as the fit evaluates it.
+
+    Parameters
+    ----------
+    case : Case
+        The forward problem.
+    frequency : array_like
+        Modulation frequencies [Hz].
+    rtol : float
+        Target relative error of the quadrature [-].
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex theta_s at each frequency [K].
+    """
     from granheat.mpr.forward import surface_temperature_phasor
 
     return surface_temperature_phasor(case, np.asarray(frequency, float), rtol=rtol)
@@ -327,13 +360,62 @@ class _Problem:
 
 @dataclass(frozen=True, eq=False)
 class FitResult(Result):
-    """What a fit found: the fitted parameters (``params``, starting values replaced by the
-    best values), standard errors [SI], 95 % intervals, correlation and covariance [SI],
-    chi-square, the noise model, solver options and outcome, warnings, and optional
-    profile/bootstrap intervals and an uncertainty budget. ``cases`` are the fitted cases,
-    ``data`` the sweeps. The result face of :mod:`granheat.results`: :meth:`report`,
-    :meth:`table`, :meth:`to_dict` and :meth:`from_dict`, ``write_json`` and ``read_json``;
-    the figure is :func:`granheat.mpr.plots.plot_fit`."""
+    """What a fit found.
+
+    The result face of :mod:`granheat.results`: :meth:`report`, :meth:`table`,
+    :meth:`to_dict` and :meth:`from_dict`, ``write_json`` and ``read_json``; the figure is
+    :func:`granheat.mpr.plots.plot_fit`. :func:`fit_sweep` makes it.
+
+    Parameters
+    ----------
+    params : tuple of Parameter
+        The fitted parameters, their starting values replaced by the best values.
+    stderr : numpy.ndarray
+        Standard error of each parameter [SI].
+    ci95 : numpy.ndarray
+        Linearised 95 % interval (low, high) of each parameter [SI].
+    covariance : numpy.ndarray
+        Covariance of the parameters [SI].
+    correlation : numpy.ndarray
+        Correlation matrix of the parameters [-].
+    chi2 : float
+        Chi-square at the best values [-].
+    n_points : int
+        Number of residuals [-].
+    noise_model : str
+        The covariance policy in words (known sigma, or scaled by the reduced chi2).
+    converged : bool
+        Whether the solver converged and the data identify the parameters.
+    message : str
+        The solver's outcome in words.
+    nfev : int
+        Number of forward-model evaluations [-].
+    solver : dict
+        Method, options, covariance policy and outcome, as the report records them.
+    warnings : tuple of str
+        What the fit found doubtful (bounds, correlations, conditioning, chi2).
+    cases : tuple of Case
+        The fitted cases, one per sweep.
+    data : tuple of SweepData
+        The sweeps fitted.
+    use_phase : bool
+        Whether phase residuals were stacked after the amplitude ones.
+    residuals : numpy.ndarray
+        The residual vector at the best values, divided by the data's sigmas [-].
+    condition_number : float
+        Condition number of the Jacobian at the best values [-].
+    rtol : float
+        Relative tolerance of the forward model [-].
+    intervals : dict, optional
+        Profile or bootstrap 95 % intervals ({"method": ..., "intervals": {name: (low,
+        high)}}), when asked for.
+    budget : dict, optional
+        The uncertainty budget, when asked for.
+    identifiable : bool, optional
+        Whether the data identify the parameters (:func:`identifiability`).
+    inputs : dict, optional
+        {file: SHA-256} of the files that were read.
+    """
 
     params: tuple
     stderr: np.ndarray
@@ -870,19 +952,53 @@ def fit_sweep(data: SweepData, case: Case, params=DEFAULT_PARAMETERS, *,
               covariance: str = "auto", weighted: bool = True, options: dict | None = None,
               intervals: str | None = None, n_bootstrap: int = 200, seed: int = 0,
               budget: dict | None = None, rtol: float = 1e-4) -> FitResult:
-    """Fit the case parameters ``params`` (aliases or dotted paths) to a sweep.
+    """Fit the case parameters ``params`` to a sweep; the caller's case is not changed.
 
-    ``data``: the measured :class:`SweepData`; ``case``: the model with every fixed input,
-    whose values of ``params`` are the starting point unless ``initial`` {name: value [SI]}
-    is given; ``bounds`` {name: (min, max) [SI]}; ``use_phase`` stacks phase residuals after
-    the amplitude ones; ``method`` "least_squares" (default) or "paper" (Eq. S8);
-    ``covariance`` "auto" (known sigma if the data carry amplitude_std_K, else scaled by the
-    reduced chi2), "known" or "scaled"; ``weighted=False`` ignores the data's sigmas (S7);
-    ``options`` override solver options (recorded in the result); ``intervals`` "profile"
-    or "bootstrap" adds those 95 % intervals (``n_bootstrap`` draws, ``seed``);
-    ``budget`` {path: uncertainty ("2%" or SI number)} adds an uncertainty budget
-    (``"default"`` uses :data:`DEFAULT_BUDGET`); ``rtol`` is the forward model's tolerance.
-    Returns a :class:`FitResult`; the caller's case is not changed.
+    Parameters
+    ----------
+    data : SweepData
+        The measured sweep.
+    case : Case
+        The model with every fixed input; its values of ``params`` are the starting point
+        unless ``initial`` gives them.
+    params : sequence of str, optional
+        The fitted parameters, aliases ("k_eff", "d_air") or dotted paths of the case.
+    initial : dict, optional
+        {name: starting value [SI]}.
+    bounds : dict, optional
+        {name: (min, max) [SI]}.
+    use_phase : bool, optional
+        Stack phase residuals after the amplitude ones.
+    method : str, optional
+        "least_squares" or "paper" (the Levenberg-Marquardt rule of Eq. S8).
+    covariance : str, optional
+        "auto" (known sigma if the data carry amplitude_std_K, else scaled by the reduced
+        chi2), "known" or "scaled".
+    weighted : bool, optional
+        False ignores the data's sigmas (S7).
+    options : dict, optional
+        Solver options that override the defaults (recorded in the result).
+    intervals : str, optional
+        "profile" or "bootstrap" adds those 95 % intervals.
+    n_bootstrap : int, optional
+        Number of bootstrap draws [-].
+    seed : int, optional
+        Seed of the bootstrap draws.
+    budget : dict or str, optional
+        {path: uncertainty ("2%" or an SI number)} adds an uncertainty budget;
+        ``"default"`` uses :data:`DEFAULT_BUDGET`.
+    rtol : float, optional
+        Relative tolerance of the forward model [-].
+
+    Returns
+    -------
+    FitResult
+        The best values, their uncertainties, the solver's outcome and warnings.
+
+    Raises
+    ------
+    ConfigError
+        If the case, the parameters, the data or an option is invalid.
     """
     validate(case)
     parameters = make_parameters(case, params, initial=initial, bounds=bounds)

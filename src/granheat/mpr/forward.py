@@ -42,9 +42,18 @@ _MAX_LEVELS = 5
 
 @dataclass(frozen=True)
 class Sweep(Result):
-    """Result of a forward sweep: frequencies [Hz], complex phasor [K], estimated absolute
-    quadrature error [K] per frequency; the result face of :mod:`granheat.results` (figure:
-    :func:`granheat.mpr.plots.plot_sweeps`)."""
+    """Result of a forward sweep; the result face of :mod:`granheat.results` (figure:
+    :func:`granheat.mpr.plots.plot_sweeps`).
+
+    Parameters
+    ----------
+    frequencies : numpy.ndarray
+        Modulation frequencies [Hz].
+    phasor : numpy.ndarray
+        Complex surface-temperature phasor theta_s at each frequency [K].
+    error : numpy.ndarray
+        Estimated absolute quadrature error of ``phasor`` at each frequency [K].
+    """
 
     frequencies: np.ndarray
     phasor: np.ndarray
@@ -385,8 +394,32 @@ def _integrate(case: Case, omegas: np.ndarray, rtol: float):
 # --------------------------------------------------------------------------- public API
 
 def sweep(case: Case, frequencies=None, *, rtol: float = 1e-4) -> Sweep:
-    """Surface-temperature phasors of ``case`` at ``frequencies`` [Hz] (default: the case's
-    sweep), with quadrature error estimates; ``rtol`` is the target relative error."""
+    """Surface-temperature phasors of ``case`` with their quadrature error estimates.
+
+    A beam of infinite width is the 1D model (one evaluation of
+    :func:`~granheat.mpr.impedance.surface_response`); otherwise the phasor is the Fourier
+    synthesis along the wall, refined until two quadrature rules agree within ``rtol``.
+
+    Parameters
+    ----------
+    case : Case
+        The forward problem.
+    frequencies : array_like, optional
+        Modulation frequencies [Hz]; None takes the case's sweep.
+    rtol : float, optional
+        Target relative error of the quadrature [-], in (0, 0.1).
+
+    Returns
+    -------
+    Sweep
+        The frequencies, phasors [K] and error estimates [K].
+
+    Raises
+    ------
+    ConfigError
+        If the case is invalid, a frequency is not positive and finite, or ``rtol`` is
+        out of range.
+    """
     validate(case)
     freqs = np.atleast_1d(np.asarray(case.frequencies if frequencies is None else frequencies,
                                      dtype=float))
@@ -404,17 +437,49 @@ def sweep(case: Case, frequencies=None, *, rtol: float = 1e-4) -> Sweep:
 
 
 def surface_temperature_phasor(case: Case, frequencies=None, *, rtol: float = 1e-4):
-    """Complex surface-temperature phasor theta_s [K] at each frequency [Hz].
+    """Complex surface-temperature phasor theta_s at each frequency.
 
     Amplitude |theta_s| is what the MPR detector reads (Fig. 1d); the phase is relative to
     the modulated heat flux (e^{i omega t} convention).
+
+    Parameters
+    ----------
+    case : Case
+        The forward problem.
+    frequencies : array_like, optional
+        Modulation frequencies [Hz]; None takes the case's sweep.
+    rtol : float, optional
+        Target relative error of the quadrature [-] (see :func:`sweep`).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex theta_s at each frequency [K].
     """
     return sweep(case, frequencies, rtol=rtol).phasor
 
 
 def surface_profile(case: Case, frequency: float, positions, *, rtol: float = 1e-4):
-    """Surface-temperature phasor theta_s(x) [K] along the flow at ``positions`` [m] from the
-    beam centre, for one ``frequency`` [Hz] (the detector width of the case is kept)."""
+    """Surface-temperature phasor theta_s(x) along the flow at one frequency.
+
+    The detector width of the case is kept; its position moves to each of ``positions``.
+
+    Parameters
+    ----------
+    case : Case
+        The forward problem.
+    frequency : float
+        Modulation frequency [Hz].
+    positions : array_like
+        Distances from the beam centre along the flow [m].
+    rtol : float, optional
+        Target relative error of the quadrature [-] (see :func:`sweep`).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex theta_s at each position [K].
+    """
     from dataclasses import replace
 
     positions = np.atleast_1d(np.asarray(positions, dtype=float))
