@@ -35,11 +35,26 @@ from granheat.results import Result
 
 @dataclass(frozen=True)
 class DetectorCalibration(Result):
-    """|theta_s| = gain * V_rms + offset: gain [K/V], offset [K], their covariance
-    [[K^2/V^2, K^2/V], [K^2/V, K^2]], residual standard deviation [K], number of pairs, and
-    whether the covariance was scaled by the reduced chi-square. The result face of
-    :mod:`granheat.results`; its JSON (``granheat mpr calibrate-detector --out``) is read
-    back by :meth:`read_json`."""
+    """The detector's calibration |theta_s| = gain * V_rms + offset (Fig. S3b).
+
+    The result face of :mod:`granheat.results`; its JSON (``granheat mpr
+    calibrate-detector --out``) is read back by :meth:`read_json`.
+
+    Parameters
+    ----------
+    gain : float
+        Gain [K/V].
+    offset : float
+        Offset [K].
+    covariance : numpy.ndarray
+        Covariance of (gain, offset), [[K^2/V^2, K^2/V], [K^2/V, K^2]].
+    residual_std : float
+        Standard deviation of the residuals [K].
+    n_points : int
+        Number of (V_rms, theta) pairs [-].
+    scaled : bool
+        Whether the covariance was scaled by the reduced chi-square.
+    """
 
     gain: float
     offset: float
@@ -104,9 +119,32 @@ class DetectorCalibration(Result):
 
 def calibrate_detector(v_rms, theta, theta_std=None, *, through_origin: bool = False,
                        where: str = "calibration") -> DetectorCalibration:
-    """Fit |theta_s| = g V_rms + b to pyrometer readings ``theta`` [K] (standard deviations
-    ``theta_std`` [K], optional) at detector readings ``v_rms`` [V] (Fig. S3b). Without
-    ``theta_std`` the covariance is scaled by the reduced chi-square."""
+    """Fit |theta_s| = g V_rms + b to pyrometer readings at detector readings (Fig. S3b).
+
+    Parameters
+    ----------
+    v_rms : array_like
+        Detector readings [V].
+    theta : array_like
+        Pyrometer readings of |theta_s| [K], one per detector reading.
+    theta_std : array_like, optional
+        Standard deviations of ``theta`` [K]; without them the covariance is scaled by the
+        reduced chi-square.
+    through_origin : bool, optional
+        Fit the gain only (b = 0).
+    where : str, optional
+        What an error message names.
+
+    Returns
+    -------
+    DetectorCalibration
+        The gain, offset, their covariance and the residual scatter.
+
+    Raises
+    ------
+    DataError
+        If the readings are not two finite 1D arrays of one length, too few or degenerate.
+    """
     v = np.asarray(v_rms, float)
     y = np.asarray(theta, float)
     if v.shape != y.shape or v.ndim != 1:
@@ -188,12 +226,34 @@ def read_detector_pairs(path):
 
 @dataclass(frozen=True)
 class FluxCalibration(Result):
-    """A laser-flux calibration: q0 [W/m2], its total standard uncertainty [W/m2], the
-    statistical part [W/m2] and the part from the reference effusivity [W/m2]; the method
-    ("slope" or "full"), the effusivity used [W s^0.5/m2/K] and its uncertainty, the fitted
-    slope [K s^-0.5] and intercept [K] of the slope rule (None for the full fit), the
-    reduced chi-square and the number of points; the result face of :mod:`granheat.results`
-    (:func:`calibration_report` sets several side by side)."""
+    """A laser-flux calibration; the result face of :mod:`granheat.results`
+    (:func:`calibration_report` sets several side by side).
+
+    Parameters
+    ----------
+    heat_flux : float
+        The absorbed heat-flux amplitude q0 [W/m2].
+    heat_flux_std : float
+        Its total standard uncertainty [W/m2].
+    statistical_std : float
+        The statistical part of it [W/m2].
+    effusivity_std_part : float
+        The part from the reference's effusivity [W/m2].
+    method : str
+        "slope" or "full".
+    effusivity : float
+        The reference's effusivity used [W s^0.5/m2/K].
+    effusivity_std : float
+        Its standard uncertainty [W s^0.5/m2/K].
+    slope : float or None
+        Fitted slope of the slope rule [K s^-0.5]; None for the full fit.
+    intercept : float or None
+        Fitted intercept of the slope rule [K]; None for the full fit.
+    reduced_chi2 : float
+        Reduced chi-square of the calibration fit [-].
+    n_points : int
+        Number of points [-].
+    """
 
     heat_flux: float
     heat_flux_std: float

@@ -98,7 +98,23 @@ def _names(table: Table, key: str, default: list) -> tuple:
 
 
 def read_manifest(path) -> Campaign:
-    """Read a campaign manifest (see the module docstring) strictly."""
+    """Read a campaign manifest (see the module docstring) strictly.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The manifest (TOML); relative paths in it are relative to its folder.
+
+    Returns
+    -------
+    Campaign
+        The case, the datasets, the fitted parameters and the options.
+
+    Raises
+    ------
+    ConfigError
+        If a key is unknown, missing or invalid, naming the file and key.
+    """
     from granheat.mpr.fit import METHODS, unit_of
     from granheat.mpr.sweep_data import parse_columns
 
@@ -211,8 +227,21 @@ def _rows(entry: DatasetEntry, result, label: str, names=None) -> list[dict]:
 
 
 def run_campaign(campaign: Campaign, *, progress: bool = True) -> dict:
-    """Fit every dataset (in ``campaign.workers`` processes) and, if ``[global]`` is given,
-    the shared-parameter fits; returns {"rows": [...], "failures": {file: message}}."""
+    """Fit every dataset and, if ``[global]`` is given, the shared-parameter fits.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign (:func:`read_manifest`); its datasets are fitted in
+        ``campaign.workers`` processes.
+    progress : bool, optional
+        Show a progress bar.
+
+    Returns
+    -------
+    dict
+        {"rows": [one dict per fit], "failures": {file: message}}.
+    """
     from granheat.progress import progress as display
 
     jobs = [(i, e, campaign.case, campaign.fit, campaign.use_phase, campaign.method)

@@ -401,7 +401,9 @@ class FitResult(Result):
     use_phase : bool
         Whether phase residuals were stacked after the amplitude ones.
     residuals : numpy.ndarray
-        The residual vector at the best values, divided by the data's sigmas [-].
+        The residual vector at the best values, model minus data (amplitudes, then phases
+        with ``use_phase``), divided by the data's sigmas in a weighted fit of data that
+        carry them ([-]; else in K and rad).
     condition_number : float
         Condition number of the Jacobian at the best values [-].
     rtol : float

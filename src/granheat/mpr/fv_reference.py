@@ -50,16 +50,26 @@ SAMPLES_PER_CELL = 16  # sampling of the grid map, per finest cell
 class FVResolution:
     """Grid controls of the FV reference solver (all dimensionless [-]).
 
-    ``cells_per_scale``: cells across the smallest physical length at a feature (layer
-    thickness or thermal penetration depth in z; the same at beam edges and detector in x).
-    ``growth``: spacing growth rate away from features (adjacent cells differ by about
-    1 + growth). ``refinement``: number of uniform halvings of every cell of the mapped grid
-    (for convergence studies; the map is fixed, so each level nests the previous one).
-    ``cells_per_wavelength``: cells per wavelength 2 pi max(U/omega, delta) of the thermal
-    wave carried by a moving layer (delta its penetration depth, so slow flows stay cheap).
-    ``max_cell_peclet``: cap on U dx/alpha in moving layers near the beam and detector.
-    ``margin``: x-domain extent beyond the beam and detector, in lateral decay lengths.
-    ``depth_factor``: truncation depth of a semi-infinite bed, in thermal lengths.
+    Parameters
+    ----------
+    cells_per_scale : float, optional
+        Cells across the smallest physical length at a feature (layer thickness or thermal
+        penetration depth in z; the same at beam edges and detector in x).
+    growth : float, optional
+        Spacing growth rate away from features (adjacent cells differ by about
+        1 + growth).
+    refinement : int, optional
+        Number of uniform halvings of every cell of the mapped grid (for convergence
+        studies; the map is fixed, so each level nests the previous one).
+    cells_per_wavelength : float, optional
+        Cells per wavelength 2 pi max(U/omega, delta) of the thermal wave carried by a
+        moving layer (delta its penetration depth, so slow flows stay cheap).
+    max_cell_peclet : float, optional
+        Cap on U dx/alpha in moving layers near the beam and detector.
+    margin : float, optional
+        x-domain extent beyond the beam and detector, in lateral decay lengths.
+    depth_factor : float, optional
+        Truncation depth of a semi-infinite bed, in thermal lengths.
     """
 
     cells_per_scale: float = 8.0
@@ -180,9 +190,18 @@ class FVSolution:
 
 @dataclass(frozen=True)
 class SurfaceProfile(Result):
-    """Surface temperature phasor ``theta`` [K] at cell centres ``x`` [m] along the flow,
-    for one frequency [Hz]; the result face of :mod:`granheat.results` (figure:
-    :func:`plot_surface_profile`)."""
+    """Surface temperature phasor along the flow at one frequency; the result face of
+    :mod:`granheat.results` (figure: :func:`plot_surface_profile`).
+
+    Parameters
+    ----------
+    frequency : float
+        Modulation frequency [Hz].
+    x : numpy.ndarray
+        Cell centres along the flow [m].
+    theta : numpy.ndarray
+        Complex theta_s at each cell centre [K].
+    """
 
     frequency: float
     x: np.ndarray
@@ -483,8 +502,25 @@ def detector_phasor(case: Case, solution: FVSolution) -> complex:
 def fv_surface_temperature_phasor(case: Case, frequencies=None,
                                   resolution: FVResolution = FVResolution(),
                                   progress: bool = False) -> np.ndarray:
-    """Complex surface-temperature phasor [K] at the detector for each of ``frequencies``
-    [Hz] (default: the case's sweep), by the 2D finite-volume reference solver."""
+    """Complex surface-temperature phasor at the detector by the 2D finite-volume
+    reference solver.
+
+    Parameters
+    ----------
+    case : Case
+        The forward problem.
+    frequencies : array_like, optional
+        Modulation frequencies [Hz]; None takes the case's sweep.
+    resolution : FVResolution, optional
+        Grid controls.
+    progress : bool, optional
+        Show a progress bar over the frequencies.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex theta_s at each frequency [K].
+    """
     freqs = list(case.frequencies if frequencies is None else np.atleast_1d(frequencies))
     _check(case, freqs)
     out = np.empty(len(freqs), complex)
@@ -500,13 +536,42 @@ def fv_surface_temperature_phasor(case: Case, frequencies=None,
 
 def fv_surface_profile(case: Case, frequency: float,
                        resolution: FVResolution = FVResolution()) -> SurfaceProfile:
-    """The surface phasor theta_s(x) [K] along the flow at ``frequency`` [Hz]."""
+    """The surface phasor theta_s(x) along the flow by the FV reference solver.
+
+    Parameters
+    ----------
+    case : Case
+        The forward problem.
+    frequency : float
+        Modulation frequency [Hz].
+    resolution : FVResolution, optional
+        Grid controls.
+
+    Returns
+    -------
+    SurfaceProfile
+        theta_s [K] at the cell centres of the surface.
+    """
     sol = solve_frequency(case, frequency, resolution)
     return SurfaceProfile(frequency, sol.grid.x_centres, sol.surface)
 
 
 def plot_surface_profile(profile: SurfaceProfile, ax=None):
-    """Amplitude |theta_s| [K] and phase [deg] of the surface phasor along the flow, x in mm."""
+    """Amplitude |theta_s| [K] and phase [deg] of the surface phasor along the flow, x in mm.
+
+    Parameters
+    ----------
+    profile : SurfaceProfile
+        The profile.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw the amplitude (the phase goes on a twin axis); None draws on a new
+        figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The amplitude's axes.
+    """
     from matplotlib.figure import Figure
 
     if ax is None:

@@ -24,11 +24,39 @@ NO_GAP = 1e-9
 
 def layered_case(case: Case, planes, conductivity, solid_fraction, interior: float,
                  particle_density: float, particle_specific_heat: float) -> Case:
-    """``case`` with its air gap closed and the near-wall layers between consecutive
-    ``planes`` [m] (from the wall; (m+1,)), of ``conductivity`` (m,) [W/m/K] and
-    ``solid_fraction`` (m,) [-], in front of a bed of the ``interior`` conductivity [W/m/K];
-    the layers weigh solid_fraction x ``particle_density`` [kg/m3] with the particles'
-    specific heat [J/kg/K] and move at the bed's velocity."""
+    """``case`` with its air gap closed and near-wall layers in front of the bed.
+
+    The layers weigh solid_fraction x ``particle_density`` with the particles' specific
+    heat and move at the bed's velocity.
+
+    Parameters
+    ----------
+    case : Case
+        The gap model's case (a layer named "air_gap" in front of the bed).
+    planes : array_like
+        Planes between consecutive layers, from the wall, shape (m+1,) [m].
+    conductivity : array_like
+        Conductivity of each layer, shape (m,) [W/m/K].
+    solid_fraction : array_like
+        Solid fraction of each layer, shape (m,) [-].
+    interior : float
+        Conductivity of the bed behind the layers [W/m/K].
+    particle_density : float
+        Density of the particles [kg/m3].
+    particle_specific_heat : float
+        Specific heat of the particles [J/kg/K].
+
+    Returns
+    -------
+    Case
+        The layered case.
+
+    Raises
+    ------
+    ConfigError
+        If the layers are empty, of non-positive thickness or conductivity, or their
+        solid fractions are outside (0, 1).
+    """
     planes = np.asarray(planes, float)
     k = np.asarray(conductivity, float)
     phi = np.asarray(solid_fraction, float)
@@ -46,9 +74,22 @@ def layered_case(case: Case, planes, conductivity, solid_fraction, interior: flo
 
 
 def apparent_parameters(layered: Case, model: Case):
-    """Fit ``model``'s k_eff and D_air (the gap model, its values the starting point) to the
-    noise-free sweep of ``layered`` at ``model``'s frequencies. Returns (FitResult, rms
-    misfit as a fraction of |theta_s|)."""
+    """Fit the gap model's k_eff and D_air to the noise-free sweep of a layered case.
+
+    Parameters
+    ----------
+    layered : Case
+        The layered case (:func:`layered_case`) whose sweep is the data.
+    model : Case
+        The gap model; its values are the starting point and its frequencies the sweep's.
+
+    Returns
+    -------
+    fit : FitResult
+        The apparent k_eff and D_air.
+    misfit : float
+        The rms misfit as a fraction of |theta_s| [-].
+    """
     from granheat.mpr.fit import fit_sweep
     from granheat.mpr.forward import sweep
     from granheat.mpr.sweep_data import SweepData
@@ -61,12 +102,33 @@ def apparent_parameters(layered: Case, model: Case):
 
 def seen_by_mpr(zone, interior: float, particles: str, temperature: float, velocity: float,
                 frequencies=None):
-    """What MPR's gap model reports for a packing: the paper's case (Table S1) for
-    ``particles`` at ``temperature`` [K] and ``velocity`` [m/s] (``frequencies`` [Hz], default
-    Table S1's), with the near-wall layers ``zone``
-    (:class:`~granheat.conduction.wall_resistance.WallLayers`) in front of the ``interior``
-    conductivity [W/m/K], fitted from the paper's reported values. Returns (FitResult, rms
-    misfit [-])."""
+    """What MPR's gap model reports for a packing.
+
+    The paper's case (Table S1) with the near-wall layers of ``zone`` in front of the bed
+    gives the data; the gap model starts from the paper's reported values.
+
+    Parameters
+    ----------
+    zone : WallLayers
+        The near-wall layers (:class:`~granheat.conduction.wall_resistance.WallLayers`).
+    interior : float
+        Conductivity of the bed behind the layers [W/m/K].
+    particles : str
+        Material name of the particles.
+    temperature : float
+        Bed temperature [K].
+    velocity : float
+        Bed velocity [m/s].
+    frequencies : array_like, optional
+        Modulation frequencies [Hz]; None takes Table S1's.
+
+    Returns
+    -------
+    fit : FitResult
+        The apparent k_eff and D_air.
+    misfit : float
+        The rms misfit as a fraction of |theta_s| [-].
+    """
     from granheat.materials import material
     from granheat.mpr.presets import paper_case
 

@@ -31,9 +31,31 @@ from granheat.results import Result
 
 @dataclass(frozen=True)
 class SineFit:
-    """Result of a sine fit: frequency [Hz], amplitude A [V] (peak) and its standard error
-    [V], phase phi [rad] and its standard error [rad], offset [V], drift [V/s], number of
-    samples used and of whole periods, and the residual standard deviation [V]."""
+    """Result of a sine fit.
+
+    Parameters
+    ----------
+    frequency : float
+        The known frequency [Hz].
+    amplitude : float
+        Peak amplitude A [V].
+    amplitude_std : float
+        Its standard error [V].
+    phase : float
+        Phase phi [rad].
+    phase_std : float
+        Its standard error [rad].
+    offset : float
+        Offset [V].
+    drift : float
+        Linear drift [V/s] (0 without the drift column).
+    n_samples : int
+        Number of samples used [-].
+    n_periods : int
+        Number of whole periods in the record [-].
+    residual_std : float
+        Standard deviation of the residuals [V].
+    """
 
     frequency: float
     amplitude: float
@@ -53,6 +75,7 @@ class SineFit:
 
     @property
     def rms_std(self) -> float:
+        """Standard error of V_rms [V]."""
         return self.amplitude_std / math.sqrt(2.0)
 
 
@@ -83,9 +106,33 @@ def _record(time, signal, where: str) -> tuple[np.ndarray, np.ndarray]:
 
 def sine_fit(time, signal, frequency: float, *, drift: bool = True, whole_periods: bool = True,
              where: str = "signal") -> SineFit:
-    """Least-squares sine fit of ``signal`` [V] sampled at ``time`` [s] at a known
-    ``frequency`` [Hz] (see the module docstring); ``drift`` adds the linear drift column,
-    ``whole_periods`` trims the record to a whole number of periods."""
+    """Least-squares sine fit of a sampled signal at a known frequency (module docstring).
+
+    Parameters
+    ----------
+    time : array_like
+        Sample times [s].
+    signal : array_like
+        Samples [V], one per time.
+    frequency : float
+        The modulation frequency [Hz].
+    drift : bool, optional
+        Add the linear drift column.
+    whole_periods : bool, optional
+        Trim the record to a whole number of periods.
+    where : str, optional
+        What an error message names.
+
+    Returns
+    -------
+    SineFit
+        Amplitude, phase, offset and drift with their standard errors.
+
+    Raises
+    ------
+    DataError
+        If the record is invalid or too short, or the frequency not positive.
+    """
     t, v = _record(time, signal, where)
     if not (math.isfinite(frequency) and frequency > 0):
         raise DataError(f"{where}: frequency must be positive, got {frequency!r}")
@@ -158,10 +205,17 @@ def estimate_frequency(time, signal, where: str = "reference") -> float:
 
 @dataclass(frozen=True)
 class LockinResult(Result):
-    """Lock-in output at one frequency [Hz]: the detector's sine fit and, when a laser
-    reference was given, its sine fit; ``phase`` [rad] is the detector phase relative to the
-    reference (or absolute without one) with its standard error [rad]. The result face of
-    :mod:`granheat.results`."""
+    """Lock-in output at one frequency; the result face of :mod:`granheat.results`.
+
+    Parameters
+    ----------
+    frequency : float
+        The modulation frequency [Hz].
+    detector : SineFit
+        The detector's sine fit.
+    reference : SineFit or None
+        The laser reference's sine fit, when a reference was given.
+    """
 
     frequency: float
     detector: SineFit
@@ -169,12 +223,14 @@ class LockinResult(Result):
 
     @property
     def phase(self) -> float:
+        """Detector phase relative to the reference, or absolute without one [rad]."""
         if self.reference is None:
             return self.detector.phase
         return float(np.angle(np.exp(1j * (self.detector.phase - self.reference.phase))))
 
     @property
     def phase_std(self) -> float:
+        """Standard error of :attr:`phase` [rad]."""
         if self.reference is None:
             return self.detector.phase_std
         return math.hypot(self.detector.phase_std, self.reference.phase_std)

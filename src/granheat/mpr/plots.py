@@ -13,8 +13,25 @@ def inverse_sqrt_omega(frequencies) -> np.ndarray:
 
 
 def plot_sweeps(sweeps, labels, ax=None, *, title: str | None = None):
-    """|theta_s| [K] against 1/sqrt(omega) [s^0.5] for several :class:`Sweep` results, one
-    line each (Fig. 1d form); the upper axis gives the frequency in Hz. Returns the axes."""
+    """|theta_s| [K] against 1/sqrt(omega) [s^0.5] for several sweeps, one line each (the
+    form of Fig. 1d).
+
+    Parameters
+    ----------
+    sweeps : sequence of Sweep
+        The forward sweeps.
+    labels : sequence of str
+        One legend label per sweep.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None draws on a new figure.
+    title : str, optional
+        The axes' title.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+    """
     if ax is None:
         ax = Figure(figsize=(5.5, 4.2)).subplots()
     for s, label in zip(sweeps, labels, strict=True):
@@ -34,11 +51,33 @@ def plot_sweeps(sweeps, labels, ax=None, *, title: str | None = None):
 
 def plot_fit(result, ax=None, residual_ax=None, dataset: int = 0, phase_ax=None,
              phase_residual_ax=None):
-    """A :class:`~granheat.mpr.fit.FitResult`: |theta_s| data of sweep ``dataset`` with error
-    bars and the fitted model vs 1/sqrt(omega) (the form of Fig. 1d / S8), with normalised
-    residuals below; for a fit of amplitude and phase a second column with the phase. The
-    legend gives the fitted values with their standard errors (lengths in µm), the title
-    chi2_red and the condition number. Returns the amplitude axes."""
+    """A fit: |theta_s| data with error bars and the fitted model vs 1/sqrt(omega) (the
+    form of Fig. 1d / S8), with normalised residuals below.
+
+    For a fit of amplitude and phase a second column shows the phase. The legend gives the
+    fitted values with their standard errors (lengths in µm), the title chi2_red and the
+    condition number.
+
+    Parameters
+    ----------
+    result : FitResult
+        The fit (:class:`~granheat.mpr.fit.FitResult`).
+    ax : matplotlib.axes.Axes, optional
+        Axes of the amplitude; None draws all panels on a new figure.
+    residual_ax : matplotlib.axes.Axes, optional
+        Axes of the amplitude's residuals.
+    dataset : int, optional
+        Which sweep of a global fit to draw.
+    phase_ax : matplotlib.axes.Axes, optional
+        Axes of the phase (a fit with ``use_phase``).
+    phase_residual_ax : matplotlib.axes.Axes, optional
+        Axes of the phase's residuals.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The amplitude's axes.
+    """
     from granheat.mpr.fit import model_phasor, with_error
 
     phase = result.use_phase

@@ -64,11 +64,35 @@ START_D_AIR = 20e-6
 def paper_case(particles: str = "hsp-40-70", temperature: float = 573.15,
                velocity: float = 0.0, *, k_eff: float | None = None,
                d_air: float | None = None, extrapolate: bool = False) -> Case:
-    """The paper's MPR case (Table S1) for ``particles`` at ``temperature`` [K], ``velocity``
-    [m/s]; ``k_eff`` [W/m/K] and ``d_air`` [m] default to the reported values. ``particles``
-    may also be any other material with ``bed_density`` and ``specific_heat`` (a file of the
-    user's, docs/materials.md) in the same stack; its k_eff and D_air then default to
-    ``START_K_EFF`` and ``START_D_AIR``, a fit's starting point."""
+    """The paper's MPR case (Table S1) for ``particles`` at a temperature and velocity.
+
+    Parameters
+    ----------
+    particles : str, optional
+        One of the paper's particles, or any other material with ``bed_density`` and
+        ``specific_heat`` (a file of the user's, docs/materials.md) in the same stack.
+    temperature : float, optional
+        Bed temperature [K].
+    velocity : float, optional
+        Bed velocity [m/s].
+    k_eff : float, optional
+        Effective conductivity [W/m/K]; None takes the paper's reported value, or
+        ``START_K_EFF`` (a fit's starting point) for other particles.
+    d_air : float, optional
+        Air gap D_air [m]; None takes the reported value, or ``START_D_AIR``.
+    extrapolate : bool, optional
+        Extend the material tables linearly beyond their range.
+
+    Returns
+    -------
+    Case
+        The case.
+
+    Raises
+    ------
+    ConfigError
+        If the temperature is not positive or the material lacks a property.
+    """
     r = paper_results()
     if particles not in PARTICLES:
         k_eff = START_K_EFF if k_eff is None else k_eff

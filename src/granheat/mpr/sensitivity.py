@@ -59,10 +59,27 @@ def case_parameters(case: Case) -> list[str]:
 
 @dataclass(frozen=True, eq=False)
 class Sensitivity(Result):
-    """Normalised sensitivities at ``frequency`` [Hz] (rows) for ``paths`` (columns):
-    ``amplitude`` (Eq. S9, dimensionless) and ``phase`` [rad per unit relative change];
-    ``theta`` the nominal phasors [K]; ``step`` and ``scheme`` of the differences. The
-    result face of :mod:`granheat.results`; the figure is :func:`plot_sensitivity`."""
+    """Normalised sensitivities, one row per frequency and one column per parameter.
+
+    The result face of :mod:`granheat.results`; the figure is :func:`plot_sensitivity`.
+
+    Parameters
+    ----------
+    frequency : numpy.ndarray
+        Modulation frequencies [Hz].
+    paths : tuple of str
+        Dotted paths of the parameters in the case.
+    amplitude : numpy.ndarray
+        Sensitivity of the amplitude (Eq. S9) [-].
+    phase : numpy.ndarray
+        Sensitivity of the phase [rad per unit relative change].
+    theta : numpy.ndarray
+        Nominal phasors theta_s [K].
+    step : float
+        Relative step of the differences [-].
+    scheme : str
+        "central" or "forward" differences.
+    """
 
     frequency: np.ndarray
     paths: tuple[str, ...]
@@ -74,9 +91,12 @@ class Sensitivity(Result):
 
     @property
     def names(self) -> list[str]:
+        """Display names of the parameters."""
         return [display_name(p) for p in self.paths]
 
     def column(self, name: str, phase: bool = False) -> np.ndarray:
+        """One parameter's sensitivity at every frequency (amplitude [-] or ``phase``
+        [rad])."""
         j = list(self.paths).index(resolve(name))
         return (self.phase if phase else self.amplitude)[:, j]
 
@@ -108,10 +128,34 @@ class Sensitivity(Result):
 
 def sensitivities(case: Case, paths=None, frequencies=None, *, step: float = 0.01,
                   scheme: str = "central", rtol: float = 1e-5) -> Sensitivity:
-    """Eq. S9 for each parameter in ``paths`` (aliases or dotted paths; default: all of
-    :func:`case_parameters`) at ``frequencies`` [Hz] (default: the case's sweep), with a
-    relative ``step`` (0.01 as in the paper) and ``scheme`` "central" or "forward" (the
-    paper's); ``rtol`` is the forward model's tolerance (kept well below ``step``)."""
+    """Normalised sensitivities (Eq. S9) of the amplitude and phase to each parameter.
+
+    Parameters
+    ----------
+    case : Case
+        The forward problem at its nominal values.
+    paths : sequence of str, optional
+        Aliases or dotted paths of the parameters; None takes all of
+        :func:`case_parameters`.
+    frequencies : array_like, optional
+        Modulation frequencies [Hz]; None takes the case's sweep.
+    step : float, optional
+        Relative step [-] in (0, 0.5); 0.01 as in the paper.
+    scheme : str, optional
+        "central" or "forward" (the paper's) differences.
+    rtol : float, optional
+        The forward model's relative tolerance [-], kept well below ``step``.
+
+    Returns
+    -------
+    Sensitivity
+        The sensitivities and the nominal phasors.
+
+    Raises
+    ------
+    ConfigError
+        If ``scheme`` or ``step`` is invalid, or a parameter is zero.
+    """
     if scheme not in ("central", "forward"):
         raise ConfigError(f"scheme must be 'central' or 'forward', got {scheme!r}")
     if not 0 < step < 0.5:
@@ -138,8 +182,26 @@ def sensitivities(case: Case, paths=None, frequencies=None, *, step: float = 0.0
 
 def plot_sensitivity(sens: Sensitivity, ax=None, names=("k_eff", "d_air"), *,
                      phase: bool = False, others: bool = True):
-    """Sensitivity vs frequency in the form of Fig. S9: the ``names`` highlighted, the other
-    parameters thin and grey when ``others``; amplitude (Eq. S9) or ``phase`` [rad]."""
+    """Sensitivity vs frequency in the form of Fig. S9.
+
+    Parameters
+    ----------
+    sens : Sensitivity
+        The sensitivities.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None draws on a new figure.
+    names : sequence of str, optional
+        The parameters highlighted.
+    phase : bool, optional
+        Plot the phase's sensitivity [rad] rather than the amplitude's (Eq. S9).
+    others : bool, optional
+        Draw the other parameters thin and grey.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+    """
     from matplotlib.figure import Figure
 
     if ax is None:

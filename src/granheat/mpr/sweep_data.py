@@ -54,8 +54,23 @@ SIDECAR_FORMAT = "granheat-sweep"
 
 @dataclass(frozen=True)
 class SweepMetadata:
-    """What a sweep was measured on: particles/material name, bed temperature [K], bed
-    velocity [m/s], replicate number, date (free text) and notes."""
+    """What a sweep was measured on.
+
+    Parameters
+    ----------
+    material : str, optional
+        Name of the particles' material.
+    temperature : float, optional
+        Bed temperature [K].
+    velocity : float, optional
+        Bed velocity [m/s].
+    replicate : int, optional
+        Replicate number.
+    date : str, optional
+        Date, free text.
+    notes : str, optional
+        Notes, free text.
+    """
 
     material: str | None = None
     temperature: float | None = None
@@ -65,14 +80,38 @@ class SweepMetadata:
     notes: str | None = None
 
     def as_dict(self) -> dict:
+        """The fields that are given, {name: value}."""
         return {k: v for k, v in self.__dict__.items() if v is not None}
 
 
 @dataclass(frozen=True, eq=False)
 class SweepData:
-    """A frequency sweep: frequencies [Hz], amplitudes |theta_s| [K] with optional standard
-    deviations [K], optional phases [rad] with standard deviations [rad]; ``replicates``
-    counts the rows combined into each point; ``source`` names the file."""
+    """A frequency sweep.
+
+    Parameters
+    ----------
+    frequency : numpy.ndarray
+        Modulation frequencies [Hz].
+    amplitude : numpy.ndarray
+        Amplitudes |theta_s| [K].
+    amplitude_std : numpy.ndarray, optional
+        Their standard deviations [K].
+    phase : numpy.ndarray, optional
+        Phases [rad].
+    phase_std : numpy.ndarray, optional
+        Their standard deviations [rad].
+    replicates : numpy.ndarray, optional
+        Number of rows combined into each point [-].
+    metadata : SweepMetadata, optional
+        What the sweep was measured on.
+    source : str, optional
+        The file it was read from.
+
+    Raises
+    ------
+    DataError
+        If an array's length differs from that of ``frequency``.
+    """
 
     frequency: np.ndarray
     amplitude: np.ndarray
@@ -113,8 +152,28 @@ class SweepData:
 
 def sweep_from_phasor(frequency, phasor, *, amplitude_std=None, phase_std=None,
                       metadata: SweepMetadata | None = None, source="<synthetic>") -> SweepData:
-    """A sweep from model phasors theta_s [K] at ``frequency`` [Hz] (for synthetic data);
-    ``amplitude_std`` [K] and ``phase_std`` [rad] are attached as given."""
+    """A sweep from model phasors (for synthetic data).
+
+    Parameters
+    ----------
+    frequency : array_like
+        Modulation frequencies [Hz].
+    phasor : array_like
+        Complex theta_s at each frequency [K].
+    amplitude_std : float or array_like, optional
+        Standard deviation of the amplitudes [K], attached as given.
+    phase_std : float or array_like, optional
+        Standard deviation of the phases [rad], attached as given.
+    metadata : SweepMetadata, optional
+        What the sweep stands for.
+    source : str, optional
+        The name an error message gives the sweep.
+
+    Returns
+    -------
+    SweepData
+        Amplitudes |theta_s| and phases of ``phasor``.
+    """
     phasor = np.asarray(phasor, dtype=complex)
 
     def arr(x):
@@ -475,20 +534,38 @@ def _read_metadata(path: Path, header_text: str) -> tuple[dict, str]:
 
 def read_sweep(path, *, combine: str = "mean", columns=None,
                detector_calibration=None) -> SweepData:
-    """Read a sweep file (see the module docstring and docs/mpr-inverse.md for the formats):
-    a delimited text table (granheat's CSV, an SR830/SR86x log, a LabOne CSV export), an NI
+    """Read a sweep file (see the module docstring and docs/mpr-inverse.md for the formats).
+
+    A delimited text table (granheat's CSV, an SR830/SR86x log, a LabOne CSV export), an NI
     TDMS file (``.tdms``) or a LabOne HDF5 file (``.h5``, ``.hdf5``).
 
-    ``columns`` is a column map {quantity: column} or its text ``"frequency=Freq (Hz),
-    amplitude=R [uV]"``; it overrides the map of the file's metadata (key ``columns``).
-    Amplitudes in volts (V rms) are converted to |theta_s| [K] by ``detector_calibration``
-    (a :class:`~granheat.mpr.calibration.DetectorCalibration`), which is required for them.
-    ``combine="mean"`` replaces the rows at one frequency by their mean and the standard
-    error of the mean (standard deviation of the replicates over sqrt(n); a single row keeps
-    its own standard deviation); ``combine="keep"`` keeps every row. Raises
-    :class:`DataError` naming the file and the row or column for malformed rows,
-    non-positive frequencies or amplitudes, NaN or infinite values, unknown columns and
-    columns without a unit.
+    Parameters
+    ----------
+    path : str or path-like
+        The sweep file.
+    combine : str, optional
+        "mean" replaces the rows at one frequency by their mean and the standard error of
+        the mean (standard deviation of the replicates over sqrt(n); a single row keeps its
+        own standard deviation); "keep" keeps every row.
+    columns : dict or str, optional
+        A column map {quantity: column} or its text ``"frequency=Freq (Hz), amplitude=R
+        [uV]"``; it overrides the map of the file's metadata (key ``columns``).
+    detector_calibration : DetectorCalibration, optional
+        Converts amplitudes in volts (V rms) to |theta_s| [K]; required for them.
+
+    Returns
+    -------
+    SweepData
+        The sweep in SI, with the metadata of the file.
+
+    Raises
+    ------
+    DataError
+        Naming the file and the row or column, for malformed rows, non-positive
+        frequencies or amplitudes, NaN or infinite values, unknown columns and columns
+        without a unit.
+    ConfigError
+        If ``combine`` is unknown.
     """
     if combine not in COMBINE:
         raise ConfigError(f"combine must be one of {COMBINE}, got {combine!r}")
@@ -608,7 +685,22 @@ def sweep_to_csv(data: SweepData, *, volts: bool = False) -> str:
 
 
 def write_sweep(path, data: SweepData, *, volts: bool = False) -> Path:
-    """Write a sweep CSV (``volts``: see :func:`sweep_to_csv`) and its metadata (SI: K, m/s)
-    in the sidecar ``NAME.csv.json``, atomically."""
+    """Write a sweep CSV and its metadata (SI: K, m/s) in the sidecar ``NAME.csv.json``,
+    atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file to write.
+    data : SweepData
+        The sweep.
+    volts : bool, optional
+        Label the amplitudes as detector readings (V rms; see :func:`sweep_to_csv`).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     return write_csv(path, sweep_to_csv(data, volts=volts), SIDECAR_FORMAT,
                      data.metadata.as_dict())

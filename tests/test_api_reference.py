@@ -1,0 +1,102 @@
+"""The API reference (docs/api): Sphinx builds it with warnings as errors, each package
+face's page documents every class and function in the face's ``__all__``, and the faces
+whose docstrings are complete give numpydoc ``Parameters`` and ``Returns`` sections that
+name every parameter of the signature."""
+
+import importlib
+import inspect
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from numpydoc.docscrape import FunctionDoc
+
+ROOT = Path(__file__).resolve().parents[1]
+FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
+#: the faces whose public functions and classes have full numpydoc sections
+COMPLETE = ("granheat.mpr", "granheat.conduction")
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """The reference built into a fresh folder (a subprocess: autodoc's mock of lammps and
+    the imports of every face stay out of the test process)."""
+    out = tmp_path_factory.mktemp("api")
+    run = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-E", "-q",
+                          "-b", "html", str(ROOT / "docs" / "api"), str(out)],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert run.stderr == "", run.stderr
+    return out
+
+
+def test_builds_one_page_per_face(built):
+    index = (built / "index.html").read_text(encoding="utf-8")
+    for face in FACES:
+        assert (built / f"{face}.html").is_file()
+        assert f'href="{face}.html"' in index
+    assert (built / "foundations.html").is_file()
+
+
+@pytest.mark.parametrize("face", FACES)
+def test_face_page_documents_its_public_names(built, face):
+    module = importlib.import_module(f"granheat.{face}")
+    html = (built / f"{face}.html").read_text(encoding="utf-8")
+    documented = set(re.findall(r'id="(granheat\.[\w.]+)"', html))
+    missing = [name for name in module.__all__
+               if (inspect.isclass(getattr(module, name))
+                   or inspect.isfunction(getattr(module, name)))
+               and f"granheat.{face}.{name}" not in documented]
+    assert not missing, f"granheat.{face}: not in the reference: {missing}"
+
+
+def test_key_functions_are_rendered_with_their_sections(built):
+    mpr = (built / "mpr.html").read_text(encoding="utf-8")
+    conduction = (built / "conduction.html").read_text(encoding="utf-8")
+    assert 'id="granheat.mpr.fit_sweep"' in mpr
+    assert 'id="granheat.conduction.effective_conductivity"' in conduction
+    for page in (mpr, conduction):
+        assert ">Parameters<" in page and ">Returns<" in page
+
+
+def _public_callables(package: str):
+    module = importlib.import_module(package)
+    for name in module.__all__:
+        value = getattr(module, name)
+        if inspect.isfunction(value) or inspect.isclass(value):
+            yield f"{package}.{name}", value
+
+
+def _signature_names(value) -> list[str]:
+    target = value.__init__ if inspect.isclass(value) else value
+    names = []
+    for parameter in list(inspect.signature(target).parameters.values()):
+        if parameter.name in ("self", "cls"):
+            continue
+        prefix = {inspect.Parameter.VAR_POSITIONAL: "*",
+                  inspect.Parameter.VAR_KEYWORD: "**"}.get(parameter.kind, "")
+        names.append(prefix + parameter.name)
+    return names
+
+
+@pytest.mark.parametrize("name, value", [pair for package in COMPLETE
+                                         for pair in _public_callables(package)])
+def test_numpydoc_sections_name_every_parameter(name, value):
+    doc = FunctionDoc(value) if inspect.isfunction(value) else _class_doc(value)
+    documented = [n for item in doc["Parameters"] for n in item.name.split(", ")]
+    missing = [n for n in _signature_names(value) if n not in documented]
+    assert not missing, f"{name}: parameters without an entry: {missing}"
+    extra = [n for n in documented if n not in _signature_names(value)]
+    assert not extra, f"{name}: entries for no parameter: {extra}"
+    if inspect.isfunction(value) and inspect.signature(value).return_annotation is not None:
+        assert doc["Returns"], f"{name}: no Returns section"
+
+
+def _class_doc(cls):
+    """A class's numpydoc sections (its parameters are those of ``__init__``, which a
+    dataclass's fields make)."""
+    from numpydoc.docscrape import ClassDoc
+
+    return ClassDoc(cls, config={"show_class_members": False})
