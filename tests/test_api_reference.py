@@ -16,7 +16,7 @@ from numpydoc.docscrape import FunctionDoc
 ROOT = Path(__file__).resolve().parents[1]
 FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
 #: the faces whose public functions and classes have full numpydoc sections
-COMPLETE = ("granheat.mpr", "granheat.conduction")
+COMPLETE = ("granheat.mpr", "granheat.conduction", "granheat.materials")
 
 
 @pytest.fixture(scope="module")

@@ -115,11 +115,29 @@ def _parse(text: str, unit: str, where: str) -> float:
 
 
 def to_si(value, unit: str, where: str) -> float:
-    """Return ``value`` as a float in ``unit`` (an SI unit string such as "W/m/K").
+    """Return ``value`` as a float in ``unit``.
 
-    ``value`` is a number (already in ``unit``) or a string with a unit, at most
-    :data:`MAX_LENGTH` characters. ``where`` names the key or argument, for the error
-    message. NaN, infinities and booleans are rejected.
+    NaN, infinities and booleans are rejected.
+
+    Parameters
+    ----------
+    value : float or str
+        A number (already in ``unit``) or a string with a unit ("300 degC"), at most
+        :data:`MAX_LENGTH` characters.
+    unit : str
+        The SI unit to convert to, such as "W/m/K".
+    where : str
+        The key or argument, for the error message.
+
+    Returns
+    -------
+    float
+        The value in ``unit``.
+
+    Raises
+    ------
+    ConfigError
+        If ``value`` is not a finite number or a quantity of ``unit``'s dimension.
     """
     if isinstance(value, bool):
         raise ConfigError(f"{where}: expected a number in {unit}, got {value!r}")

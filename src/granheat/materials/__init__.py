@@ -27,7 +27,19 @@ from granheat.units import echo, to_si
 
 @dataclass(frozen=True)
 class PropertyTable:
-    """One property: a constant (``temperatures`` empty) or values against temperature [K]."""
+    """One property: a constant or values against temperature.
+
+    Parameters
+    ----------
+    name : str
+        The property's name ("solid_conductivity").
+    unit : str
+        The unit of the values (SI for the properties granheat reads).
+    temperatures : tuple of float
+        Table temperatures [K], increasing; empty for a constant.
+    values : tuple of float
+        The values, one per temperature (one for a constant), in ``unit``.
+    """
 
     name: str
     unit: str
@@ -73,7 +85,21 @@ class PropertyTable:
 
 @dataclass(frozen=True)
 class Material:
-    """A named material with its properties and the source of the data."""
+    """A named material with its properties and the source of the data.
+
+    Parameters
+    ----------
+    name : str
+        The material's name.
+    kind : str
+        "solid", "particles" or "gas".
+    description : str
+        What the material is.
+    source : str
+        Where the data come from.
+    properties : dict
+        {name: PropertyTable}.
+    """
 
     name: str
     kind: str
@@ -83,13 +109,35 @@ class Material:
 
     def value(self, prop: str, temperature: float | None = None, *,
               extrapolate: bool = False) -> float:
-        """Property ``prop`` at ``temperature`` [K] in SI (see :attr:`PropertyTable.unit`)."""
+        """Property ``prop`` at ``temperature``, in SI.
+
+        Parameters
+        ----------
+        prop : str
+            The property's name.
+        temperature : float, optional
+            Temperature [K]; None for a constant property.
+        extrapolate : bool, optional
+            Extend a table's end segments linearly beyond its range.
+
+        Returns
+        -------
+        float
+            The value in the property's unit (:attr:`PropertyTable.unit`).
+
+        Raises
+        ------
+        ConfigError
+            If the material has no such property, or the temperature is missing or
+            outside the table.
+        """
         if prop not in self.properties:
             known = ", ".join(sorted(self.properties))
             raise ConfigError(f"material {self.name!r} has no property {prop!r} (has: {known})")
         return self.properties[prop].at(temperature, extrapolate=extrapolate)
 
     def has(self, prop: str) -> bool:
+        """Whether the material gives property ``prop``."""
         return prop in self.properties
 
 
@@ -155,7 +203,23 @@ def _read_property(table: Table, name: str) -> PropertyTable:
 
 
 def read_material(path) -> Material:
-    """Read a material file (TOML with a ``[material]`` table and ``[properties.*]``)."""
+    """Read a material file (TOML with a ``[material]`` table and ``[properties.*]``).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The material file.
+
+    Returns
+    -------
+    Material
+        The material, its values in SI.
+
+    Raises
+    ------
+    ConfigError
+        If the file is not a valid material file, naming the file and key.
+    """
     top = Table(load_toml(path), str(path))
     head = top.table("material")
     name = head.string("name")
@@ -175,7 +239,13 @@ def _data_dir():
 
 
 def available() -> list[str]:
-    """Names of the built-in materials."""
+    """Names of the built-in materials.
+
+    Returns
+    -------
+    list of str
+        The names, sorted.
+    """
     return sorted(p.name[:-5] for p in _data_dir().iterdir() if p.name.endswith(".toml"))
 
 
@@ -184,14 +254,27 @@ MATERIALS_ENV = "GRANHEAT_MATERIALS"
 
 
 def user_material_dirs() -> list[Path]:
-    """The folders named in ``GRANHEAT_MATERIALS``, searched after the built-in materials."""
+    """The folders named in ``GRANHEAT_MATERIALS``, searched after the built-in materials.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The folders, in their order in the variable.
+    """
     return [Path(d) for d in os.environ.get(MATERIALS_ENV, "").split(os.pathsep) if d]
 
 
 def add_user_material_dirs(folders) -> None:
-    """Put ``folders`` first in ``GRANHEAT_MATERIALS`` of this process (and so of the
-    processes it starts), so that their files win over same-named ones in the folders
-    already there (the built-ins still come first)."""
+    """Put ``folders`` first in ``GRANHEAT_MATERIALS`` of this process.
+
+    The processes it starts inherit them; their files win over same-named ones in the
+    folders already there (the built-ins still come first).
+
+    Parameters
+    ----------
+    folders : iterable of str or path-like
+        Folders of material files.
+    """
     first = list(dict.fromkeys(str(Path(f).resolve()) for f in folders))
     rest = [str(d) for d in user_material_dirs() if str(d) not in first]
     os.environ[MATERIALS_ENV] = os.pathsep.join(first + rest)
@@ -202,15 +285,41 @@ MATERIAL_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 
 
 def user_material_file(name: str) -> Path | None:
-    """The file that ``name`` finds in the folders of ``GRANHEAT_MATERIALS`` (the first
-    folder holding ``name``.toml), or None."""
+    """The file that ``name`` finds in the folders of ``GRANHEAT_MATERIALS``.
+
+    Parameters
+    ----------
+    name : str
+        A material name (a file's stem).
+
+    Returns
+    -------
+    pathlib.Path or None
+        ``name``.toml in the first folder that holds it, or None.
+    """
     return next((d / f"{name}.toml" for d in user_material_dirs()
                  if (d / f"{name}.toml").is_file()), None)
 
 
 def material(name_or_path: str) -> Material:
-    """A built-in material by name ("stainless-316"), a material file by path, or by name in
-    a folder of ``GRANHEAT_MATERIALS``. Files are read again when they change."""
+    """A built-in material by name, a material file by path, or by name in a folder of
+    ``GRANHEAT_MATERIALS``. Files are read again when they change.
+
+    Parameters
+    ----------
+    name_or_path : str
+        A name ("stainless-316") or the path of a material .toml file.
+
+    Returns
+    -------
+    Material
+        The material.
+
+    Raises
+    ------
+    ConfigError
+        If no material has that name or path, or its file is invalid.
+    """
     if name_or_path in _built_in_names():
         return _built_in(name_or_path)
     path = Path(name_or_path)
