@@ -16,7 +16,8 @@ from numpydoc.docscrape import FunctionDoc
 ROOT = Path(__file__).resolve().parents[1]
 FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
 #: the faces whose public functions and classes have full numpydoc sections
-COMPLETE = ("granheat.mpr", "granheat.conduction", "granheat.materials")
+COMPLETE = ("granheat.mpr", "granheat.conduction", "granheat.materials",
+            "granheat.micromechanics")
 
 
 @pytest.fixture(scope="module")
@@ -73,8 +74,8 @@ def _signature_names(value) -> list[str]:
     target = value.__init__ if inspect.isclass(value) else value
     names = []
     for parameter in list(inspect.signature(target).parameters.values()):
-        if parameter.name in ("self", "cls"):
-            continue
+        if parameter.name in ("self", "cls") or parameter.name.startswith("_"):
+            continue  # (a private field, such as a result's cache, is no parameter)
         prefix = {inspect.Parameter.VAR_POSITIONAL: "*",
                   inspect.Parameter.VAR_KEYWORD: "**"}.get(parameter.kind, "")
         names.append(prefix + parameter.name)
@@ -91,7 +92,8 @@ def test_numpydoc_sections_name_every_parameter(name, value):
     extra = [n for n in documented if n not in _signature_names(value)]
     assert not extra, f"{name}: entries for no parameter: {extra}"
     if inspect.isfunction(value) and inspect.signature(value).return_annotation is not None:
-        assert doc["Returns"], f"{name}: no Returns section"
+        assert doc["Yields" if inspect.isgeneratorfunction(value) else "Returns"], \
+            f"{name}: no Returns (or Yields) section"
 
 
 def _class_doc(cls):

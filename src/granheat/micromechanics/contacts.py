@@ -22,8 +22,21 @@ SOURCES = ("geometry", "run")
 
 @dataclass(frozen=True)
 class ContactCriterion:
-    """How contacts are found: ``source`` "geometry" (gap <= ``gap_tolerance`` [m]) or "run"
-    (the frame's ``contact_pairs``, as written by the DEM)."""
+    """How contacts are found (module docstring).
+
+    Parameters
+    ----------
+    source : str, optional
+        "geometry" (surface gap <= ``gap_tolerance``) or "run" (the frame's
+        ``contact_pairs``, as written by the DEM).
+    gap_tolerance : float, optional
+        Largest surface gap that counts as a contact [m].
+
+    Raises
+    ------
+    ConfigError
+        If ``source`` is unknown or ``gap_tolerance`` not finite.
+    """
 
     source: str = "geometry"
     gap_tolerance: float = 0.0
@@ -53,7 +66,20 @@ def frame_packing(frame) -> Packing:
 
 
 def contact_pairs(frame, criterion: ContactCriterion = OVERLAP) -> np.ndarray:
-    """Row indices (M,2) of particle pairs in contact in ``frame`` under ``criterion``."""
+    """Particle pairs in contact in a frame.
+
+    Parameters
+    ----------
+    frame : Frame
+        A frame of a run (:class:`granheat.trajectory.Frame`), SI.
+    criterion : ContactCriterion, optional
+        How contacts are found.
+
+    Returns
+    -------
+    numpy.ndarray
+        Row indices of the pairs, shape (M, 2).
+    """
     if criterion.source == "run":
         if frame.contact_pairs is None:
             raise DataError(f"frame at step {frame.step}: no contact_pairs in the run; use "
@@ -71,6 +97,19 @@ def contact_pairs(frame, criterion: ContactCriterion = OVERLAP) -> np.ndarray:
 
 
 def coordination_numbers(frame, criterion: ContactCriterion = OVERLAP) -> np.ndarray:
-    """Number of particles each particle of ``frame`` touches (N,) int."""
+    """Number of particles each particle of a frame touches (Fig. 3e; walls are not counted).
+
+    Parameters
+    ----------
+    frame : Frame
+        A frame of a run (:class:`granheat.trajectory.Frame`), SI.
+    criterion : ContactCriterion, optional
+        How contacts are found.
+
+    Returns
+    -------
+    numpy.ndarray
+        Coordination numbers, shape (N,), int.
+    """
     pairs = contact_pairs(frame, criterion)
     return np.bincount(pairs.ravel(), minlength=frame.n)

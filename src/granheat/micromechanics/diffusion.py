@@ -37,12 +37,27 @@ from granheat.results import Computation, Result
 class TransverseMSD(Computation):
     """Wall-normal MSD per bin of starting distance from the wall.
 
-    ``geometry`` a :class:`WallGeometry`; ``edges`` (B+1,) [m] of the starting distance y0;
-    ``max_lag`` the longest lag [frames]; ``origin_stride`` frames between time origins
-    (default 1: every frame is an origin); ``window`` {lab axis: (lo, hi) [m]}: only the
-    particles whose centres are inside it at a time origin are followed (the measurement
-    section of a DEM channel, as in
-    :class:`~granheat.micromechanics.profiles.WallProfiles`).
+    ``run(frames)`` returns self, with :attr:`result` (an :class:`MSDResult`).
+
+    Parameters
+    ----------
+    geometry : WallGeometry
+        The wall geometry.
+    edges : array_like
+        Bin edges of the starting distance y0, shape (B+1,) [m], increasing.
+    max_lag : int, optional
+        The longest lag [frames].
+    origin_stride : int, optional
+        Frames between time origins; 1 makes every frame an origin.
+    window : dict, optional
+        {lab axis: (lo, hi) [m]}: only the particles whose centres are inside it at a time
+        origin are followed (the measurement section of a DEM channel, as in
+        :class:`~granheat.micromechanics.profiles.WallProfiles`).
+
+    Raises
+    ------
+    ConfigError
+        If the edges, ``max_lag`` or ``origin_stride`` are invalid.
     """
 
     compute_call = "run(frames)"
@@ -122,9 +137,20 @@ class TransverseMSD(Computation):
 
 @dataclass(frozen=True, eq=False)
 class MSDResult(Result):
-    """Per-origin MSD sums: ``edges`` (B+1,) [m] of the starting distance, ``lags`` (O,L) [s]
-    (NaN where an origin did not reach the lag), ``sums`` (O,L,B) [m2], ``counts`` (O,L,B),
-    for O time origins in frame order; the result face of :mod:`granheat.results`."""
+    """Per-origin MSD sums for O time origins in frame order; the result face of
+    :mod:`granheat.results`.
+
+    Parameters
+    ----------
+    edges : numpy.ndarray
+        Bin edges of the starting distance, shape (B+1,) [m].
+    lags : numpy.ndarray
+        Lags, shape (O, L) [s]; NaN where an origin did not reach the lag.
+    sums : numpy.ndarray
+        Sums of the squared wall-normal displacements, shape (O, L, B) [m2].
+    counts : numpy.ndarray
+        Number of particles in each sum, shape (O, L, B).
+    """
 
     edges: np.ndarray
     lags: np.ndarray

@@ -29,10 +29,19 @@ TEMPERATURE_MODES = ("transverse", "isotropic")
 
 
 def carnahan_starling_g0(nu):
-    """Radial distribution function at contact, Eq. (5): g0 = (2 - nu) / (2 (1 - nu)^3) [-].
+    """Radial distribution function at contact, Eq. (5): g0 = (2 - nu) / (2 (1 - nu)^3).
 
-    ``nu`` is the solid fraction [-] (0 <= nu < 1); Carnahan & Starling (1969), ref. [53].
-    g0(0) = 1 (dilute gas). Values outside [0, 1) give NaN.
+    Carnahan & Starling (1969), ref. [53]. g0(0) = 1 (dilute gas).
+
+    Parameters
+    ----------
+    nu : float or array_like
+        Solid fraction [-], 0 <= nu < 1.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        g0 [-]; NaN for values outside [0, 1).
     """
     nu = np.asarray(nu, float)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -41,10 +50,22 @@ def carnahan_starling_g0(nu):
 
 
 def granular_temperature(v_fluct, mode: str = "transverse"):
-    """Granular temperature T [m2/s2] from the fluctuations ``v_fluct`` (..., 3) [m/s]
-    ordered (x, y, z) with y wall-normal: ``"transverse"`` T = v'_y^2, ``"isotropic"``
-    T = (v'_x^2 + v'_y^2 + v'_z^2) / 3 (see the module docstring for why the default is
-    transverse)."""
+    """Granular temperature T from the velocity fluctuations.
+
+    See the module docstring for why the default is transverse.
+
+    Parameters
+    ----------
+    v_fluct : array_like
+        Fluctuations, shape (..., 3), ordered (x, y, z) with y wall-normal [m/s].
+    mode : str, optional
+        "transverse": T = v'_y^2; "isotropic": T = (v'_x^2 + v'_y^2 + v'_z^2) / 3.
+
+    Returns
+    -------
+    numpy.ndarray
+        T, shape (...) [m2/s2].
+    """
     v = np.asarray(v_fluct, float)
     if mode == "transverse":
         return v[..., 1] ** 2
@@ -55,11 +76,26 @@ def granular_temperature(v_fluct, mode: str = "transverse"):
 
 def savage_dai_self_diffusivity(diameter, temperature, restitution, solid_fraction):
     """Self-diffusivity of a dense granular gas, the Savage & Dai (1993) form of Eq. (4):
-    D = D_p sqrt(pi T) / (8 (1 + e_p) nu g0(nu)) [m2/s].
+    D = D_p sqrt(pi T) / (8 (1 + e_p) nu g0(nu)).
 
-    ``diameter`` D_p [m], ``temperature`` T, a velocity variance [m2/s2], ``restitution``
-    e_p [-] (0..1), ``solid_fraction`` nu [-] (0 < nu < 1; NaN elsewhere). Departs from the
-    printed Eq. (4), which takes the square root of a velocity (module docstring).
+    Departs from the printed Eq. (4), which takes the square root of a velocity (module
+    docstring). All arguments broadcast.
+
+    Parameters
+    ----------
+    diameter : float or array_like
+        Particle diameter D_p [m].
+    temperature : float or array_like
+        Granular temperature T, a velocity variance [m2/s2].
+    restitution : float or array_like
+        Coefficient of restitution e_p [-], 0..1.
+    solid_fraction : float or array_like
+        Solid fraction nu [-], 0 < nu < 1.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        D [m2/s]; NaN where nu is outside (0, 1).
     """
     e = np.asarray(restitution, float)
     if np.any((e < 0.0) | (e > 1.0)):
@@ -71,10 +107,22 @@ def savage_dai_self_diffusivity(diameter, temperature, restitution, solid_fracti
 
 
 def diffusion_length(diffusivity, diameter, velocity):
-    """Transverse diffusion length during D_p/U, Eq. (6): L_D = sqrt(D_yy D_p / U) [m].
+    """Transverse diffusion length during D_p/U, Eq. (6): L_D = sqrt(D_yy D_p / U).
 
-    ``diffusivity`` D_yy at y = 0.5 D_p [m2/s], ``diameter`` D_p [m], ``velocity`` U, the bed
-    velocity [m/s] (> 0; zero gives infinity, a stationary bed has no time scale D_p/U).
+    Parameters
+    ----------
+    diffusivity : float or array_like
+        D_yy at y = 0.5 D_p [m2/s].
+    diameter : float or array_like
+        Particle diameter D_p [m].
+    velocity : float or array_like
+        Bed velocity U [m/s], > 0; zero gives infinity (a stationary bed has no time scale
+        D_p/U).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        L_D [m].
     """
     u = np.abs(np.asarray(velocity, float))
     with np.errstate(divide="ignore"):
@@ -93,8 +141,27 @@ def diffusion_length_error(diffusivity, diffusivity_err, diameter, velocity, vel
 
 
 def flowing_air_gap(stationary_gap, diffusion_len, stationary_gap_err=0.0, diffusion_len_err=0.0):
-    """Predicted air gap of a flowing bed (Fig. 4d): D_air(U) = D_air(0) + L_D(U) [m], and its
-    standard error [m] (independent errors added in quadrature). ``stationary_gap`` D_air(0)
-    [m] (from an MPR fit of the stationary bed), ``diffusion_len`` L_D [m]."""
+    """Predicted air gap of a flowing bed (Fig. 4d): D_air(U) = D_air(0) + L_D(U).
+
+    Independent errors add in quadrature.
+
+    Parameters
+    ----------
+    stationary_gap : float or array_like
+        D_air(0) [m], from an MPR fit of the stationary bed.
+    diffusion_len : float or array_like
+        L_D [m] (Eq. 6).
+    stationary_gap_err : float or array_like, optional
+        Standard error of D_air(0) [m].
+    diffusion_len_err : float or array_like, optional
+        Standard error of L_D [m].
+
+    Returns
+    -------
+    gap : float or numpy.ndarray
+        D_air(U) [m].
+    gap_err : float or numpy.ndarray
+        Its standard error [m].
+    """
     gap = np.asarray(stationary_gap, float) + np.asarray(diffusion_len, float)
     return gap, np.hypot(stationary_gap_err, diffusion_len_err)

@@ -44,7 +44,15 @@ _AXIS_COLUMNS = (("x", "xu", "xs", "xsu"), ("y", "yu", "ys", "ysu"), ("z", "zu",
 
 @dataclass(frozen=True)
 class DumpUnits:
-    """Scale factors of a dump to SI: ``length`` [m per unit], ``time`` [s per unit]."""
+    """Scale factors of a dump to SI (:meth:`parse` makes them from a LAMMPS units style).
+
+    Parameters
+    ----------
+    length : float, optional
+        Metres per length unit of the dump [m].
+    time : float, optional
+        Seconds per time unit of the dump [s].
+    """
 
     length: float = 1.0
     time: float = 1.0
@@ -161,9 +169,30 @@ def read_dump(path, units: DumpUnits = DumpUnits(), *, dt: float | None = None,
               step: int = 1):
     """Yield SI :class:`Frame` objects from a ``dump custom`` file (see module docstring).
 
-    ``units`` the dump's :class:`DumpUnits`, ``dt`` the DEM time step [s] (for frames without
-    ``ITEM: TIME``), ``radius`` a constant particle radius [m] when the dump has no size
-    column; ``start``, ``stop``, ``step`` select frames by index. Rows are sorted by id.
+    Rows are sorted by id.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The dump file.
+    units : DumpUnits, optional
+        The dump's units.
+    dt : float, optional
+        The DEM time step [s], for frames without ``ITEM: TIME``.
+    radius : float, optional
+        A constant particle radius [m], when the dump has no size column.
+    start, stop, step : int, optional
+        Select frames by index, as a slice does.
+
+    Yields
+    ------
+    Frame
+        One frame per selected snapshot, in SI.
+
+    Raises
+    ------
+    DataError
+        Naming the file and line, for a malformed dump.
     """
     path = Path(path)
     ell, tau = units.length, units.time
@@ -226,11 +255,26 @@ def _vector(data, col, names, scale, path, lineno):
 
 
 def write_dump(path, frames, units: DumpUnits = DumpUnits(), *, walls_axis: int | None = None,
-               with_time: bool = True):
-    """Write SI ``frames`` as a ``dump custom`` text file in ``units`` (for exchange and
-    tests, and ``granheat dem export``): columns id type x y z, vx vy vz and omegax omegay
-    omegaz where present, radius. Periodic axes are written ``pp``, ``walls_axis`` ``ff``,
-    the others ``fm``."""
+               with_time: bool = True) -> None:
+    """Write SI frames as a ``dump custom`` text file, atomically (for exchange and tests, and
+    ``granheat dem export``).
+
+    The columns are id type x y z, vx vy vz and omegax omegay omegaz where present, radius.
+    Periodic axes are written ``pp``, ``walls_axis`` ``ff``, the others ``fm``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to write.
+    frames : iterable of Frame
+        The frames, in SI.
+    units : DumpUnits, optional
+        The units to write in.
+    walls_axis : int, optional
+        The axis (0-2) with walls.
+    with_time : bool, optional
+        Write ``ITEM: TIME`` before each time step.
+    """
     from granheat.outputs import atomic_path
 
     ell, tau = units.length, units.time

@@ -56,18 +56,55 @@ LATERAL_CLEARANCE_DP = 2.0
 class AnalysisOptions:
     """Everything :func:`analyze_run` needs besides the path (SI units).
 
-    Geometry: ``wall_axis``, ``flow_axis`` (0-2 or 'x'/'y'/'z'; default from the run
-    metadata or the dump's single ``ff`` axis), ``walls`` ((position [m], normal), ...) to
-    override, ``fold`` both walls. Bins: ``bin_width`` [m] (default D_p/20), ``y_max`` [m],
-    ``diameter`` D_p [m]. Physics: ``density`` [kg/m3], ``restitution`` e_p [-],
-    ``temperature`` ("transverse" or "isotropic"), ``contacts``. Averaging: ``window``
-    {axis: (lo, hi) [m]} (default: the measurement section that a granheat DEM run records
-    in its metadata, clear of outlet, feed and surface, and ``lateral_clearance`` D_p
-    [-] clear of spanwise walls, default :data:`LATERAL_CLEARANCE_DP`; ``{}``: every
-    particle), ``n_blocks``, frames ``start``/``stop``/``step``, ``msd_max_lag`` the
-    longest MSD lag [frames] (0 turns the MSD off; every frame is a time origin). Dumps:
-    ``units``, ``dt`` [s], ``radius`` [m]. L_D and D_air: ``velocity`` U [m/s] (default:
-    the measured mean flow speed), ``d_air_stationary`` D_air(0) [m] and its error [m].
+    Parameters
+    ----------
+    wall_axis : int or str, optional
+        Wall-normal axis (0-2 or "x"/"y"/"z"); None takes the run metadata's or the dump's
+        single ``ff`` axis.
+    flow_axis : int or str, optional
+        Flow axis; None as for ``wall_axis``.
+    walls : tuple of (float, int), optional
+        ((position [m], normal), ...) overriding the run's walls.
+    fold : bool, optional
+        Fold both walls onto one profile.
+    bin_width : float, optional
+        Bin width [m]; None takes D_p/20.
+    y_max : float, optional
+        The last bin edge [m].
+    diameter : float, optional
+        D_p [m]; None takes the mean diameter.
+    density : float, optional
+        Particle density [kg/m3].
+    restitution : float, optional
+        Coefficient of restitution e_p [-].
+    temperature : str, optional
+        "transverse" or "isotropic" reading of T.
+    contacts : ContactCriterion, optional
+        The contact criterion; None skips the coordination numbers.
+    window : dict, optional
+        {axis: (lo, hi) [m]}; None takes the measurement section that a granheat DEM run
+        records in its metadata (clear of outlet, feed and surface) and ``lateral_clearance``
+        clear of spanwise walls; ``{}`` takes every particle.
+    n_blocks : int, optional
+        Number of blocks for the standard errors.
+    start, stop, step : int, optional
+        Select frames by index, as a slice does.
+    msd_max_lag : int, optional
+        The longest MSD lag [frames]; 0 turns the MSD off (every frame is a time origin).
+    lateral_clearance : float, optional
+        Clearance of spanwise walls [D_p]; None takes :data:`LATERAL_CLEARANCE_DP`.
+    units : DumpUnits, optional
+        Units of a LAMMPS dump.
+    dt : float, optional
+        DEM time step of a dump [s].
+    radius : float, optional
+        Constant particle radius of a dump without a size column [m].
+    velocity : float, optional
+        Bed velocity U for L_D and D_air [m/s]; None takes the measured mean flow speed.
+    d_air_stationary : float, optional
+        D_air(0) of the stationary bed [m]; None gives no predicted D_air.
+    d_air_stationary_err : float, optional
+        Its standard error [m].
     """
 
     wall_axis: object = None
@@ -124,7 +161,20 @@ class Trajectory:
 
 def open_trajectory(path, options: AnalysisOptions = AnalysisOptions()) -> Trajectory:
     """Open a granheat HDF5 run (file or run folder holding ``frames.h5``) or a LAMMPS dump
-    and resolve its wall geometry."""
+    and resolve its wall geometry.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The run or dump.
+    options : AnalysisOptions, optional
+        Geometry, bins, physics, averaging and frame selection.
+
+    Returns
+    -------
+    Trajectory
+        The opened run: its label, geometry and a frame reader.
+    """
     import h5py
 
     path = Path(path)
@@ -205,13 +255,48 @@ def _lateral_window(path, meta, geometry: WallGeometry, clearance) -> dict:
 
 @dataclass(frozen=True)
 class RunAnalysis(Result):
-    """Results of one run: profiles, MSD (or None), bed velocity U [m/s], the first layer
-    (the ``"paper"`` layer at y = 0.5 D_p), L_D [m] (Eq. 6) and the predicted D_air [m],
-    each with errors, ``notes`` on what was skipped or assumed and why, and (beyond the
-    paper) the first layer's D_yy(D_p/U) from its MSD [m2/s] with the L_D [m] that Eq. 6
-    gives with it. NaN where a value has no meaning (see the module docstring); the notes
-    then say why. The result face of :mod:`granheat.results` (figures in
-    :mod:`granheat.micromechanics.plots`)."""
+    """Results of one run; NaN where a value has no meaning (see the module docstring), and the
+    notes then say why.
+
+    The result face of :mod:`granheat.results` (figures in :mod:`granheat.micromechanics.plots`);
+    :func:`analyze_run` makes it.
+
+    Parameters
+    ----------
+    label : str
+        The run's label.
+    path : pathlib.Path
+        The run's file or folder.
+    geometry : WallGeometry
+        Its wall geometry.
+    profiles : ProfileResult
+        The profiles across the wall.
+    msd : MSDResult or None
+        The wall-normal MSD, or None when it is off.
+    velocity : float
+        Bed velocity U [m/s].
+    velocity_err : float
+        Its standard error [m/s].
+    first_layer : dict
+        {quantity: (value, error)} of the ``"paper"`` layer at y = 0.5 D_p.
+    diffusion_length : float
+        L_D [m] (Eq. 6).
+    diffusion_length_err : float
+        Its standard error [m].
+    air_gap : float
+        The predicted D_air [m] (Fig. 4d).
+    air_gap_err : float
+        Its standard error [m].
+    notes : tuple of str, optional
+        What was skipped or assumed, and why.
+    first_layer_msd : tuple of float, optional
+        (value, error) of the first layer's D_yy at the lag D_p/U from its MSD [m2/s]
+        (beyond the paper).
+    diffusion_length_msd : tuple of float, optional
+        (value, error) of the L_D that Eq. 6 gives with it [m].
+    passage_time : float, optional
+        The lag D_p/U [s].
+    """
 
     label: str
     path: Path
@@ -275,8 +360,22 @@ TABLE_COLUMNS = {"run": "label", "U_m_s": "m/s", "y_m": "m", "y_Dp": "-", **COLU
 
 def analyze_run(path, options: AnalysisOptions = AnalysisOptions(), *,
                 progress: bool = False) -> RunAnalysis:
-    """Analyse one run (see module docstring); ``progress`` shows its progress
-    (:mod:`granheat.progress`)."""
+    """Analyse one run (see module docstring).
+
+    Parameters
+    ----------
+    path : str or path-like
+        A granheat run (its folder or ``frames.h5``) or a LAMMPS dump.
+    options : AnalysisOptions, optional
+        Geometry, bins, physics, averaging and frame selection.
+    progress : bool, optional
+        Show its progress (:mod:`granheat.progress`).
+
+    Returns
+    -------
+    RunAnalysis
+        Profiles, MSD, U, the first layer, L_D and the predicted D_air.
+    """
     from granheat.progress import progress as display
 
     traj = open_trajectory(path, options)
@@ -378,9 +477,20 @@ def _eq6_length(d, d_err, diameter, u, u_err) -> tuple[float, float]:
 
 
 def profiles_columns(analyses) -> dict:
-    """The tidy columns (equal-length arrays) of several :class:`RunAnalysis`, one after
-    another; repeated run labels get a suffix ``#2``, ``#3``, ... so rows stay
-    distinguishable."""
+    """The tidy columns (equal-length arrays) of several runs, one after another.
+
+    Repeated run labels get a suffix ``#2``, ``#3``, ... so rows stay distinguishable.
+
+    Parameters
+    ----------
+    analyses : iterable of RunAnalysis
+        The runs.
+
+    Returns
+    -------
+    dict
+        {column: array} (see :data:`TABLE_COLUMNS`).
+    """
     tables = [a.columns() for a in analyses]
     seen: dict = {}
     for t in tables:
@@ -419,9 +529,22 @@ def _analysis_metadata(analyses) -> dict:
 
 
 def write_profiles_csv(path, analyses) -> Path:
-    """Write the tidy table of ``analyses`` to ``path`` (empty cell = no value) and its
-    sidecar ``NAME.csv.json`` (:func:`_analysis_metadata` and each column's unit),
-    atomically."""
+    """Write the tidy table of several runs and its sidecar ``NAME.csv.json``
+    (:func:`_analysis_metadata` and each column's unit), atomically; an empty cell is no
+    value.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file.
+    analyses : iterable of RunAnalysis
+        The runs.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     table = profiles_columns(analyses)
     units = {k: TABLE_COLUMNS[k.removesuffix("_err")] for k in table}
     return write_csv(path, _csv_text(table), "granheat-micromechanics-profiles",
@@ -429,8 +552,21 @@ def write_profiles_csv(path, analyses) -> Path:
 
 
 def write_summary_csv(path, analyses) -> Path:
-    """Write one row of :meth:`RunAnalysis.summary` per run to ``path`` and its sidecar
-    ``NAME.csv.json`` (:func:`_analysis_metadata`), atomically."""
+    """Write one row of :meth:`RunAnalysis.summary` per run and its sidecar ``NAME.csv.json``
+    (:func:`_analysis_metadata`), atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file.
+    analyses : iterable of RunAnalysis
+        The runs.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     rows = [a.summary() for a in analyses]
     columns = {k: np.array([r[k] for r in rows], dtype=object if k in ("run", "notes") else float)
                for k in rows[0]}
@@ -490,14 +626,33 @@ def frame_samples(frame, traj: Trajectory, sizes, *, wall: int = 0) -> dict:
 
 def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: int = -1,
                 wall: int = 0, slab_dp=None, cube_dp=None):
-    """The near-wall slab and bulk cube of Fig. 3a from frame number ``frame`` (of the
-    selected frames; -1 the last) of a run, as :class:`granheat.packing.Packing` objects
-    (contacts under ``options.contacts``), and in a channel with two walls the wall-to-wall
-    slab of the wall resistance (beyond the paper): returns {"near_wall_slab": ...,
-    "bulk_cube": ..., "wall_to_wall_slab": ...} (the last only with two walls). Sizes
-    ``slab_dp`` (flow, lateral, wall-normal) and ``cube_dp`` [D_p] as in
-    :func:`~granheat.micromechanics.samples.fit_sample_sizes` (default: the paper's,
-    reduced to what fits the run)."""
+    """The near-wall slab and bulk cube of Fig. 3a from one frame of a run and, in a channel
+    with two walls, the wall-to-wall slab of the wall resistance (beyond the paper).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The run or dump.
+    options : AnalysisOptions, optional
+        Geometry, bins, physics, averaging and frame selection; contacts are found under
+        ``options.contacts``.
+    frame : int, optional
+        Number of the frame among the selected frames; -1 is the last.
+    wall : int, optional
+        The wall the near-wall slab lies against.
+    slab_dp : tuple of float, optional
+        (flow, lateral, wall-normal) size of the slab [D_p], as in
+        :func:`~granheat.micromechanics.samples.fit_sample_sizes`; None takes the paper's,
+        reduced to what fits the run.
+    cube_dp : float, optional
+        Edge of the cube [D_p], likewise.
+
+    Returns
+    -------
+    dict
+        {"near_wall_slab": Packing, "bulk_cube": Packing, "wall_to_wall_slab": Packing},
+        the last only with two walls.
+    """
     from granheat.micromechanics.samples import fit_sample_sizes
 
     traj, chosen = sample_frame(path, options, frame)

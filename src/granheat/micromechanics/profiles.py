@@ -93,10 +93,25 @@ class FrameSummaries:
 class ProfileResult(Result):
     """Profiles across the wall with block-averaged standard errors (see module docstring).
 
-    ``edges`` (B+1,) [m] of the wall distance y, ``diameter`` D_p [m], ``restitution`` e_p
-    [-], ``temperature`` the default T reading of D_yy, ``contacts`` the criterion,
-    ``n_blocks`` the requested number of blocks, ``frames`` the accumulators. The result
-    face of :mod:`granheat.results` (figures in :mod:`granheat.micromechanics.plots`).
+    The result face of :mod:`granheat.results` (figures in :mod:`granheat.micromechanics.plots`);
+    :class:`WallProfiles` makes it.
+
+    Parameters
+    ----------
+    edges : numpy.ndarray
+        Bin edges of the wall distance y, shape (B+1,) [m].
+    diameter : float
+        Particle diameter D_p [m].
+    restitution : float
+        Coefficient of restitution e_p [-].
+    temperature : str
+        The default reading of T for D_yy, "transverse" or "isotropic".
+    contacts : ContactCriterion or None
+        The contact criterion of the coordination numbers (None: none counted).
+    n_blocks : int
+        The requested number of blocks.
+    frames : FrameSummaries
+        The per-frame, per-bin accumulators.
     """
 
     edges: np.ndarray
@@ -254,14 +269,38 @@ def _fluctuation_energy(energy_mean, v_mean, m2, n, components=slice(None)):
 class WallProfiles(Computation):
     """Profiles across the wall, run over frames (freud/MDAnalysis style).
 
-    ``geometry`` the :class:`WallGeometry`; bins either explicit ``edges`` [m] of y, or
-    ``bin_width`` [m] (default D_p/20) up to ``y_max`` [m] (default: half the gap between two
-    folded walls, or the gap); ``diameter`` D_p [m] (default: the mean diameter in the first
-    frame); ``density`` particle density [kg/m3] (3480, Table I); ``restitution`` e_p [-]
-    (0.5, Table I); ``temperature`` "transverse" (default) or "isotropic" for D_yy;
-    ``contacts`` a :class:`ContactCriterion` or None to skip coordination numbers;
-    ``window`` {lab axis: (lo, hi) [m]} limits on the centres across the other axes;
-    ``n_blocks`` blocks for the standard errors.
+    ``run(frames)`` returns self, with :attr:`result` (a :class:`ProfileResult`).
+
+    Parameters
+    ----------
+    geometry : WallGeometry
+        The wall geometry.
+    edges : array_like, optional
+        Explicit bin edges of y [m]; else ``bin_width`` and ``y_max`` make them.
+    bin_width : float, optional
+        Bin width [m]; None takes D_p/20.
+    y_max : float, optional
+        The last edge [m]; None takes half the gap between two folded walls, or the gap.
+    diameter : float, optional
+        D_p [m]; None takes the mean diameter in the first frame.
+    density : float, optional
+        Particle density [kg/m3] (3480, Table I).
+    restitution : float, optional
+        Coefficient of restitution e_p [-] (0.5, Table I).
+    temperature : str, optional
+        "transverse" or "isotropic" reading of T for D_yy.
+    contacts : ContactCriterion, optional
+        The contact criterion; None skips the coordination numbers.
+    window : dict, optional
+        {lab axis: (lo, hi) [m]}: limits on the particle centres across the other axes (the
+        measurement section of a DEM channel).
+    n_blocks : int, optional
+        Number of blocks for the standard errors.
+
+    Raises
+    ------
+    ConfigError
+        If an option is invalid.
     """
 
     compute_call = "run(frames)"

@@ -45,8 +45,22 @@ WALL_INTERIOR_DP = 2.0
 
 def frame_to_packing(frame, geometry: WallGeometry | None = None,
                      contacts: ContactCriterion | None = None) -> Packing:
-    """The spheres of ``frame`` as a :class:`Packing` in its box, with the walls of
-    ``geometry`` and, if ``contacts`` is given, the contact pairs under that criterion."""
+    """The spheres of a frame as a :class:`Packing` in its box.
+
+    Parameters
+    ----------
+    frame : Frame
+        A frame of a run (:class:`granheat.trajectory.Frame`), SI.
+    geometry : WallGeometry, optional
+        Its walls become the packing's walls; None gives none.
+    contacts : ContactCriterion, optional
+        If given, the packing holds the contact pairs under that criterion.
+
+    Returns
+    -------
+    Packing
+        The packing.
+    """
     box = np.asarray(frame.box, float)
     walls = () if geometry is None else geometry.plane_walls
     pairs = None if contacts is None else contact_pairs(frame, contacts)
@@ -56,8 +70,27 @@ def frame_to_packing(frame, geometry: WallGeometry | None = None,
 
 def packing_to_frame(packing: Packing, velocities=None, angular_velocities=None,
                      time: float = 0.0, step: int = 0) -> Frame:
-    """A :class:`Frame` holding ``packing`` (velocities [m/s], angular velocities [rad/s]
-    optional), e.g. to analyse a known-answer lattice of :mod:`granheat.testing`."""
+    """A :class:`Frame` holding a packing, e.g. to analyse a known-answer lattice of
+    :mod:`granheat.testing`.
+
+    Parameters
+    ----------
+    packing : Packing
+        The packing.
+    velocities : array_like, optional
+        Particle velocities, shape (N, 3) [m/s].
+    angular_velocities : array_like, optional
+        Angular velocities, shape (N, 3) [rad/s].
+    time : float, optional
+        The frame's time [s].
+    step : int, optional
+        The frame's time step number.
+
+    Returns
+    -------
+    Frame
+        The frame.
+    """
     ids = packing.ids if packing.ids is not None else np.arange(1, packing.n + 1)
     return Frame(time=time, step=step, ids=np.asarray(ids), types=np.ones(packing.n, np.int32),
                  positions=np.array(packing.centres), velocities=velocities,
@@ -75,9 +108,30 @@ def _diameter(frame, diameter):
 def near_wall_slab(frame, geometry: WallGeometry, *, wall: int = 0,
                    size_dp=SLAB_SIZE_DP, diameter: float | None = None, centre=None,
                    contacts: ContactCriterion | None = OVERLAP) -> Packing:
-    """The near-wall slab of Fig. 3a: ``size_dp`` (flow, lateral, wall-normal) [D_p] against
-    wall number ``wall`` of ``geometry``, centred at ``centre`` (3,) [m] along the flow and
-    lateral axes (default the box centre). ``diameter`` D_p [m] defaults to the mean."""
+    """The near-wall slab of Fig. 3a.
+
+    Parameters
+    ----------
+    frame : Frame
+        A frame of a run (:class:`granheat.trajectory.Frame`), SI.
+    geometry : WallGeometry
+        The wall geometry.
+    wall : int, optional
+        Number of the wall in ``geometry`` the slab lies against.
+    size_dp : tuple of float, optional
+        (flow, lateral, wall-normal) size [D_p].
+    diameter : float, optional
+        D_p [m]; None takes the mean diameter of the frame.
+    centre : array_like, optional
+        Centre along the flow and lateral axes, shape (3,) [m]; None takes the box centre.
+    contacts : ContactCriterion, optional
+        How the sample's contact pairs are found; None records none.
+
+    Returns
+    -------
+    Packing
+        The slab with its wall.
+    """
     d_p = _diameter(frame, diameter)
     box = np.asarray(frame.box, float)
     c = box.mean(axis=0) if centre is None else np.asarray(centre, float)
@@ -97,8 +151,29 @@ def near_wall_slab(frame, geometry: WallGeometry, *, wall: int = 0,
 def bulk_cube(frame, geometry: WallGeometry, *, edge_dp: float = CUBE_EDGE_DP,
               diameter: float | None = None, centre=None,
               contacts: ContactCriterion | None = OVERLAP) -> Packing:
-    """The bulk cube of Fig. 3a, ``edge_dp`` [D_p] on a side, centred at ``centre`` (3,) [m]
-    (default: midway between the walls, box centre along the other axes); no walls."""
+    """The bulk cube of Fig. 3a; it has no walls.
+
+    Parameters
+    ----------
+    frame : Frame
+        A frame of a run (:class:`granheat.trajectory.Frame`), SI.
+    geometry : WallGeometry
+        The wall geometry.
+    edge_dp : float, optional
+        Edge of the cube [D_p].
+    diameter : float, optional
+        D_p [m]; None takes the mean diameter of the frame.
+    centre : array_like, optional
+        Centre, shape (3,) [m]; None takes midway between the walls and the box centre along
+        the other axes.
+    contacts : ContactCriterion, optional
+        How the sample's contact pairs are found; None records none.
+
+    Returns
+    -------
+    Packing
+        The cube.
+    """
     d_p = _diameter(frame, diameter)
     box = np.asarray(frame.box, float)
     c = box.mean(axis=0) if centre is None else np.asarray(centre, float)

@@ -20,10 +20,23 @@ def _cap_primitive(u, radius):
 
 
 def sphere_slab_volume(centre, radius, lo, hi):
-    """Volume of a sphere inside the slab lo <= s <= hi [m3].
+    """Volume of a sphere inside the slab lo <= s <= hi; exact (no quadrature).
 
-    ``centre`` is the sphere centre's coordinate s along the slab normal [m], ``radius`` its
-    radius [m], ``lo`` < ``hi`` the slab faces [m]; all broadcast. Exact (no quadrature).
+    All arguments broadcast.
+
+    Parameters
+    ----------
+    centre : float or array_like
+        The sphere centre's coordinate s along the slab normal [m].
+    radius : float or array_like
+        The sphere's radius [m].
+    lo, hi : float or array_like
+        The slab's faces, lo < hi [m].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The volume inside the slab [m3].
     """
     centre = np.asarray(centre, float)
     radius = np.asarray(radius, float)
@@ -32,11 +45,26 @@ def sphere_slab_volume(centre, radius, lo, hi):
 
 
 def binned_solid_volume(centre, radius, edges, *, chunk: int = 50_000) -> np.ndarray:
-    """Total sphere volume in each bin between consecutive ``edges`` (B+1,) [m] -> (B,) [m3].
+    """Total sphere volume in each bin between consecutive edges.
 
-    ``centre`` (N,) are centre coordinates along the bin axis [m], ``radius`` (N,) radii [m].
     Each sphere only visits the bins it spans (searchsorted on the edges), so the cost is
     O(N * bins per diameter), not O(N * B); edges need not be uniform.
+
+    Parameters
+    ----------
+    centre : array_like
+        Centre coordinates along the bin axis, shape (N,) [m].
+    radius : array_like
+        Radii, shape (N,) [m].
+    edges : array_like
+        Bin edges, shape (B+1,) [m].
+    chunk : int, optional
+        Spheres handled at once (bounds the memory).
+
+    Returns
+    -------
+    numpy.ndarray
+        Solid volume in each bin, shape (B,) [m3].
     """
     edges = np.asarray(edges, float)
     centre = np.asarray(centre, float)

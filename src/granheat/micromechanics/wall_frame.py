@@ -21,8 +21,24 @@ from granheat.trajectory import walls_of
 
 @dataclass(frozen=True)
 class WallGeometry:
-    """Wall-normal ``axis`` (0-2), ``walls`` as ((position [m], normal +1|-1), ...) on that
-    axis, ``flow_axis`` (0-2, not the wall axis), ``fold`` both walls onto one profile."""
+    """The walls of a run and the axes of the wall frame.
+
+    Parameters
+    ----------
+    axis : int
+        Wall-normal axis (0-2).
+    walls : tuple of (float, int)
+        Each wall as (position [m], normal +1 or -1) on that axis.
+    flow_axis : int
+        Flow axis (0-2, not the wall axis).
+    fold : bool, optional
+        Fold both walls onto one profile.
+
+    Raises
+    ------
+    ConfigError
+        If the axes or walls are invalid.
+    """
 
     axis: int
     walls: tuple[tuple[float, int], ...]
@@ -115,8 +131,32 @@ class WallGeometry:
 
 def geometry_from_metadata(metadata: dict, *, wall_axis=None, flow_axis=None,
                            fold: bool = True, source: str = "run") -> WallGeometry:
-    """Wall geometry from a granheat run's metadata (``walls``, ``wall_axis``,
-    ``flow_axis``; see :mod:`granheat.trajectory`); explicit arguments override it."""
+    """Wall geometry from a granheat run's metadata (``walls``, ``wall_axis``, ``flow_axis``;
+    see :mod:`granheat.trajectory`); explicit arguments override it.
+
+    Parameters
+    ----------
+    metadata : dict
+        The run's metadata.
+    wall_axis : int or str, optional
+        Wall-normal axis (0-2 or "x"/"y"/"z"); None reads the metadata's.
+    flow_axis : int or str, optional
+        Flow axis; None reads the metadata's.
+    fold : bool, optional
+        Fold both walls onto one profile.
+    source : str, optional
+        What an error message names.
+
+    Returns
+    -------
+    WallGeometry
+        The geometry.
+
+    Raises
+    ------
+    DataError
+        If the metadata give no wall axis or no wall on it.
+    """
     if wall_axis is None:
         wall_axis = metadata.get("wall_axis")
     if wall_axis is None:
