@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
 #: the faces whose public functions and classes have full numpydoc sections
 COMPLETE = ("granheat.mpr", "granheat.conduction", "granheat.materials",
-            "granheat.micromechanics")
+            "granheat.micromechanics", "granheat.hx")
 
 
 @pytest.fixture(scope="module")

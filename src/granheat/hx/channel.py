@@ -48,10 +48,25 @@ def _positive(name: str, value) -> float:
 class Channel:
     """Channel geometry.
 
-    ``shape`` "plates" or "tube"; ``size`` plate spacing s or tube inner diameter D [m];
-    ``length`` heated length [m]; ``width`` span of the plates [m] (plates only);
-    ``heated`` "both" or "one" wall (plates; the other wall adiabatic), "wall" for a tube;
-    ``count`` parallel channels sharing the mass flow.
+    Parameters
+    ----------
+    shape : str
+        "plates" or "tube".
+    size : float
+        Plate spacing s or tube inner diameter D [m].
+    length : float
+        Heated length [m].
+    width : float, optional
+        Span of the plates [m] (plates only).
+    heated : str, optional
+        "both" or "one" wall (plates; the other wall adiabatic), "wall" for a tube.
+    count : int, optional
+        Number of parallel channels sharing the mass flow.
+
+    Raises
+    ------
+    ConfigError
+        If a value is out of its range.
     """
 
     shape: str
@@ -110,12 +125,23 @@ class Channel:
 class Bed:
     """The moving packed bed as a continuum.
 
-    ``conductivity`` k_eff(T) [W/m/K] and ``specific_heat`` c(T) [J/kg/K] as
-    :class:`~granheat.materials.PropertyTable`; ``density`` bed bulk density [kg/m3];
-    ``particle_diameter`` D_p [m] (for the Sullivan & Sabersky comparison);
-    ``velocity_reduction`` a [-], the k_eff reduction with speed: k_eff(T, U) =
-    k_eff(T) (1 - a min(U, 15 mm/s) / 15 mm/s) (the paper: 14-26 % from 0 to 15 mm/s);
-    ``extrapolate`` extends the property tables linearly beyond their range.
+    Parameters
+    ----------
+    conductivity : PropertyTable
+        k_eff(T) [W/m/K] (a :class:`~granheat.materials.PropertyTable`).
+    density : float
+        Bed bulk density [kg/m3].
+    specific_heat : PropertyTable
+        c(T) [J/kg/K].
+    particle_diameter : float
+        D_p [m] (for the Sullivan & Sabersky comparison).
+    velocity_reduction : float, optional
+        a [-], the k_eff reduction with speed: k_eff(T, U) = k_eff(T) (1 - a min(U, 15 mm/s)
+        / 15 mm/s) (the paper: 14-26 % from 0 to 15 mm/s).
+    extrapolate : bool, optional
+        Extend the property tables linearly beyond their range.
+    name : str, optional
+        The bed's name in reports.
     """
 
     conductivity: PropertyTable
@@ -165,9 +191,25 @@ def material_bed(particles: str = "hsp-40-70", k_eff: PropertyTable | float | No
                  extrapolate: bool = False) -> Bed:
     """A :class:`Bed` of ``particles`` from the materials library.
 
-    Bed density, c(T) and D_p come from ``material(particles)``. ``k_eff`` is a table, a
-    constant [W/m/K], or ``None`` for the paper's reported trend (stationary k_eff from
-    ``presets/paper_results.toml``, reduced linearly with speed, 20 % at 15 mm/s).
+    Bed density, c(T) and D_p come from ``material(particles)``.
+
+    Parameters
+    ----------
+    particles : str, optional
+        Material name (or file) of the particles.
+    k_eff : PropertyTable or float, optional
+        A table, a constant [W/m/K], or None for the paper's reported trend (stationary
+        k_eff from ``presets/paper_results.toml``, reduced linearly with speed, 20 % at
+        15 mm/s).
+    velocity_reduction : float, optional
+        a [-] of :class:`Bed`; None takes the paper's trend's with ``k_eff`` None, else 0.
+    extrapolate : bool, optional
+        Extend the property tables linearly beyond their range.
+
+    Returns
+    -------
+    Bed
+        The bed.
     """
     from granheat.mpr.presets import paper_results
 
@@ -194,8 +236,17 @@ def material_bed(particles: str = "hsp-40-70", k_eff: PropertyTable | float | No
 
 @dataclass(frozen=True)
 class NearWall:
-    """The near-wall resistance: a gas gap ``gap`` D_air [m] with R_NW = D_air / k_air(T) at
-    ``pressure`` [Pa], or a fixed ``resistance`` R_NW [m2 K/W]; exactly one is given."""
+    """The near-wall resistance; exactly one of ``gap`` and ``resistance`` is given.
+
+    Parameters
+    ----------
+    gap : float, optional
+        A gas gap D_air [m], with R_NW = D_air / k_air(T).
+    resistance : float, optional
+        A fixed R_NW [m2 K/W].
+    pressure : float, optional
+        Gas pressure for k_air [Pa].
+    """
 
     gap: float | None = None
     resistance: float | None = None
@@ -237,8 +288,17 @@ class NearWall:
 
 @dataclass(frozen=True)
 class Wall:
-    """Wall condition: ``condition`` "temperature" (``temperature`` T_w [K]) or "flux"
-    (``heat_flux`` q into the bed [W/m2]; negative cools the bed)."""
+    """Wall condition.
+
+    Parameters
+    ----------
+    condition : str
+        "temperature" or "flux".
+    temperature : float, optional
+        Wall temperature T_w [K] (condition "temperature").
+    heat_flux : float, optional
+        Heat flux q into the bed [W/m2] (condition "flux"); negative cools the bed.
+    """
 
     condition: str
     temperature: float | None = None
@@ -256,7 +316,15 @@ class Wall:
 
 @dataclass(frozen=True)
 class Flow:
-    """Total bed ``mass_flow`` over all channels [kg/s] entering at ``inlet_temperature`` [K]."""
+    """The bed's flow.
+
+    Parameters
+    ----------
+    mass_flow : float
+        Total bed mass flow over all channels [kg/s].
+    inlet_temperature : float
+        Inlet temperature [K].
+    """
 
     mass_flow: float
     inlet_temperature: float
@@ -268,7 +336,21 @@ class Flow:
 
 @dataclass(frozen=True)
 class Design:
-    """Everything a rating needs; change parts with :func:`dataclasses.replace`."""
+    """Everything a rating needs; change parts with :func:`dataclasses.replace`.
+
+    Parameters
+    ----------
+    channel : Channel
+        The geometry.
+    bed : Bed
+        The bed.
+    near_wall : NearWall
+        The near-wall resistance.
+    wall : Wall
+        The wall condition.
+    flow : Flow
+        The mass flow and inlet temperature.
+    """
 
     channel: Channel
     bed: Bed
@@ -296,15 +378,43 @@ class Design:
 @dataclass(frozen=True)
 class Rating(Result):
     """Result of :func:`rate`, with the result face of :mod:`granheat.results` (figures in
-    :mod:`granheat.hx.figures`). Arrays are along ``x`` [m] (x[0] = 0, the inlet).
+    :mod:`granheat.hx.figures`). Arrays are along ``x``.
 
-    ``bulk_temperature`` and ``wall_temperature`` [K]; ``h_local`` wall-to-bulk coefficient
-    q/(T_w - T_b) [W/m2/K] (x = 0: 1/R_NW, inf without a gap); ``heat_flux`` [W/m2];
-    ``nusselt_local`` h D_h / k_eff(T_b) [-]; ``fourier`` accumulated Fo [-]; ``biot``
-    L_c/(k_eff R_NW) [-]; ``h_mean`` [W/m2/K]: the area mean of h for a wall temperature
-    (= Q/(A dT_lm) at constant properties), q/mean(T_w - T_b) for a flux; ``duty`` enthalpy
-    rise of the bed [W]; ``wall_heat`` the integral of the local wall flux over the heated
-    area [W] (equals ``duty`` by energy balance).
+    Parameters
+    ----------
+    design : Design
+        The design rated.
+    method : str
+        "series" or "numerical".
+    x : numpy.ndarray
+        Positions along the channel [m]; x[0] = 0, the inlet.
+    bulk_temperature : numpy.ndarray
+        Bulk (mixing-cup) temperature [K].
+    wall_temperature : numpy.ndarray
+        Wall temperature [K].
+    h_local : numpy.ndarray
+        Wall-to-bulk coefficient q/(T_w - T_b) [W/m2/K] (at x = 0: 1/R_NW, inf without a
+        gap).
+    heat_flux : numpy.ndarray
+        Wall heat flux [W/m2].
+    nusselt_local : numpy.ndarray
+        h D_h / k_eff(T_b) [-].
+    fourier : numpy.ndarray
+        Accumulated Fourier number Fo [-].
+    biot : numpy.ndarray
+        L_c/(k_eff R_NW) [-].
+    h_mean : float
+        The area mean of h for a wall temperature (= Q/(A dT_lm) at constant properties),
+        q/mean(T_w - T_b) for a flux [W/m2/K].
+    nusselt_mean : float
+        The mean Nusselt number [-].
+    duty : float
+        Enthalpy rise of the bed [W].
+    wall_heat : float
+        The integral of the local wall flux over the heated area [W] (equals ``duty`` by
+        energy balance).
+    extra : dict, optional
+        Further values of the method (the fully developed h, R_NW at the inlet).
     """
 
     design: Design
@@ -391,8 +501,25 @@ def _biot(lc: float, k: float, resistance: float) -> float:
 def rate(design: Design, *, method: str = "series", points: int = 201) -> Rating:
     """Rate ``design``: march the bulk temperature along the channel (see module docstring).
 
-    ``method`` "series" (Graetz series, local properties) or "numerical" (transverse finite
-    volumes with k(T), c(T)); ``points`` along x (clustered at the inlet).
+    Parameters
+    ----------
+    design : Design
+        The design.
+    method : str, optional
+        "series" (Graetz series, local properties) or "numerical" (transverse finite volumes
+        with k(T), c(T)).
+    points : int, optional
+        Points along x (clustered at the inlet), at least 11.
+
+    Returns
+    -------
+    Rating
+        Temperatures, coefficients and the duty along the channel.
+
+    Raises
+    ------
+    ConfigError
+        If an option is invalid or the design transfers no heat.
     """
     if method not in METHODS:
         raise ConfigError(f"method: expected one of {METHODS}, got {method!r}")
@@ -628,10 +755,36 @@ def _finish(design, method, x, t_b, t_w, h, q, fo, biot, resistances) -> Rating:
 
 
 def with_length(design: Design, length: float) -> Design:
-    """``design`` with the channel length replaced [m]."""
+    """``design`` with the channel length replaced.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    length : float
+        Heated length [m].
+
+    Returns
+    -------
+    Design
+        The changed copy.
+    """
     return replace(design, channel=replace(design.channel, length=length))
 
 
 def with_count(design: Design, count: int) -> Design:
-    """``design`` with the number of parallel channels replaced."""
+    """``design`` with the number of parallel channels replaced.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    count : int
+        Number of parallel channels.
+
+    Returns
+    -------
+    Design
+        The changed copy.
+    """
     return replace(design, channel=replace(design.channel, count=count))

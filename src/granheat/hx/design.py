@@ -48,8 +48,21 @@ class SizeRequest:
 
 @dataclass(frozen=True)
 class DesignFile:
-    """A design file read: the :class:`Design`, the optional :class:`SizeRequest`, the model
-    options and the file's path."""
+    """A design file read.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    size : SizeRequest or None
+        What ``hx size`` solves for, if the file asks.
+    method : str
+        The model: "series" or "numerical".
+    points : int
+        Points along x.
+    source : str
+        The file's path.
+    """
 
     design: Design
     size: SizeRequest | None
@@ -59,7 +72,23 @@ class DesignFile:
 
 
 def read_design(path) -> DesignFile:
-    """Read a design file (see the module docstring); errors name the file and key."""
+    """Read a design file (see the module docstring); errors name the file and key.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The design file (TOML).
+
+    Returns
+    -------
+    DesignFile
+        The design and the model options.
+
+    Raises
+    ------
+    ConfigError
+        If a key is unknown, missing or invalid.
+    """
     path = Path(path)
     top = Table(load_toml(path), str(path))
     channel = _channel(top.table("channel"))

@@ -25,7 +25,20 @@ def _axes(ax):
 
 def plot_heat_transfer_coefficient(rating: Rating, ax=None):
     """Local h(x) of the rating with the penetration model, 1/R_NW and the fully developed
-    value for reference; x on a log axis (the entry region is where the models differ)."""
+    value for reference; x on a log axis (the entry region is where the models differ).
+
+    Parameters
+    ----------
+    rating : Rating
+        The rating.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None draws on a new figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+    """
     ax = _axes(ax)
     d = rating.design
     x = rating.x[1:]
@@ -45,7 +58,20 @@ def plot_heat_transfer_coefficient(rating: Rating, ax=None):
 
 
 def plot_temperature(rating: Rating, ax=None):
-    """Bulk and wall temperature along the channel [degC]."""
+    """Bulk and wall temperature along the channel [degC].
+
+    Parameters
+    ----------
+    rating : Rating
+        The rating.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None draws on a new figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+    """
     ax = _axes(ax)
     ax.plot(rating.x, rating.bulk_temperature - 273.15, "k-", label="bulk $T_b$")
     finite = np.isfinite(rating.wall_temperature)
@@ -59,8 +85,21 @@ def plot_temperature(rating: Rating, ax=None):
 
 def plot_sensitivity(result: Sensitivity, axes=None):
     """Two panels: (a) h(x) for each gap at k_eff x 1, with Sullivan & Sabersky's mean
-    coefficient; (b) against the k_eff factor per gap: the maximum wall temperature (wall flux), the
-    length needed (a target given) or the mean h."""
+    coefficient; (b) against the k_eff factor per gap: the maximum wall temperature (wall
+    flux), the length needed (a target given) or the mean h.
+
+    Parameters
+    ----------
+    result : Sensitivity
+        The sensitivity study.
+    axes : sequence of matplotlib.axes.Axes, optional
+        The two axes; None draws on a new figure.
+
+    Returns
+    -------
+    numpy.ndarray of matplotlib.axes.Axes
+        The two axes.
+    """
     if axes is None:
         axes = Figure(figsize=(10, 4)).subplots(1, 2)
     ax_h, ax_k = axes

@@ -21,8 +21,21 @@ from granheat.results import Result
 
 @dataclass(frozen=True)
 class SensitivityCase:
-    """One variant: ``label``, gas gap ``d_air`` [m], k_eff scale ``k_factor`` [-], its
-    ``rating`` and, when a target was given, the ``length`` needed [m] (else None)."""
+    """One variant of a sensitivity study.
+
+    Parameters
+    ----------
+    label : str
+        The variant's label.
+    d_air : float
+        Gas gap D_air [m].
+    k_factor : float
+        Scale of k_eff [-].
+    rating : Rating
+        Its rating.
+    length : float or None
+        The length needed for the target [m], when a target was given.
+    """
 
     label: str
     d_air: float
@@ -33,9 +46,16 @@ class SensitivityCase:
 
 @dataclass(frozen=True)
 class Sensitivity(Result):
-    """All variants of :func:`sensitivity`; ``target`` outlet temperature [K] or None. The
-    result face of :mod:`granheat.results`; the figure is
-    :func:`granheat.hx.figures.plot_sensitivity`."""
+    """All variants of :func:`sensitivity`. The result face of :mod:`granheat.results`; the
+    figure is :func:`granheat.hx.figures.plot_sensitivity`.
+
+    Parameters
+    ----------
+    cases : tuple of SensitivityCase
+        The variants.
+    target : float or None
+        The target outlet temperature [K], or None.
+    """
 
     cases: tuple[SensitivityCase, ...]
     target: float | None
@@ -64,7 +84,22 @@ class Sensitivity(Result):
 
 
 def default_gaps(design: Design, stationary: float, flowing: float) -> dict:
-    """Gap thicknesses [m]: none, the paper's stationary and flowing values, and 0.085 D_p."""
+    """Gap thicknesses: none, the paper's stationary and flowing values, and 0.085 D_p.
+
+    Parameters
+    ----------
+    design : Design
+        The design (its bed gives D_p).
+    stationary : float
+        The paper's stationary D_air [m].
+    flowing : float
+        The paper's flowing D_air [m].
+
+    Returns
+    -------
+    dict
+        {label: D_air [m]}.
+    """
     return {"no gap": 0.0, "stationary D_air": stationary, "flowing D_air": flowing,
             "Sullivan-Sabersky": SULLIVAN_SABERSKY_CHI * design.bed.particle_diameter}
 

@@ -26,9 +26,18 @@ SOLVE_FOR = ("length", "count")
 
 @dataclass(frozen=True)
 class Sizing(Result):
-    """Result of :func:`size`: ``solve_for`` "length" or "count", the ``target`` outlet
-    temperature [K], and the ``rating`` of the sized design (its channel holds the answer);
-    the result face of :mod:`granheat.results`, :meth:`table` that of the rating."""
+    """Result of :func:`size`; the result face of :mod:`granheat.results`, :meth:`table` that of
+    the rating.
+
+    Parameters
+    ----------
+    solve_for : str
+        "length" or "count".
+    target : float
+        The target outlet temperature [K].
+    rating : Rating
+        The rating of the sized design (its channel holds the answer).
+    """
 
     solve_for: str
     target: float
@@ -65,7 +74,22 @@ class Sizing(Result):
 
 def target_temperature(design: Design, *, outlet_temperature: float | None = None,
                        duty: float | None = None) -> float:
-    """The outlet temperature [K] for an ``outlet_temperature`` [K] or a ``duty`` [W]."""
+    """The outlet temperature that an outlet temperature or a duty asks for.
+
+    Parameters
+    ----------
+    design : Design
+        The design (its flow and bed give the enthalpy rise).
+    outlet_temperature : float, optional
+        Target outlet temperature [K].
+    duty : float, optional
+        Target duty [W].
+
+    Returns
+    -------
+    float
+        The outlet temperature [K].
+    """
     if (outlet_temperature is None) == (duty is None):
         raise ConfigError("size: give exactly one of outlet_temperature or duty")
     if outlet_temperature is not None:
@@ -96,10 +120,34 @@ def _check_target(design: Design, target: float) -> None:
 def size(design: Design, *, outlet_temperature: float | None = None,
          duty: float | None = None, solve_for: str = "length", method: str = "series",
          points: int = 201, max_count: int = 100_000) -> Sizing:
-    """Size ``design`` for an ``outlet_temperature`` [K] or a ``duty`` [W].
+    """Size ``design`` for an outlet temperature or a duty.
 
-    ``solve_for`` "length" (keep the count) or "count" (keep the length); ``method`` and
-    ``points`` as in :func:`~granheat.hx.channel.rate`; ``max_count`` bounds the search.
+    Parameters
+    ----------
+    design : Design
+        The design; its length or count is the starting point.
+    outlet_temperature : float, optional
+        Target outlet temperature [K].
+    duty : float, optional
+        Target duty [W] (instead of ``outlet_temperature``).
+    solve_for : str, optional
+        "length" (keep the count) or "count" (keep the length).
+    method : str, optional
+        As in :func:`~granheat.hx.channel.rate`.
+    points : int, optional
+        As in :func:`~granheat.hx.channel.rate`.
+    max_count : int, optional
+        Bound of the search over the count.
+
+    Returns
+    -------
+    Sizing
+        The target and the rating of the sized design.
+
+    Raises
+    ------
+    ConfigError
+        If ``solve_for`` or the target is invalid.
     """
     if solve_for not in SOLVE_FOR:
         raise ConfigError(f"size.solve_for: expected one of {SOLVE_FOR}, got {solve_for!r}")
