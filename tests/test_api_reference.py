@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
 #: the faces whose public functions and classes have full numpydoc sections
 COMPLETE = ("granheat.mpr", "granheat.conduction", "granheat.materials",
-            "granheat.micromechanics", "granheat.hx")
+            "granheat.micromechanics", "granheat.hx", "granheat.dem")
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +86,9 @@ def _signature_names(value) -> list[str]:
                                          for pair in _public_callables(package)])
 def test_numpydoc_sections_name_every_parameter(name, value):
     doc = FunctionDoc(value) if inspect.isfunction(value) else _class_doc(value)
-    documented = [n for item in doc["Parameters"] for n in item.name.split(", ")]
+    # (a dataclass may list its fields as Attributes)
+    documented = [n for section in ("Parameters", "Attributes") for item in doc[section]
+                  for n in item.name.split(", ")]
     missing = [n for n in _signature_names(value) if n not in documented]
     assert not missing, f"{name}: parameters without an entry: {missing}"
     extra = [n for n in documented if n not in _signature_names(value)]

@@ -103,13 +103,29 @@ def run_case(job: DemJob, progress: bool = True) -> str:
 
 def run_batch(jobs: Iterable[DemJob], *, workers: int = 1, progress: bool = True,
               time_left: Callable[[], float] | None = None) -> None:
-    """Run ``jobs`` to their end, a forked case after its source. With one rank each and
-    ``workers`` > 1, up to ``workers`` of them side by side in spawned worker processes
-    (:func:`side_by_side`, with a progress bar over the cases; ``time_left``, if given,
-    returns the seconds the batch has left, shown on it); otherwise one after another, each
-    source followed by its forks. Side by side, a case that fails stops only itself and its
-    forks; the others run on, and one :class:`~granheat.errors.EngineError` names every
-    case that did not finish."""
+    """Run ``jobs`` to their end, a forked case after its source.
+
+    With one rank each and ``workers`` > 1, up to ``workers`` of them run side by side in
+    spawned worker processes (:func:`side_by_side`, with a progress bar over the cases);
+    otherwise one after another, each source followed by its forks. Side by side, a case that
+    fails stops only itself and its forks; the others run on.
+
+    Parameters
+    ----------
+    jobs : iterable of DemJob
+        The cases.
+    workers : int, optional
+        Cases run side by side at most.
+    progress : bool, optional
+        Show the progress.
+    time_left : callable, optional
+        Returns the seconds the batch has left, shown on the progress bar.
+
+    Raises
+    ------
+    EngineError
+        Naming every case that did not finish (side by side).
+    """
     jobs = list(jobs)
     own = [job for job in jobs if job.source is None]
     forks = [job for job in jobs if job.source is not None]

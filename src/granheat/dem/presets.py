@@ -49,7 +49,25 @@ PRESETS = {
 
 
 def preset(name: str, velocity: float | None = None) -> Recipe:
-    """The preset recipe ``name``; ``velocity`` [m/s] overrides a channel's target U."""
+    """The preset recipe ``name`` (one of :data:`PRESETS`).
+
+    Parameters
+    ----------
+    name : str
+        The preset's name.
+    velocity : float, optional
+        A channel's target U [m/s], overriding the preset's.
+
+    Returns
+    -------
+    Recipe
+        The recipe.
+
+    Raises
+    ------
+    ConfigError
+        If no preset has that name, or a velocity is given for a bed.
+    """
     if name not in PRESETS:
         raise ConfigError(f"unknown DEM preset {name!r} (known: {', '.join(PRESETS)})")
     data = {key: (dict(value) if isinstance(value, dict) else value)
@@ -93,7 +111,23 @@ def useful_ranks(recipe: Recipe, ranks: int) -> int:
 def estimate_run_time(recipe: Recipe, ranks: int = 1,
                       atom_steps_per_second: float = ATOM_STEPS_PER_SECOND,
                       steps: int | None = None) -> float:
-    """Rough wall time [s] of ``steps`` time steps (default: the whole run,
-    :func:`estimated_steps`): particles x steps / throughput."""
+    """Rough wall time of a run: particles x steps / throughput.
+
+    Parameters
+    ----------
+    recipe : Recipe
+        The run.
+    ranks : int, optional
+        MPI ranks.
+    atom_steps_per_second : float, optional
+        Throughput of one rank [particle time steps/s].
+    steps : int, optional
+        Time steps; None takes the whole run (:func:`estimated_steps`).
+
+    Returns
+    -------
+    float
+        The wall time [s].
+    """
     steps = estimated_steps(recipe) if steps is None else steps
     return deck.plan(recipe).n_particles * steps / (atom_steps_per_second * ranks)

@@ -166,7 +166,31 @@ class Sampling:
 
 @dataclass(frozen=True)
 class Recipe:
-    """A complete DEM run: what to simulate, how stiff, how to sample, and its seed."""
+    """A complete DEM run: what to simulate, how stiff, how to sample, and its seed.
+
+    Parameters
+    ----------
+    kind : str
+        "bed" (a stationary bed) or "channel" (a flowing channel), one of :data:`KINDS`.
+    seed : int
+        Seed of the random fill and of LAMMPS.
+    particles : Particles
+        The particle material (Table I).
+    wall : Wall
+        The particle-wall contact.
+    geometry : Geometry
+        The channel (or holder) size in particle diameters.
+    stiffness : Stiffness
+        The stiffness scaling.
+    flow : Flow or None
+        The velocity control of a channel; None for a bed.
+    sampling : Sampling
+        Settling, steady state and frames.
+    name : str, optional
+        The recipe's name.
+    fill : str, optional
+        How the particles are placed before they are poured, one of :data:`FILLS`.
+    """
 
     kind: str
     seed: int
@@ -332,7 +356,23 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
 
 
 def load_recipe(path) -> Recipe:
-    """Read a recipe TOML file (see :func:`recipe_from_table`)."""
+    """Read a recipe TOML file (see :func:`recipe_from_table`).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The recipe file.
+
+    Returns
+    -------
+    Recipe
+        The validated recipe.
+
+    Raises
+    ------
+    ConfigError
+        If a key is unknown, missing or invalid, naming the file and key.
+    """
     from pathlib import Path
 
     path = Path(path)
@@ -340,7 +380,25 @@ def load_recipe(path) -> Recipe:
 
 
 def recipe_from_dict(data: dict, name: str = "recipe") -> Recipe:
-    """Read a recipe from plain data with the TOML layout (used by the presets)."""
+    """Read a recipe from plain data with the TOML layout (used by the presets).
+
+    Parameters
+    ----------
+    data : dict
+        The recipe's tables and keys, as a TOML file holds them.
+    name : str, optional
+        The recipe's name, which error messages give.
+
+    Returns
+    -------
+    Recipe
+        The validated recipe.
+
+    Raises
+    ------
+    ConfigError
+        If a key is unknown, missing or invalid.
+    """
     return recipe_from_table(Table(data, f"<{name}>"), name=name)
 
 

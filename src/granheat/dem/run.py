@@ -119,9 +119,15 @@ def steady(blocks, target: float, tolerance: float,
 class DemRun:
     """One run folder being simulated: ``DemRun(folder).run()`` goes on until it is done.
 
-    ``progress`` shows its progress (rank 0, :mod:`granheat.progress`);
-    ``stop_after_frames`` stops the run by raising KeyboardInterrupt after that many frames
-    of this session (used to test resume).
+    Parameters
+    ----------
+    folder : str or path-like
+        The run folder, holding its recipe.
+    progress : bool, optional
+        Show its progress (rank 0, :mod:`granheat.progress`).
+    stop_after_frames : int, optional
+        Stop the run by raising KeyboardInterrupt after that many frames of this session
+        (used to test resume).
     """
 
     def __init__(self, folder, *, progress: bool = True, stop_after_frames: int | None = None):
@@ -899,9 +905,23 @@ def citation_reminder(folder) -> str:
 
 
 def run_recipe(recipe, out, *, np: int = 1, progress: bool = True) -> Path:
-    """Run a recipe (a :class:`Recipe` or a TOML path) in the new folder ``out``; return it.
+    """Run a recipe in a new folder.
 
-    ``np`` > 1 runs the same recipe under ``mpirun -np np``.
+    Parameters
+    ----------
+    recipe : Recipe or str or path-like
+        A :class:`Recipe` or the path of a recipe TOML file.
+    out : str or path-like
+        The new run folder.
+    np : int, optional
+        MPI ranks; more than 1 runs the same recipe under ``mpirun -np np``.
+    progress : bool, optional
+        Show its progress.
+
+    Returns
+    -------
+    pathlib.Path
+        The run folder.
     """
     if not isinstance(recipe, Recipe):
         recipe = load_recipe(recipe)
@@ -911,7 +931,27 @@ def run_recipe(recipe, out, *, np: int = 1, progress: bool = True) -> Path:
 
 
 def resume_run(out, *, np: int = 1, progress: bool = True) -> Path:
-    """Continue the run in folder ``out`` from its last checkpoint; return the folder."""
+    """Continue the run in folder ``out`` from its last checkpoint.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The run folder.
+    np : int, optional
+        MPI ranks; more than 1 runs under ``mpirun -np np``.
+    progress : bool, optional
+        Show its progress.
+
+    Returns
+    -------
+    pathlib.Path
+        The run folder.
+
+    Raises
+    ------
+    ConfigError
+        If ``out`` is not a granheat DEM run folder or ``np`` is below 1.
+    """
     folder = Path(out)
     if not (folder / RECIPE).exists():
         raise ConfigError(f"{folder}: not a granheat DEM run folder (no {RECIPE})")
