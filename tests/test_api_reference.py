@@ -15,9 +15,8 @@ from numpydoc.docscrape import FunctionDoc
 
 ROOT = Path(__file__).resolve().parents[1]
 FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
-#: the faces whose public functions and classes have full numpydoc sections
-COMPLETE = ("granheat.mpr", "granheat.conduction", "granheat.materials",
-            "granheat.micromechanics", "granheat.hx", "granheat.dem")
+#: the faces whose public functions and classes have full numpydoc sections (all of them)
+COMPLETE = tuple(f"granheat.{face}" for face in FACES)
 
 
 @pytest.fixture(scope="module")

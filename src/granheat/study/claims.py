@@ -33,9 +33,25 @@ SIGMAS = 2.0
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim of the paper, what granheat found, the verdict (one of :data:`VERDICTS`),
-    the table it comes from, the ``rule`` (with the layout or reading it uses) and the
-    verdicts under the ``alternatives`` (empty where the claim has none)."""
+    """One claim of the paper and what granheat found.
+
+    Parameters
+    ----------
+    key : str
+        The claim's key.
+    claim : str
+        The claim, in words.
+    found : str
+        What granheat found.
+    verdict : str
+        One of :data:`VERDICTS`.
+    source : str
+        The table the verdict comes from.
+    rule : str, optional
+        The rule of the verdict, with the layout or reading it uses.
+    alternatives : str, optional
+        The verdicts under the alternatives (empty where the claim has none).
+    """
 
     key: str
     claim: str
@@ -728,7 +744,18 @@ MPR_CLAIMS = ("keff_reduction", "dair_increase")
 
 
 def all_claims(folder: Path) -> list[Claim]:
-    """Every claim, from the CSV tables in a study's output ``folder``."""
+    """Every claim, from the CSV tables in a study's output folder.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The study's output folder.
+
+    Returns
+    -------
+    list of Claim
+        The claims with their verdicts.
+    """
     folder = Path(folder)
 
     def table(name):
@@ -762,7 +789,20 @@ def all_claims(folder: Path) -> list[Claim]:
 def conclusions(claims: list[Claim], synthetic_mpr: bool) -> list[str]:
     """The report's "what this study shows", written from the computed verdicts only: one
     sentence per verdict class, the MPR claims on synthetic sweeps set apart as pipeline
-    checks."""
+    checks.
+
+    Parameters
+    ----------
+    claims : list of Claim
+        The claims with their verdicts.
+    synthetic_mpr : bool
+        Whether the MPR sweeps are synthetic.
+
+    Returns
+    -------
+    list of str
+        The sentences.
+    """
     by = {c.key: c for c in claims}
     names = {v: [] for v in VERDICTS}
     pipeline = []

@@ -40,9 +40,33 @@ _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")  # a partition, queue or
 class Cluster:
     """Where and how the DEM cases run (a CLUSTER.toml, :func:`read_cluster`).
 
-    ``walltime`` is the scheduler's "HH:MM:SS" of one block (one case's job);
-    ``worker_init`` the commands (each a tuple of words) run before a worker starts;
-    ``python`` the interpreter of the granheat install on the compute nodes."""
+    Parameters
+    ----------
+    source : str
+        The file's path.
+    provider : str
+        One of :data:`PROVIDERS`.
+    partition : str or None
+        The scheduler's partition (queue).
+    account : str or None
+        The scheduler's account.
+    walltime : str
+        The scheduler's "HH:MM:SS" of one block (one case's job).
+    nodes_per_case : int
+        Nodes of one case.
+    ranks_per_case : int
+        MPI ranks of one case.
+    launcher : str
+        One of :data:`LAUNCHERS`.
+    worker_init : tuple of tuple of str
+        The commands (each a tuple of words) run before a worker starts.
+    max_retries : int
+        Retries of a failed case.
+    parallel_cases : int
+        Blocks (cases side by side) at most.
+    python : str
+        The interpreter of the granheat install on the compute nodes.
+    """
 
     source: str
     provider: str
@@ -133,7 +157,23 @@ def _retry_cost(exc, task_record) -> float:
 
 
 def read_cluster(path) -> Cluster:
-    """Read and check a CLUSTER.toml (keys in docs/reproduce.md, "On a cluster (Parsl)")."""
+    """Read and check a CLUSTER.toml (keys in docs/reproduce.md, "On a cluster (Parsl)").
+
+    Parameters
+    ----------
+    path : str or path-like
+        The cluster file.
+
+    Returns
+    -------
+    Cluster
+        The cluster.
+
+    Raises
+    ------
+    ConfigError
+        If a key is unknown, missing or invalid, naming the file and key.
+    """
     path = Path(path)
     t = Table(load_toml(path), str(path))
     provider = t.choice("provider", PROVIDERS)

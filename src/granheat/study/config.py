@@ -155,8 +155,25 @@ class ConductionPlan:
 
 @dataclass(frozen=True)
 class Study:
-    """A parsed study file; ``source`` is its path (for relative data files).
-    ``material_files`` holds (name, absolute path) of the study's own particle files."""
+    """A parsed study file.
+
+    Parameters
+    ----------
+    name : str
+        The study's name.
+    particles : tuple of str
+        The particle materials studied.
+    mpr : MprPlan
+        The measurement part.
+    dem : DemPlan
+        The DEM part.
+    conduction : ConductionPlan
+        The conduction part.
+    source : str, optional
+        The file's path (for relative data files).
+    material_files : tuple of (str, str), optional
+        (name, absolute path) of the study's own particle files.
+    """
 
     name: str
     particles: tuple[str, ...]
@@ -306,15 +323,42 @@ def study_from_table(top: Table, base: Path = Path(".")) -> Study:
 
 
 def read_study(path) -> Study:
-    """Read a study TOML file (see the module docstring for its keys)."""
+    """Read a study TOML file (see the module docstring for its keys).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The study file.
+
+    Returns
+    -------
+    Study
+        The study.
+
+    Raises
+    ------
+    ConfigError
+        If a key is unknown, missing or invalid, naming the file and key.
+    """
     path = Path(path)
     return study_from_table(Table(load_toml(path), str(path)), path.parent)
 
 
 def preset_study(name: str) -> Study:
-    """The built-in studies: ``paper`` (the paper's full study), ``quick`` (one particle
-    type, two velocities and temperatures, the small DEM demo channel) and ``demo`` (the
-    quick study at 300 degC only, what ``granheat demo`` runs)."""
+    """A built-in study.
+
+    Parameters
+    ----------
+    name : str
+        ``paper`` (the paper's full study), ``quick`` (one particle type, two velocities and
+        temperatures, the small DEM demo channel) or ``demo`` (the quick study at 300 degC
+        only, what ``granheat demo`` runs).
+
+    Returns
+    -------
+    Study
+        The study.
+    """
     c = 273.15
     paper = Study(
         name="paper",
@@ -342,7 +386,18 @@ def preset_study(name: str) -> Study:
 def quick_version(study: Study) -> Study:
     """The reduced version of a study that ``--quick`` runs: the first particle type, the
     stationary bed and the fastest velocity common to the MPR and DEM parts (so that Fig. 4d
-    has a point), the lowest and highest temperature, and the small DEM channel."""
+    has a point), the lowest and highest temperature, and the small DEM channel.
+
+    Parameters
+    ----------
+    study : Study
+        The study.
+
+    Returns
+    -------
+    Study
+        The reduced study.
+    """
     common = sorted(set(study.mpr.velocities) & set(study.dem.velocities) - {0.0})
     top = common[-1] if common else max(study.mpr.velocities)
     mpr_u = (0.0, top)

@@ -59,11 +59,27 @@ def _find_own_materials(files) -> None:
 
 
 class StudyRun:
-    """A study being run into ``folder``: ``run()`` executes the steps not yet done and
-    returns self; ``timings`` holds the seconds each step took (from its record).
-    ``workers`` parallel processes fit the sweeps; each DEM run uses ``ranks`` MPI ranks,
-    or, with a ``cluster`` (:class:`granheat.study.cluster.Cluster`), runs as a Parsl task
-    there."""
+    """A study being run into ``folder``: ``run()`` executes the steps not yet done and returns
+    self; ``timings`` holds the seconds each step took (from its record).
+
+    Parameters
+    ----------
+    study : Study
+        The study.
+    folder : str or path-like
+        The output folder.
+    workers : int, optional
+        Parallel processes that fit the sweeps.
+    ranks : int, optional
+        MPI ranks of each DEM run.
+    progress : bool, optional
+        Show the progress.
+    inputs_text : str, optional
+        The text of the inputs recorded in ``inputs.txt``; None records the study as JSON.
+    cluster : Cluster, optional
+        With a cluster (:class:`granheat.study.cluster.Cluster`), each DEM run is a Parsl
+        task there.
+    """
 
     STEPS = tuple(STEPS)
 
