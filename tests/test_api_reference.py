@@ -15,8 +15,11 @@ from numpydoc.docscrape import FunctionDoc
 
 ROOT = Path(__file__).resolve().parents[1]
 FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
-#: the faces whose public functions and classes have full numpydoc sections (all of them)
-COMPLETE = tuple(f"granheat.{face}" for face in FACES)
+#: the modules of the foundations page, which have no ``__all__``: their public names are
+#: the functions and classes they define whose names do not start with "_"
+FOUNDATIONS = ("units", "bounds", "errors")
+#: the modules whose public functions and classes have full numpydoc sections (all of them)
+COMPLETE = tuple(f"granheat.{name}" for name in FACES + FOUNDATIONS)
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +40,10 @@ def test_builds_one_page_per_face(built):
     for face in FACES:
         assert (built / f"{face}.html").is_file()
         assert f'href="{face}.html"' in index
-    assert (built / "foundations.html").is_file()
+    html = (built / "foundations.html").read_text(encoding="utf-8")
+    for module in FOUNDATIONS:
+        for name, _ in _public_callables(f"granheat.{module}"):
+            assert f'id="{name}"' in html, f"{name} is not in the reference"
 
 
 @pytest.mark.parametrize("face", FACES)
@@ -63,7 +69,11 @@ def test_key_functions_are_rendered_with_their_sections(built):
 
 def _public_callables(package: str):
     module = importlib.import_module(package)
-    for name in module.__all__:
+    names = getattr(module, "__all__", None)
+    if names is None:
+        names = [name for name, value in vars(module).items() if not name.startswith("_")
+                 and getattr(value, "__module__", None) == package]
+    for name in names:
         value = getattr(module, name)
         if inspect.isfunction(value) or inspect.isclass(value):
             yield f"{package}.{name}", value
@@ -71,6 +81,8 @@ def _public_callables(package: str):
 
 def _signature_names(value) -> list[str]:
     target = value.__init__ if inspect.isclass(value) else value
+    if not inspect.isfunction(target):
+        return []  # (a class with a built-in __init__, such as an exception, takes none)
     names = []
     for parameter in list(inspect.signature(target).parameters.values()):
         if parameter.name in ("self", "cls") or parameter.name.startswith("_"):

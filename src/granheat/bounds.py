@@ -19,7 +19,19 @@ from granheat.units import _unit, bare_number, echo, exact_factor, registry, to_
 
 @dataclass(frozen=True)
 class Bound:
-    """The magnitudes ``low <= |value| <= high`` (in ``unit``) a non-zero value may take."""
+    """The magnitudes ``low <= |value| <= high`` a non-zero value may take.
+
+    Parameters
+    ----------
+    low : float
+        The smallest magnitude, in ``unit``.
+    high : float
+        The largest magnitude, in ``unit``.
+    unit : str
+        The SI unit of the bound.
+    what : str
+        What the bound is of, for the error message.
+    """
 
     low: float
     high: float
@@ -28,9 +40,27 @@ class Bound:
 
     def check(self, value: float, where: str, raw=None, unit: str | None = None,
               error: type[GranheatError] = ConfigError) -> float:
-        """``value`` (in ``unit``, default :attr:`unit`) if its magnitude is in the bound;
-        ``error`` (a data file's :class:`~granheat.errors.DataError`, by default
-        :class:`ConfigError`) naming ``where`` otherwise."""
+        """``value`` if its magnitude is in the bound, else an error naming ``where``.
+
+        Parameters
+        ----------
+        value : float
+            The value, in ``unit``.
+        where : str
+            The key or argument, for the error message.
+        raw : str, optional
+            The text the value was read from, which the message quotes.
+        unit : str, optional
+            The unit of ``value``; None is :attr:`unit`.
+        error : type, optional
+            The error raised: a data file's :class:`~granheat.errors.DataError`, by default
+            :class:`ConfigError`.
+
+        Returns
+        -------
+        float
+            ``value``.
+        """
         size = abs(value)
         if unit is not None and unit != self.unit:
             factor = exact_factor(unit, self.unit)
@@ -106,8 +136,19 @@ NAMED = {"MODULUS": MODULUS, "PRESSURE": PRESSURE, "BED_STRESS": BED_STRESS,
 
 
 def for_unit(unit: str) -> Bound | None:
-    """The bound of a quantity in ``unit``: its :data:`BY_UNIT` entry, or the entry of the
-    same dimension (``"mm"`` -> the length bound), or None for a dimension it has none for."""
+    """The bound of a quantity in ``unit``.
+
+    Parameters
+    ----------
+    unit : str
+        The unit.
+
+    Returns
+    -------
+    Bound or None
+        Its :data:`BY_UNIT` entry, or the entry of the same dimension (``"mm"`` -> the
+        length bound), or None for a dimension it has none for.
+    """
     if unit in BY_UNIT:
         return BY_UNIT[unit]
     import pint
@@ -123,19 +164,68 @@ def for_unit(unit: str) -> Bound | None:
 
 
 def check(value: float, unit: str, where: str, bound: Bound | None = None, raw=None) -> float:
-    """``value`` (in ``unit``) checked against ``bound`` (default: :func:`for_unit`)."""
+    """``value`` checked against a bound.
+
+    Parameters
+    ----------
+    value : float
+        The value, in ``unit``.
+    unit : str
+        Its unit.
+    where : str
+        The key or argument, for the error message.
+    bound : Bound, optional
+        The bound; None takes :func:`for_unit`'s.
+    raw : str, optional
+        The text the value was read from, which the message quotes.
+
+    Returns
+    -------
+    float
+        ``value``.
+
+    Raises
+    ------
+    ConfigError
+        If its magnitude is outside the bound.
+    """
     bound = bound or for_unit(unit)
     return value if bound is None else bound.check(value, where, raw, unit)
 
 
 def argument(value, unit: str, where: str, *, positive: bool = False, nonnegative: bool = False,
              bound: Bound | None = None) -> float:
-    """A command-line quantity in SI, checked like a file's: the sign rule (``positive``,
-    ``nonnegative``) and then the bound (default: its unit's). ``value`` is a number, a
-    string holding a bare number (both taken in ``unit``, SI, as a config file's numbers
-    are) or a string with a unit ("300 degC"). ``where`` names the option
-    ("--coating-thickness"). Every dimensional option of the ``granheat`` command is read
-    here."""
+    """A command-line quantity in SI, checked like a file's: the sign rule and then the bound.
+
+    Every dimensional option of the ``granheat`` command is read here.
+
+    Parameters
+    ----------
+    value : float or str
+        A number, a string holding a bare number (both taken in ``unit``, SI, as a config
+        file's numbers are) or a string with a unit ("300 degC").
+    unit : str
+        The SI unit.
+    where : str
+        The option ("--coating-thickness"), for the error message.
+    positive : bool, optional
+        Require a value > 0.
+    nonnegative : bool, optional
+        Require a value >= 0.
+    bound : Bound, optional
+        The bound; None takes its unit's.
+
+    Returns
+    -------
+    float
+        The value in ``unit``.
+
+    Raises
+    ------
+    ConfigError
+        If the value is not a quantity of ``unit``'s dimension, breaks the sign rule or is
+        outside the bound.
+    """
     if isinstance(value, str) and bare_number(value) is not None:
         value = bare_number(value)
     result = to_si(value, unit, where)

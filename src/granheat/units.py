@@ -34,8 +34,14 @@ _STACKED_POWER = re.compile(r"\*\*\s*\(?\s*[+-]?\s*[\d.]+\s*\)?\s*\*\*")
 
 @lru_cache(maxsize=1)
 def registry():
-    """The one pint registry (offset units such as degC convert to their base unit), built
-    on the first call."""
+    """The one pint registry (offset units such as degC convert to their base unit), built on
+    the first call.
+
+    Returns
+    -------
+    pint.UnitRegistry
+        The registry.
+    """
     import pint
 
     return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
@@ -55,20 +61,55 @@ _EXACT = {("deg", "rad"): math.pi / 180.0, ("rad", "deg"): 180.0 / math.pi}
 
 def exact_factor(unit: str, to: str) -> float | None:
     """The factor from ``unit`` to ``to`` where it is known without pint (the same unit, or
-    degrees and radians), else None. Multiplicative only: no offset unit is in it."""
+    degrees and radians). Multiplicative only: no offset unit is in it.
+
+    Parameters
+    ----------
+    unit : str
+        The unit converted from.
+    to : str
+        The unit converted to.
+
+    Returns
+    -------
+    float or None
+        The factor, or None where pint is needed.
+    """
     unit, to = unit.strip(), to.strip()
     return 1.0 if unit == to else _EXACT.get((unit, to))
 
 
 def bare_number(text: str) -> float | None:
-    """The number ``text`` holds when it is a number and nothing else ("573.15", " -2e-3 "),
-    else None: on the command line such a number is SI, as a number in a config file is."""
+    """The number ``text`` holds when it is a number and nothing else ("573.15", " -2e-3 "):
+    on the command line such a number is SI, as a number in a config file is.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+
+    Returns
+    -------
+    float or None
+        The number, or None when ``text`` holds anything else.
+    """
     match = _NUMBER.fullmatch(text.strip())
     return float(match.group(1)) if match else None
 
 
 def echo(text: str) -> str:
-    """``text`` quoted for an error message, cut to :data:`ECHO_LENGTH` characters."""
+    """``text`` quoted for an error message, cut to :data:`ECHO_LENGTH` characters.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+
+    Returns
+    -------
+    str
+        The quoted text.
+    """
     if len(text) <= ECHO_LENGTH:
         return repr(text)
     return repr(text[:ECHO_LENGTH]) + f"... ({len(text)} characters)"
@@ -76,7 +117,18 @@ def echo(text: str) -> str:
 
 def unit_text(text: str) -> str:
     """A unit expression in pint's spelling: ``^`` and a bare digit after a letter become
-    ``**`` (``kg/m^3``, ``kg/m3`` -> ``kg/m**3``)."""
+    ``**`` (``kg/m^3``, ``kg/m3`` -> ``kg/m**3``).
+
+    Parameters
+    ----------
+    text : str
+        The unit expression.
+
+    Returns
+    -------
+    str
+        The expression in pint's spelling.
+    """
     return _BARE_POWER.sub(r"**\1", text.replace("^", "**"))
 
 
