@@ -1,7 +1,7 @@
 """The API reference (docs/api): Sphinx builds it with warnings as errors, each package
-face's page documents every class and function in the face's ``__all__``, and the faces
-whose docstrings are complete give numpydoc ``Parameters`` and ``Returns`` sections that
-name every parameter of the signature."""
+face's page documents every class and function in the face's ``__all__`` (the foundations
+page those of units, bounds and errors), and each of them has numpydoc ``Parameters`` and
+``Returns`` sections that name every parameter of its signature."""
 
 import importlib
 import inspect
@@ -11,14 +11,14 @@ import sys
 from pathlib import Path
 
 import pytest
-from numpydoc.docscrape import FunctionDoc
+from numpydoc.docscrape import ClassDoc, FunctionDoc
 
 ROOT = Path(__file__).resolve().parents[1]
 FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
 #: the modules of the foundations page, which have no ``__all__``: their public names are
 #: the functions and classes they define whose names do not start with "_"
 FOUNDATIONS = ("units", "bounds", "errors")
-#: the modules whose public functions and classes have full numpydoc sections (all of them)
+#: the modules whose public functions and classes must have full numpydoc sections
 COMPLETE = tuple(f"granheat.{name}" for name in FACES + FOUNDATIONS)
 
 
@@ -96,7 +96,8 @@ def _signature_names(value) -> list[str]:
 @pytest.mark.parametrize("name, value", [pair for package in COMPLETE
                                          for pair in _public_callables(package)])
 def test_numpydoc_sections_name_every_parameter(name, value):
-    doc = FunctionDoc(value) if inspect.isfunction(value) else _class_doc(value)
+    doc = (FunctionDoc(value) if inspect.isfunction(value)
+           else ClassDoc(value, config={"show_class_members": False}))
     # (a dataclass may list its fields as Attributes)
     documented = [n for section in ("Parameters", "Attributes") for item in doc[section]
                   for n in item.name.split(", ")]
@@ -107,11 +108,3 @@ def test_numpydoc_sections_name_every_parameter(name, value):
     if inspect.isfunction(value) and inspect.signature(value).return_annotation is not None:
         assert doc["Yields" if inspect.isgeneratorfunction(value) else "Returns"], \
             f"{name}: no Returns (or Yields) section"
-
-
-def _class_doc(cls):
-    """A class's numpydoc sections (its parameters are those of ``__init__``, which a
-    dataclass's fields make)."""
-    from numpydoc.docscrape import ClassDoc
-
-    return ClassDoc(cls, config={"show_class_members": False})
