@@ -79,6 +79,16 @@ def _public_callables(package: str):
             yield f"{package}.{name}", value
 
 
+def _public_methods(package: str):
+    """The public methods the classes of ``package``'s face define themselves (those they
+    inherit, such as the result face's, are documented where they are defined)."""
+    for name, cls in _public_callables(package):
+        if inspect.isclass(cls):
+            for attr, value in vars(cls).items():
+                if not attr.startswith("_") and inspect.isfunction(value):
+                    yield f"{name}.{attr}", value
+
+
 def _signature_names(value) -> list[str]:
     target = value.__init__ if inspect.isclass(value) else value
     if not inspect.isfunction(target):
@@ -93,11 +103,13 @@ def _signature_names(value) -> list[str]:
     return names
 
 
-@pytest.mark.parametrize("name, value", [pair for package in COMPLETE
-                                         for pair in _public_callables(package)])
+@pytest.mark.parametrize("name, value", [
+    pair for package in COMPLETE
+    for pair in [*_public_callables(package), *_public_methods(package)]])
 def test_numpydoc_sections_name_every_parameter(name, value):
     doc = (FunctionDoc(value) if inspect.isfunction(value)
            else ClassDoc(value, config={"show_class_members": False}))
+    assert doc["Summary"], f"{name}: no docstring"
     # (a dataclass may list its fields as Attributes)
     documented = [n for section in ("Parameters", "Attributes") for item in doc[section]
                   for n in item.name.split(", ")]
@@ -105,6 +117,9 @@ def test_numpydoc_sections_name_every_parameter(name, value):
     assert not missing, f"{name}: parameters without an entry: {missing}"
     extra = [n for n in documented if n not in _signature_names(value)]
     assert not extra, f"{name}: entries for no parameter: {extra}"
-    if inspect.isfunction(value) and inspect.signature(value).return_annotation is not None:
+    # (a method without arguments, such as report(), says what it returns in its summary)
+    method = "." in value.__qualname__
+    if (inspect.isfunction(value) and inspect.signature(value).return_annotation is not None
+            and (_signature_names(value) or not method)):
         assert doc["Yields" if inspect.isgeneratorfunction(value) else "Returns"], \
             f"{name}: no Returns (or Yields) section"

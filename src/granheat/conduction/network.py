@@ -509,6 +509,26 @@ class ThermalNetwork(Computation):
         return self._computed(self._temperatures)
 
     def compute(self, packing: Packing, direction="y") -> "ThermalNetwork":
+        """Solve the network of ``packing`` for a unit temperature difference along ``direction``.
+
+        Parameters
+        ----------
+        packing : Packing
+            The particles, their box and walls.
+        direction : str or int, optional
+            Axis of the heat flow, "x", "y", "z" or 0-2.
+
+        Returns
+        -------
+        ThermalNetwork
+            self, with :attr:`result` and :attr:`temperatures`.
+
+        Raises
+        ------
+        DataError
+            If the packing has two walls at one face across the heat flow (a sample has
+            at most one wall at each face).
+        """
         from granheat.conduction.result import KeffResult
 
         axis = axis_index(direction, "direction")

@@ -196,6 +196,20 @@ class VoxelConduction(Computation):
         return self._computed(self._temperatures)
 
     def compute(self, packing: Packing, direction="y") -> "VoxelConduction":
+        """Voxelise ``packing`` and solve the finite-volume problem along ``direction``.
+
+        Parameters
+        ----------
+        packing : Packing
+            The particles, their box and walls.
+        direction : str or int, optional
+            Axis of the heat flow, "x", "y", "z" or 0-2.
+
+        Returns
+        -------
+        VoxelConduction
+            self, with :attr:`result` and :attr:`temperatures`.
+        """
         from granheat.conduction.result import KeffResult
 
         axis = axis_index(direction, "direction")

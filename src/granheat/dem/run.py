@@ -712,8 +712,18 @@ class DemRun:
 
     def run(self, finalize_mpi: bool = False) -> "DemRun":
         """Simulate until the recipe's frames are written; resumes where state.json says.
-        ``finalize_mpi`` ends MPI at the end (:meth:`Session.close`): the entry point of an
-        ``mpirun`` rank needs it, or rank 0 is killed while it writes the last checkpoint."""
+
+        Parameters
+        ----------
+        finalize_mpi : bool, optional
+            End MPI at the end (:meth:`Session.close`): the entry point of an ``mpirun`` rank
+            needs it, or rank 0 is killed while it writes the last checkpoint.
+
+        Returns
+        -------
+        DemRun
+            self.
+        """
         if self.state["phase"] == "done":
             return self
         self._open_session()

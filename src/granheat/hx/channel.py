@@ -160,17 +160,52 @@ class Bed:
                               f"{self.velocity_reduction!r}")
 
     def k(self, temperature, velocity: float = 0.0) -> float | np.ndarray:
-        """k_eff [W/m/K] at ``temperature`` [K] for bed speed ``velocity`` [m/s]."""
+        """k_eff at a temperature and bed speed.
+
+        Parameters
+        ----------
+        temperature : float or array_like
+            Temperature [K].
+        velocity : float, optional
+            Bed speed [m/s].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            k_eff [W/m/K].
+        """
         factor = 1.0 - self.velocity_reduction * min(abs(velocity), 0.015) / 0.015
         return factor * self.conductivity.at(temperature, extrapolate=self.extrapolate)
 
     def c(self, temperature) -> float | np.ndarray:
-        """Specific heat [J/kg/K] at ``temperature`` [K]."""
+        """Specific heat at a temperature.
+
+        Parameters
+        ----------
+        temperature : float or array_like
+            Temperature [K].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            c [J/kg/K].
+        """
         return self.specific_heat.at(temperature, extrapolate=self.extrapolate)
 
     def enthalpy(self, temperature) -> np.ndarray:
-        """Specific enthalpy relative to the first table temperature [J/kg] (exact integral of
-        the piecewise-linear c(T))."""
+        """Specific enthalpy relative to the first table temperature (exact integral of the
+        piecewise-linear c(T)).
+
+        Parameters
+        ----------
+        temperature : float or array_like
+            Temperature [K].
+
+        Returns
+        -------
+        numpy.ndarray
+            Enthalpy [J/kg].
+        """
         temps = np.asarray(temperature, dtype=float)
         c = self.specific_heat
         if not c.temperatures:
@@ -261,7 +296,18 @@ class NearWall:
         _positive("near_wall.pressure", self.pressure)
 
     def at(self, temperature: float) -> float:
-        """R_NW [m2 K/W] at the gap temperature ``temperature`` [K]."""
+        """R_NW at a gap temperature.
+
+        Parameters
+        ----------
+        temperature : float
+            Gap temperature [K].
+
+        Returns
+        -------
+        float
+            R_NW [m2 K/W].
+        """
         if self.resistance is not None:
             return float(self.resistance)
         if self.gap == 0:
@@ -269,8 +315,21 @@ class NearWall:
         return self.gap / air.conductivity(float(temperature), self.pressure)
 
     def tabulated(self, low: float, high: float):
-        """R_NW(T) as a fast function: k_air from CoolProp on a 5 K grid over [low, high] [K]
-        joined by a cubic spline (relative error below 1e-8), CoolProp itself outside."""
+        """R_NW(T) as a fast function: k_air from CoolProp on a 5 K grid over [low, high] joined by
+        a cubic spline (relative error below 1e-8), CoolProp itself outside.
+
+        Parameters
+        ----------
+        low : float
+            Lowest temperature of the grid [K].
+        high : float
+            Highest temperature of the grid [K].
+
+        Returns
+        -------
+        callable
+            R_NW [m2 K/W] of a temperature [K].
+        """
         if self.resistance is not None or self.gap == 0:
             return self.at
         low = max(low - 20.0, 60.0)

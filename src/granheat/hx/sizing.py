@@ -54,6 +54,9 @@ class Sizing(Result):
         return self.rating.design.channel.count
 
     def summary(self) -> dict:
+        """The answer (length [m], count) and the sized design's :meth:`Rating.summary` (keys
+        prefixed ``rating_``), SI units.
+        """
         out = {"solve_for": self.solve_for, "target_outlet_temperature_K": self.target,
                "length_m": self.length, "count": self.count}
         out.update({f"rating_{k}": v for k, v in self.rating.summary().items()})

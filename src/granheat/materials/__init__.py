@@ -47,12 +47,30 @@ class PropertyTable:
     values: tuple[float, ...]
 
     def at(self, temperature=None, *, extrapolate: bool = False) -> float | np.ndarray:
-        """Value at ``temperature`` [K], in :attr:`unit`: a float for a scalar temperature (or
-        none, for a constant), an array of the temperature's shape for an array.
+        """Value at ``temperature``, in :attr:`unit`.
 
-        Linear interpolation between the table points (:func:`numpy.interp`, so a table
-        point gives its own value); beyond the table an error unless ``extrapolate``, which
-        extends the end segments linearly.
+        Linear interpolation between the table points (:func:`numpy.interp`, so a table point
+        gives its own value); beyond the table an error unless ``extrapolate``, which extends
+        the end segments linearly.
+
+        Parameters
+        ----------
+        temperature : float or array_like, optional
+            Temperature [K]; None only for a constant.
+        extrapolate : bool, optional
+            Extend the end segments linearly beyond the table.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            A float for a scalar temperature (or none, for a constant), an array of the
+            temperature's shape for an array.
+
+        Raises
+        ------
+        ConfigError
+            If a table property gets no temperature, or one outside the table without
+            ``extrapolate``.
         """
         if temperature is None:
             if self.temperatures:
@@ -137,7 +155,18 @@ class Material:
         return self.properties[prop].at(temperature, extrapolate=extrapolate)
 
     def has(self, prop: str) -> bool:
-        """Whether the material gives property ``prop``."""
+        """Whether the material gives property ``prop``.
+
+        Parameters
+        ----------
+        prop : str
+            The property's name.
+
+        Returns
+        -------
+        bool
+            True if it does.
+        """
         return prop in self.properties
 
 

@@ -83,7 +83,13 @@ class TransverseMSD(Computation):
         return self
 
     def step(self, frame) -> None:
-        """Accumulate one frame (needs ids and a finite time)."""
+        """Accumulate one frame (it needs ids and a finite time).
+
+        Parameters
+        ----------
+        frame : Frame
+            The frame, SI.
+        """
         B, L = len(self.edges) - 1, self.max_lag
         index = self._index
         self._index += 1
@@ -129,7 +135,18 @@ class TransverseMSD(Computation):
         return self
 
     def run(self, frames) -> "TransverseMSD":
-        """Accumulate displacements over ``frames`` (needs ids and times). Returns self."""
+        """Accumulate displacements over frames (they need ids and times).
+
+        Parameters
+        ----------
+        frames : iterable of Frame
+            The frames, SI, in time order.
+
+        Returns
+        -------
+        TransverseMSD
+            self, with :attr:`result`.
+        """
         self.begin()
         for frame in frames:
             self.step(frame)
@@ -182,8 +199,19 @@ class MSDResult(Result):
             return self.sums.sum(0) / self.counts.sum(0)
 
     def reach(self, tau: float) -> str | None:
-        """Why D_yy cannot be read at lag ``tau`` [s] from these frames, or None if it can:
-        tau must lie within the measured lags."""
+        """Why D_yy cannot be read at a lag from these frames, or None if it can: the lag must
+        lie within the measured lags.
+
+        Parameters
+        ----------
+        tau : float
+            The lag [s].
+
+        Returns
+        -------
+        str or None
+            The reason, or None.
+        """
         lags = self.tau
         if not (math.isfinite(tau) and tau > 0):
             return f"no time scale D_p/U (tau = {tau:g} s)"
@@ -209,10 +237,26 @@ class MSDResult(Result):
         return out
 
     def diffusivity_at(self, tau: float, n_blocks: int = 5, bins=None):
-        """D_yy(tau) = MSD(tau) / (2 tau) [m2/s] per bin (or pooled over ``bins``, an index
-        array, exactly) and its standard error [m2/s] from up to ``n_blocks`` blocks of
-        contiguous origins, each spanning at least ``tau`` (NaN with fewer than two);
-        NaN everywhere when :meth:`reach` gives a reason."""
+        """D_yy(tau) = MSD(tau) / (2 tau) per bin, or pooled over ``bins``, with its standard
+        error from up to ``n_blocks`` blocks of contiguous origins, each spanning at least
+        ``tau`` (NaN with fewer than two); NaN everywhere when :meth:`reach` gives a reason.
+
+        Parameters
+        ----------
+        tau : float
+            The lag [s].
+        n_blocks : int, optional
+            Blocks of origins at most.
+        bins : array_like of int, optional
+            Bins pooled exactly into one value; None gives one value per bin.
+
+        Returns
+        -------
+        diffusivity : numpy.ndarray
+            D_yy [m2/s].
+        error : numpy.ndarray
+            Its standard error [m2/s].
+        """
         sums, counts = self.sums, self.counts
         if bins is not None:
             sums = sums[:, :, bins].sum(2, keepdims=True)
@@ -242,8 +286,23 @@ class MSDResult(Result):
 
     def layer_diffusivity_at(self, tau: float, y_lo: float, y_hi: float,
                              n_blocks: int = 5) -> tuple[float, float]:
-        """D_yy(tau) [m2/s] and its error for the particles starting at y_lo <= y0 < y_hi [m]
-        (bins whose centres fall in the range, pooled exactly)."""
+        """D_yy(tau) and its error for the particles starting at y_lo <= y0 < y_hi (bins whose
+        centres fall in the range, pooled exactly).
+
+        Parameters
+        ----------
+        tau : float
+            The lag [s].
+        y_lo, y_hi : float
+            The layer's limits of the starting distance [m].
+        n_blocks : int, optional
+            Blocks of origins at most.
+
+        Returns
+        -------
+        tuple of float
+            D_yy and its standard error [m2/s].
+        """
         bins = np.flatnonzero((self.y >= y_lo) & (self.y < y_hi))
         if len(bins) == 0:
             raise ConfigError(f"no MSD bin centre between {y_lo:g} m and {y_hi:g} m")

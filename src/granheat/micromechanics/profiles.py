@@ -185,20 +185,53 @@ class ProfileResult(Result):
         return self._cache["profiles"]
 
     def value(self, name: str) -> np.ndarray:
-        """Profile of a column of :data:`COLUMNS` per bin (its unit there)."""
+        """Profile of a column of :data:`COLUMNS` per bin.
+
+        Parameters
+        ----------
+        name : str
+            The column.
+
+        Returns
+        -------
+        numpy.ndarray
+            Its value per bin, in its unit in :data:`COLUMNS`.
+        """
         if name not in COLUMNS:
             raise ConfigError(f"unknown profile {name!r}; known: {', '.join(COLUMNS)}")
         return self._profiles()[0][name]
 
     def error(self, name: str) -> np.ndarray:
-        """Block-averaged standard error of :meth:`value` (NaN with fewer than 2 blocks)."""
+        """Block-averaged standard error of :meth:`value` (NaN with fewer than 2 blocks).
+
+        Parameters
+        ----------
+        name : str
+            The column.
+
+        Returns
+        -------
+        numpy.ndarray
+            Its standard error per bin, in its unit.
+        """
         if name not in COLUMNS:
             raise ConfigError(f"unknown profile {name!r}; known: {', '.join(COLUMNS)}")
         return self._profiles()[1][name]
 
     def layer(self, y_lo: float, y_hi: float) -> dict:
-        """All columns for the particles with centres at y_lo <= y < y_hi [m] as one bin (bins
-        whose centres fall in the range are merged exactly): {name: (value, error)}."""
+        """All columns for the particles with centres at y_lo <= y < y_hi as one bin (bins whose
+        centres fall in the range are merged exactly).
+
+        Parameters
+        ----------
+        y_lo, y_hi : float
+            The layer's limits of the wall distance [m].
+
+        Returns
+        -------
+        dict
+            {name: (value, error)}.
+        """
         bins = np.flatnonzero((self.y >= y_lo) & (self.y < y_hi))
         if len(bins) == 0:
             raise ConfigError(f"no bin centre between {y_lo:g} m and {y_hi:g} m")
@@ -332,7 +365,18 @@ class WallProfiles(Computation):
         self._result = None
 
     def resolve_edges(self, frame) -> np.ndarray:
-        """The bin edges [m] this analysis uses for a run whose first frame is ``frame``."""
+        """The bin edges this analysis uses for a run whose first frame is ``frame``.
+
+        Parameters
+        ----------
+        frame : Frame
+            The run's first frame.
+
+        Returns
+        -------
+        numpy.ndarray
+            The bin edges [m].
+        """
         return self._prepare(frame)[1]
 
     def _prepare(self, frame):
@@ -417,7 +461,13 @@ class WallProfiles(Computation):
         return self
 
     def step(self, frame) -> None:
-        """Accumulate one :class:`granheat.trajectory.Frame`."""
+        """Accumulate one frame.
+
+        Parameters
+        ----------
+        frame : Frame
+            A :class:`granheat.trajectory.Frame`, SI.
+        """
         if self._edges_used is None:
             self._d_p, self._edges_used = self._prepare(frame)
         row = self._frame(frame, self._edges_used)
@@ -448,8 +498,18 @@ class WallProfiles(Computation):
         return self
 
     def run(self, frames) -> "WallProfiles":
-        """Accumulate over ``frames`` (iterable of :class:`granheat.trajectory.Frame`) and
-        return self."""
+        """Accumulate over frames.
+
+        Parameters
+        ----------
+        frames : iterable of Frame
+            :class:`granheat.trajectory.Frame` objects, SI.
+
+        Returns
+        -------
+        WallProfiles
+            self, with :attr:`result`.
+        """
         self.begin()
         for frame in frames:
             self.step(frame)

@@ -90,8 +90,20 @@ class WallGeometry:
         return self.gap / 2.0 if (self.fold and len(self.walls) == 2) else self.gap
 
     def assign(self, positions):
-        """For centres (N,3) [m]: distance y from the wall each belongs to (N,) [m] and that
-        wall's normal (N,) (+1|-1). Unfolded: all belong to the first (lower) wall."""
+        """The wall each centre belongs to; unfolded, all belong to the first (lower) wall.
+
+        Parameters
+        ----------
+        positions : array_like
+            Centres, shape (N, 3) [m].
+
+        Returns
+        -------
+        distance : numpy.ndarray
+            Distance y from its wall, shape (N,) [m].
+        normal : numpy.ndarray
+            That wall's normal, shape (N,), +1 or -1.
+        """
         s = np.asarray(positions, float)[:, self.axis]
         p0, n0 = self.walls[0]
         y = n0 * (s - p0)
@@ -105,26 +117,62 @@ class WallGeometry:
         return y, normal
 
     def to_wall_frame(self, vectors, normal):
-        """Lab vectors (N,3) -> wall-frame components (N,3) (x lateral, y along ``normal``
-        (N,), z flow), the same unit as the input."""
+        """Lab vectors in wall-frame components: x lateral, y along ``normal``, z flow.
+
+        Parameters
+        ----------
+        vectors : array_like
+            Lab vectors, shape (N, 3), in any unit.
+        normal : array_like
+            The normal of each vector's wall, shape (N,), +1 or -1.
+
+        Returns
+        -------
+        numpy.ndarray
+            Wall-frame components, shape (N, 3), in the unit of the input.
+        """
         v = np.asarray(vectors, float)
         out = v[:, list(self.lab_axes)].copy()
         out[:, 1] *= normal
         return out
 
     def to_wall_frame_axial(self, vectors, normal):
-        """Lab axial vectors (N,3), e.g. angular velocities, -> wall-frame components (N,3).
+        """Lab axial vectors, e.g. angular velocities, in wall-frame components.
 
-        An axial vector changes sign under an improper map: the wall frame is the lab's
-        axes permuted and, for a wall with normal -1, y reflected, so the components are
-        those of :meth:`to_wall_frame` times det = (permutation parity) * normal. A particle
-        rolling down either of two facing walls then has the same wall-frame spin, and its
-        bin's mean spin is not cancelled by the fold."""
+        An axial vector changes sign under an improper map: the wall frame is the lab's axes
+        permuted and, for a wall with normal -1, y reflected, so the components are those of
+        :meth:`to_wall_frame` times det = (permutation parity) * normal. A particle rolling down
+        either of two facing walls then has the same wall-frame spin, and its bin's mean spin is
+        not cancelled by the fold.
+
+        Parameters
+        ----------
+        vectors : array_like
+            Lab axial vectors, shape (N, 3), in any unit.
+        normal : array_like
+            The normal of each vector's wall, shape (N,), +1 or -1.
+
+        Returns
+        -------
+        numpy.ndarray
+            Wall-frame components, shape (N, 3), in the unit of the input.
+        """
         parity = round(np.linalg.det(np.eye(3)[list(self.lab_axes)]))
         return self.to_wall_frame(vectors, normal) * (parity * np.asarray(normal))[:, None]
 
     def wall_distances(self, positions):
-        """Signed distances from every wall along its normal, one (N,) array per wall [m]."""
+        """Signed distances from every wall along its normal.
+
+        Parameters
+        ----------
+        positions : array_like
+            Centres, shape (N, 3) [m].
+
+        Returns
+        -------
+        list of numpy.ndarray
+            One array of shape (N,) per wall [m].
+        """
         s = np.asarray(positions, float)[:, self.axis]
         return [n * (s - p) for p, n in self.walls]
 

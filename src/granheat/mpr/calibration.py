@@ -64,18 +64,51 @@ class DetectorCalibration(Result):
     scaled: bool
 
     def amplitude(self, v_rms) -> np.ndarray:
-        """|theta_s| [K] for detector readings ``v_rms`` [V]."""
+        """|theta_s| for detector readings.
+
+        Parameters
+        ----------
+        v_rms : array_like
+            Detector readings [V].
+
+        Returns
+        -------
+        numpy.ndarray
+            |theta_s| [K].
+        """
         return self.gain * np.asarray(v_rms, float) + self.offset
 
     def amplitude_std(self, v_rms, v_rms_std) -> np.ndarray:
-        """Random standard deviation [K] of |theta_s| from the reading's own ``v_rms_std``
-        [V]; the calibration's uncertainty is common to all points (see
-        :meth:`systematic_std`)."""
+        """Random standard deviation of |theta_s| from the reading's own; the calibration's
+        uncertainty is common to all points (see :meth:`systematic_std`).
+
+        Parameters
+        ----------
+        v_rms : array_like
+            Detector readings [V].
+        v_rms_std : array_like
+            Their standard deviations [V].
+
+        Returns
+        -------
+        numpy.ndarray
+            Standard deviation of |theta_s| [K].
+        """
         return abs(self.gain) * np.asarray(v_rms_std, float)
 
     def systematic_std(self, v_rms) -> np.ndarray:
-        """Standard uncertainty [K] of the map itself at ``v_rms`` [V] (correlated between
-        all points of a sweep)."""
+        """Standard uncertainty of the map itself (correlated between all points of a sweep).
+
+        Parameters
+        ----------
+        v_rms : array_like
+            Detector readings [V].
+
+        Returns
+        -------
+        numpy.ndarray
+            Standard uncertainty of |theta_s| [K].
+        """
         v = np.atleast_1d(np.asarray(v_rms, float))
         x = np.column_stack([v, np.ones_like(v)])
         return np.sqrt(np.einsum("ij,jk,ik->i", x, self.covariance, x))

@@ -266,6 +266,23 @@ class Case:
         return dict(self.uncertainty)
 
     def layer(self, name: str) -> Layer:
+        """The layer named ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The layer's name.
+
+        Returns
+        -------
+        Layer
+            The layer.
+
+        Raises
+        ------
+        ConfigError
+            If the case has no layer of that name.
+        """
         for lay in self.layers:
             if lay.name == name:
                 return lay
@@ -273,7 +290,20 @@ class Case:
                           f"(layers: {', '.join(x.name for x in self.layers)})")
 
     def with_layer(self, name: str, **changes) -> "Case":
-        """A copy with the named layer's fields replaced."""
+        """A copy with the named layer's fields replaced.
+
+        Parameters
+        ----------
+        name : str
+            The layer's name.
+        **changes
+            New values of the layer's fields [SI].
+
+        Returns
+        -------
+        Case
+            The changed copy.
+        """
         self.layer(name)
         layers = tuple(replace(x, **changes) if x.name == name else x for x in self.layers)
         return replace(self, layers=layers)

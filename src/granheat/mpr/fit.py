@@ -520,6 +520,23 @@ class FitResult(Result):
         raise KeyError(name)
 
     def stderr_of(self, name: str) -> float:
+        """The standard error of one fitted parameter.
+
+        Parameters
+        ----------
+        name : str
+            The parameter's name, alias or path.
+
+        Returns
+        -------
+        float
+            Its standard error [SI].
+
+        Raises
+        ------
+        KeyError
+            If no fitted parameter has that name.
+        """
         for i, p in enumerate(self.params):
             if p.name == name or p.path == resolve(name):
                 return float(self.stderr[i])

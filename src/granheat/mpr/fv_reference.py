@@ -94,7 +94,18 @@ class FVResolution:
                               f"got {self.margin!r}")
 
     def refined(self, levels: int = 1) -> "FVResolution":
-        """The same grid map with every cell halved ``levels`` more times."""
+        """The same grid map with every cell halved ``levels`` more times.
+
+        Parameters
+        ----------
+        levels : int, optional
+            Further halvings.
+
+        Returns
+        -------
+        FVResolution
+            The refined controls.
+        """
         return replace(self, refinement=self.refinement + levels)
 
 

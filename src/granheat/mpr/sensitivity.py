@@ -95,8 +95,20 @@ class Sensitivity(Result):
         return [display_name(p) for p in self.paths]
 
     def column(self, name: str, phase: bool = False) -> np.ndarray:
-        """One parameter's sensitivity at every frequency (amplitude [-] or ``phase``
-        [rad])."""
+        """One parameter's sensitivity at every frequency.
+
+        Parameters
+        ----------
+        name : str
+            The parameter's alias or path.
+        phase : bool, optional
+            The phase's sensitivity [rad] rather than the amplitude's [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            The sensitivity at each frequency.
+        """
         j = list(self.paths).index(resolve(name))
         return (self.phase if phase else self.amplitude)[:, j]
 

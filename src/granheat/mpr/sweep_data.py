@@ -139,7 +139,18 @@ class SweepData:
         return self.phase is not None
 
     def select(self, mask) -> "SweepData":
-        """The sweep restricted to the rows where ``mask`` is true."""
+        """The sweep restricted to the rows where ``mask`` is true.
+
+        Parameters
+        ----------
+        mask : array_like of bool
+            One value per point.
+
+        Returns
+        -------
+        SweepData
+            The selected points with the same metadata.
+        """
         mask = np.asarray(mask)
 
         def take(a):

@@ -125,8 +125,18 @@ class Cluster:
 
     def parsl_config(self, run_dir: Path):
         """The Parsl configuration: a HighThroughputExecutor on :meth:`provider_object`, with
-        ``max_retries`` retries of a task that dies (not of a case's own error) and its run
-        information in ``run_dir``."""
+        ``max_retries`` retries of a task that dies (not of a case's own error).
+
+        Parameters
+        ----------
+        run_dir : pathlib.Path
+            Where Parsl keeps its run information.
+
+        Returns
+        -------
+        parsl.config.Config
+            The configuration.
+        """
         from parsl.config import Config
         from parsl.executors import HighThroughputExecutor
 

@@ -114,6 +114,18 @@ class StudyRun:
         return self.folder / "steps" / f"{step}.json"
 
     def done(self, step: str) -> bool:
+        """Whether ``step`` is done: its record exists and holds this study's fingerprint.
+
+        Parameters
+        ----------
+        step : str
+            The step's name (a key of :data:`STEPS`).
+
+        Returns
+        -------
+        bool
+            True if the step need not run again.
+        """
         path = self._record_path(step)
         if not path.exists():
             return False
@@ -127,7 +139,18 @@ class StudyRun:
 
     def run(self, log=print) -> "StudyRun":
         """Run the steps not yet done, holding the study folder's lock
-        (:func:`granheat.locks.folder_lock`: a second study on it is refused)."""
+        (:func:`granheat.locks.folder_lock`: a second study on it is refused).
+
+        Parameters
+        ----------
+        log : callable, optional
+            Where each line goes; ``print`` by default.
+
+        Returns
+        -------
+        StudyRun
+            self, with :attr:`timings`.
+        """
         from granheat.locks import folder_lock
 
         with folder_lock(self.folder):
@@ -154,9 +177,15 @@ class StudyRun:
         log(f"  {step}: {seconds:.1f} s")
 
     def status(self, log=print) -> None:
-        """Where the study stands, without running or writing anything: each step done or
-        not (with its seconds), the estimated time left, and for each DEM case its run's
-        status (:func:`granheat.dem.status.status_text`) or "not started"."""
+        """Where the study stands, without running or writing anything: each step done or not
+        (with its seconds), the estimated time left, and for each DEM case its run's status
+        (:func:`granheat.dem.status.status_text`) or "not started".
+
+        Parameters
+        ----------
+        log : callable, optional
+            Where each line goes; ``print`` by default.
+        """
         from granheat.dem.run import RECIPE
         from granheat.dem.status import status_text
 
@@ -179,11 +208,28 @@ class StudyRun:
                 if folder.is_dir() and run_phase(folder) == "done"]
 
     def interim(self, log=print) -> Path:
-        """A report of the study as far as its DEM cases have finished, in ``folder/interim/``
-        (replaced as a whole; the study itself may be running meanwhile): every step but the
-        DEM runs, on the finished cases only, whose run folders are linked, not copied (the
-        MPR fits are redone there, seconds). Claims that need the other cases read "not
-        tested"; a note in the report lists them. Returns the interim folder."""
+        """A report of the study as far as its DEM cases have finished, in ``folder/interim/``.
+
+        The folder is replaced as a whole; the study itself may be running meanwhile. Every step
+        but the DEM runs runs on the finished cases only, whose run folders are linked, not
+        copied (the MPR fits are redone there, seconds). Claims that need the other cases read
+        "not tested"; a note in the report lists them.
+
+        Parameters
+        ----------
+        log : callable, optional
+            Where each line goes; ``print`` by default.
+
+        Returns
+        -------
+        pathlib.Path
+            The interim folder.
+
+        Raises
+        ------
+        ConfigError
+            If no DEM case has finished yet.
+        """
         finished = self.finished_dem_cases()
         if not finished:
             raise ConfigError(f"{self.folder}: no DEM case has finished yet, so there is "
