@@ -51,11 +51,16 @@ def test_face_page_documents_its_public_names(built, face):
     module = importlib.import_module(f"granheat.{face}")
     html = (built / f"{face}.html").read_text(encoding="utf-8")
     documented = set(re.findall(r'id="(granheat\.[\w.]+)"', html))
-    missing = [name for name in module.__all__
-               if (inspect.isclass(getattr(module, name))
-                   or inspect.isfunction(getattr(module, name)))
-               and f"granheat.{face}.{name}" not in documented]
+    callables = [name for name in module.__all__
+                 if inspect.isclass(getattr(module, name))
+                 or inspect.isfunction(getattr(module, name))]
+    missing = [name for name in callables if f"granheat.{face}.{name}" not in documented]
     assert not missing, f"granheat.{face}: not in the reference: {missing}"
+    # a constant is documented on the face's page where it is defined (its doc comment)
+    missing = [name for name in set(module.__all__) - set(callables)
+               if not any(d.startswith(f"granheat.{face}.") and d.endswith(f".{name}")
+                          for d in documented)]
+    assert not missing, f"granheat.{face}: constants not in the reference: {missing}"
 
 
 def test_key_functions_are_rendered_with_their_sections(built):

@@ -27,6 +27,8 @@ def _paper_channel(material: str) -> dict:
             "flow": {"velocity": "10 mm/s"}, "sampling": _PAPER_SAMPLING}
 
 
+#: The preset recipes by name, in the layout of a recipe file (:func:`preset` reads one
+#: into a :class:`Recipe`).
 PRESETS = {
     "demo": {
         "kind": "channel", "seed": 1,
