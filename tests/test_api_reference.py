@@ -15,9 +15,11 @@ from numpydoc.docscrape import ClassDoc, FunctionDoc
 
 ROOT = Path(__file__).resolve().parents[1]
 FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials")
-#: the modules of the foundations page, which have no ``__all__``: their public names are
-#: the functions and classes they define whose names do not start with "_"
-FOUNDATIONS = ("units", "bounds", "errors")
+#: the pages of shared modules and their modules; a module without ``__all__`` has as public
+#: names the functions and classes it defines whose names do not start with "_"
+SHARED = {"foundations": ("units", "bounds", "errors"),
+          "shared": ("packing", "trajectory", "testing", "results", "progress")}
+FOUNDATIONS = SHARED["foundations"]
 #: the modules whose public functions and classes must have full numpydoc sections
 COMPLETE = tuple(f"granheat.{name}" for name in FACES + FOUNDATIONS)
 
@@ -40,10 +42,12 @@ def test_builds_one_page_per_face(built):
     for face in FACES:
         assert (built / f"{face}.html").is_file()
         assert f'href="{face}.html"' in index
-    html = (built / "foundations.html").read_text(encoding="utf-8")
-    for module in FOUNDATIONS:
-        for name, _ in _public_callables(f"granheat.{module}"):
-            assert f'id="{name}"' in html, f"{name} is not in the reference"
+    for page, modules in SHARED.items():
+        html = (built / f"{page}.html").read_text(encoding="utf-8")
+        assert f'href="{page}.html"' in index
+        for module in modules:
+            for name, _ in _public_callables(f"granheat.{module}"):
+                assert f'id="{name}"' in html, f"{name} is not in the reference"
 
 
 @pytest.mark.parametrize("face", FACES)

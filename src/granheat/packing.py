@@ -310,9 +310,24 @@ def _footprints(images, size, band: float, wall: Wall):
     return areas
 
 def lens_volume(r1, r2, d):
-    """Volume shared by two overlapping spheres of radii r1, r2 [m] at centre distance d [m]
-    [m3] (zero when apart): V = pi (r1 + r2 - d)^2 (d^2 + 2 d (r1 + r2) - 3 (r1 - r2)^2)/(12 d).
-    Valid for |r1 - r2| <= d (neither sphere inside the other)."""
+    """Volume shared by two overlapping spheres (zero when apart):
+    V = pi (r1 + r2 - d)^2 (d^2 + 2 d (r1 + r2) - 3 (r1 - r2)^2)/(12 d).
+
+    Valid where ``abs(r1 - r2) <= d`` (neither sphere inside the other). All arguments
+    broadcast.
+
+    Parameters
+    ----------
+    r1, r2 : float or array_like
+        The radii [m].
+    d : float or array_like
+        The centre distance [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        The shared volume [m3].
+    """
     r1, r2, d = np.broadcast_arrays(np.asarray(r1, float), np.asarray(r2, float),
                                     np.asarray(d, float))
     h = np.clip(r1 + r2 - d, 0.0, None)
