@@ -37,8 +37,25 @@ VERSION = 1
 
 
 def walls_of(metadata: dict, source: str = "run") -> tuple[Wall, ...]:
-    """The plane walls of a run's ``metadata["walls"]`` (none if it has no such list) as
-    :class:`granheat.packing.Wall`; ``source`` names the run in errors."""
+    """The plane walls of a run's ``metadata["walls"]`` as :class:`granheat.packing.Wall`.
+
+    Parameters
+    ----------
+    metadata : dict
+        The run's metadata; without a ``walls`` list it has none.
+    source : str, optional
+        The run, as errors name it.
+
+    Returns
+    -------
+    tuple of Wall
+        The walls.
+
+    Raises
+    ------
+    DataError
+        If an entry is not an axis 0-2, a finite position and a normal +1 or -1.
+    """
     walls = []
     for k, w in enumerate(metadata.get("walls", ())):
         try:
@@ -55,7 +72,37 @@ def walls_of(metadata: dict, source: str = "run") -> tuple[Wall, ...]:
 
 @dataclass(frozen=True)
 class Frame:
-    """One snapshot of a granular system, SI units. Optional arrays are None when absent."""
+    """One snapshot of a granular system, SI units. Optional arrays are None when absent.
+
+    Parameters
+    ----------
+    time : float
+        Simulated time [s].
+    step : int
+        Time step number.
+    ids : numpy.ndarray
+        Particle ids, shape (N,).
+    types : numpy.ndarray
+        Particle types, shape (N,).
+    positions : numpy.ndarray
+        Centres, shape (N, 3) [m].
+    velocities : numpy.ndarray or None
+        Velocities, shape (N, 3) [m/s].
+    radii : numpy.ndarray
+        Radii, shape (N,) [m].
+    box : numpy.ndarray
+        The box's (lo, hi) corners, shape (2, 3) [m].
+    periodic : numpy.ndarray
+        Whether each axis is periodic, shape (3,), bool.
+    angular_velocities : numpy.ndarray, optional
+        Angular velocities, shape (N, 3) [rad/s].
+    contact_pairs : numpy.ndarray, optional
+        Ids of the particle pairs in contact, shape (M, 2).
+    contact_overlap : numpy.ndarray, optional
+        Their overlaps, shape (M,) [m].
+    contact_force : numpy.ndarray, optional
+        Their contact forces, shape (M, 3) [N].
+    """
 
     time: float
     step: int
@@ -73,6 +120,7 @@ class Frame:
 
     @property
     def n(self) -> int:
+        """The number of particles."""
         return len(self.ids)
 
 
@@ -83,12 +131,33 @@ _OPTIONAL = {"velocity": "velocities", "angular_velocity": "angular_velocities",
 
 def transit_velocity(start_ids, start_s, end_ids, end_s, seconds: float,
                      length: float | None = None) -> float:
-    """Mean velocity along a lab axis [m/s] of the particles ``start_ids`` (positions
-    ``start_s`` [m] on that axis) over ``seconds`` [s], from their positions ``end_s`` at
-    the end, matched by id (particles missing at the end are skipped). ``length`` [m]: the
-    box length of a periodic axis, displacements taken as the minimum image (they must be
-    under half of it). NaN when no particle is in both sets. The mean displacement over the
-    time is the exact time average of the mean velocity, which snapshots only sample."""
+    """Mean velocity along a lab axis of a set of particles between two frames, matched by id
+    (particles missing at the end are skipped).
+
+    The mean displacement over the time is the exact time average of the mean velocity,
+    which snapshots only sample.
+
+    Parameters
+    ----------
+    start_ids : array_like
+        Ids of the particles at the start.
+    start_s : array_like
+        Their positions on the axis at the start [m].
+    end_ids : array_like
+        Ids of the particles at the end.
+    end_s : array_like
+        Their positions on the axis at the end [m].
+    seconds : float
+        The time between the frames [s].
+    length : float, optional
+        The box length of a periodic axis [m]: displacements are taken as the minimum image
+        (they must be under half of it).
+
+    Returns
+    -------
+    float
+        The mean velocity [m/s]; NaN when no particle is in both sets.
+    """
     common, i0, i1 = np.intersect1d(start_ids, end_ids, assume_unique=True,
                                     return_indices=True)
     if len(common) == 0:
@@ -100,10 +169,21 @@ def transit_velocity(start_ids, start_s, end_ids, end_s, seconds: float,
 
 
 def write_frames(path, frames, metadata: dict, *, append: bool = False) -> None:
-    """Write ``frames`` (an iterable of :class:`Frame`) to ``path``.
+    """Write frames to a granheat HDF5 trajectory (layout in the module docstring).
 
     With ``append=True`` the frames are added after those already in the file; the caller
     (the DEM run) is responsible for atomicity across checkpoints.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file.
+    frames : iterable of Frame
+        The frames, SI.
+    metadata : dict
+        The run's metadata, stored as JSON (when the file is new).
+    append : bool, optional
+        Add to the frames already in the file.
     """
     import h5py
 
@@ -134,7 +214,23 @@ def write_frames(path, frames, metadata: dict, *, append: bool = False) -> None:
 
 
 def read_metadata(path) -> dict:
-    """The run metadata of a granheat HDF5 trajectory."""
+    """The run metadata of a granheat HDF5 trajectory.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The trajectory file.
+
+    Returns
+    -------
+    dict
+        The metadata.
+
+    Raises
+    ------
+    DataError
+        If the file is not a granheat trajectory or its metadata are not JSON.
+    """
     import h5py
 
     path = readable_file(path)
@@ -150,6 +246,23 @@ def read_metadata(path) -> dict:
 
 
 def count_frames(path) -> int:
+    """The number of frames in a granheat HDF5 trajectory.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The trajectory file.
+
+    Returns
+    -------
+    int
+        The number of frames (0 without a frames group).
+
+    Raises
+    ------
+    DataError
+        If the file cannot be opened as HDF5.
+    """
     import h5py
 
     path = readable_file(path)
@@ -161,7 +274,25 @@ def count_frames(path) -> int:
 
 
 def read_frames(path, start: int = 0, stop: int | None = None, step: int = 1):
-    """Yield :class:`Frame` objects from a granheat HDF5 trajectory (SI)."""
+    """Yield :class:`Frame` objects from a granheat HDF5 trajectory (SI).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The trajectory file.
+    start, stop, step : int, optional
+        Select frames by index, as a slice does.
+
+    Yields
+    ------
+    Frame
+        Each selected frame.
+
+    Raises
+    ------
+    DataError
+        If the file is not a granheat trajectory or a frame is malformed.
+    """
     import h5py
 
     read_metadata(path)
