@@ -19,9 +19,9 @@ FACES = ("mpr", "conduction", "micromechanics", "dem", "hx", "study", "materials
 #: names the functions and classes it defines whose names do not start with "_"
 SHARED = {"foundations": ("units", "bounds", "errors"),
           "shared": ("packing", "trajectory", "testing", "results", "progress")}
-FOUNDATIONS = SHARED["foundations"]
 #: the modules whose public functions and classes must have full numpydoc sections
-COMPLETE = tuple(f"granheat.{name}" for name in FACES + FOUNDATIONS)
+COMPLETE = tuple(f"granheat.{name}"
+                 for name in FACES + tuple(m for ms in SHARED.values() for m in ms))
 
 
 @pytest.fixture(scope="module")

@@ -69,13 +69,30 @@ def _readonly(array, dtype, shape_tail, name):
 
 @dataclass(frozen=True)
 class Packing:
-    """Spheres in a box [m]. Arrays are read-only copies, SI units.
+    """Spheres in a box. Arrays are read-only copies, SI units.
 
-    ``centres`` (N,3) [m], ``radii`` (N,) [m], box corners ``lo``, ``hi`` (3,) [m],
-    ``periodic`` (3,) bool, ``walls`` a tuple of :class:`Wall` (or (axis, position [m],
-    normal) triples), optional ``ids`` (N,) int and ``contact_pairs`` (M,2) row indices of
-    spheres in contact (as reported by the DEM; the conduction solvers find neighbours
-    themselves from the geometry).
+    Parameters
+    ----------
+    centres : array_like
+        Centres, shape (N, 3) [m].
+    radii : array_like
+        Radii, shape (N,) [m].
+    lo, hi : array_like
+        The box's corners, shape (3,) [m].
+    periodic : array_like, optional
+        Whether each axis is periodic, shape (3,), bool.
+    walls : tuple, optional
+        :class:`Wall` objects, or (axis, position [m], normal) triples.
+    ids : array_like, optional
+        Particle ids, shape (N,), int.
+    contact_pairs : array_like, optional
+        Row indices of spheres in contact, shape (M, 2), as reported by the DEM (the
+        conduction solvers find neighbours themselves from the geometry).
+
+    Raises
+    ------
+    DataError
+        If an array has the wrong shape or a value is not finite.
     """
 
     centres: np.ndarray
@@ -148,7 +165,18 @@ class Packing:
         return float(np.prod(self.size))
 
     def displacement(self, i, j) -> np.ndarray:
-        """Vectors from centre ``i`` to centre ``j`` (minimum image on periodic axes) [m]."""
+        """Vectors from centre ``i`` to centre ``j`` (minimum image on periodic axes).
+
+        Parameters
+        ----------
+        i, j : int or array_like of int
+            Row indices.
+
+        Returns
+        -------
+        numpy.ndarray
+            The vectors, shape (..., 3) [m].
+        """
         d = self.centres[np.asarray(j)] - self.centres[np.asarray(i)]
         L = self.size
         for axis in np.flatnonzero(self.periodic):
@@ -156,10 +184,25 @@ class Packing:
         return d
 
     def neighbour_pairs(self, max_gap: float = 0.0):
-        """Pairs ``(i, j)`` (i < j) whose surface gap ``h = |x_j - x_i| - r_i - r_j`` [m] is at
-        most ``max_gap`` [m] (negative h: overlap). Returns (pairs (M,2), distances (M,) [m],
-        gaps (M,) [m]); periodic images via the minimum-image convention (``scipy.spatial.
-        cKDTree`` with ``boxsize``), so a periodic box must be longer than 2 (2 r_max + gap).
+        """Pairs ``(i, j)`` (i < j) whose surface gap ``h = |x_j - x_i| - r_i - r_j`` is at most
+        ``max_gap`` (negative h: overlap).
+
+        Periodic images follow the minimum-image convention (``scipy.spatial.cKDTree`` with
+        ``boxsize``), so a periodic box must be longer than 2 (2 r_max + gap).
+
+        Parameters
+        ----------
+        max_gap : float, optional
+            The largest surface gap of a pair [m].
+
+        Returns
+        -------
+        pairs : numpy.ndarray
+            Row indices, shape (M, 2).
+        distances : numpy.ndarray
+            Centre distances, shape (M,) [m].
+        gaps : numpy.ndarray
+            Surface gaps, shape (M,) [m].
         """
         from scipy.spatial import cKDTree
 
@@ -184,15 +227,40 @@ class Packing:
         return pairs[keep][order], dist[keep][order], gaps[keep][order]
 
     def wall_gaps(self, wall: Wall) -> np.ndarray:
-        """Gap between each sphere surface and ``wall`` (N,) [m]; negative: overlap."""
+        """Gap between each sphere surface and a wall; negative: overlap.
+
+        Parameters
+        ----------
+        wall : Wall
+            The wall.
+
+        Returns
+        -------
+        numpy.ndarray
+            The gaps, shape (N,) [m].
+        """
         return (self.centres[:, wall.axis] - wall.position) * wall.normal - self.radii
 
     def wall_footprints(self, wall: Wall, particles) -> np.ndarray:
-        """Area of the wall [m2] nearest to each of ``particles`` (row indices) among them:
-        the cells of the 2D Voronoi tessellation of their centres projected onto ``wall``,
-        within the box face (periodic axes by translated images, bounded ones by mirror
-        images, so the cells end on the face's edges). The areas tile the face exactly.
-        Uses ``scipy.spatial.Voronoi``; projections must be distinct."""
+        """Area of the wall nearest to each of ``particles`` among them: the cells of the 2D
+        Voronoi tessellation of their centres projected onto ``wall``, within the box face.
+
+        Periodic axes are handled by translated images, bounded ones by mirror images, so the
+        cells end on the face's edges and the areas tile the face exactly. Uses
+        ``scipy.spatial.Voronoi``; projections must be distinct.
+
+        Parameters
+        ----------
+        wall : Wall
+            The wall.
+        particles : array_like of int
+            Row indices of the spheres.
+
+        Returns
+        -------
+        numpy.ndarray
+            The areas, one per particle [m2].
+        """
         particles = np.asarray(particles, dtype=np.int64)
         if particles.size == 0:
             return np.zeros(0)
@@ -225,13 +293,22 @@ class Packing:
         raise DataError(f"packing: the footprints on wall {tuple(wall)} do not tile it")
 
     def solid_fraction(self, neighbours=None) -> float:
-        """Volume fraction of the box occupied by spheres [-].
+        """Volume fraction of the box occupied by spheres.
 
-        Sphere volumes, less the lens shared by each overlapping pair and the caps outside
-        each non-periodic box face. Exact unless three spheres share a point or a sphere
-        crosses two faces at an edge of the box (both negligible for DEM overlaps of < 1 %).
-        ``neighbours``: the (pairs, distances, gaps) of :meth:`neighbour_pairs` with any
-        ``max_gap >= 0``, if already at hand (saves a search).
+        Sphere volumes, less the lens shared by each overlapping pair and the caps outside each
+        non-periodic box face. Exact unless three spheres share a point or a sphere crosses two
+        faces at an edge of the box (both negligible for DEM overlaps of < 1 %).
+
+        Parameters
+        ----------
+        neighbours : tuple, optional
+            The (pairs, distances, gaps) of :meth:`neighbour_pairs` with any ``max_gap >= 0``,
+            if already at hand (saves a search).
+
+        Returns
+        -------
+        float
+            The solid fraction [-].
         """
         r = self.radii
         total = float(np.sum(4.0 / 3.0 * np.pi * r**3))
@@ -248,13 +325,35 @@ class Packing:
         return total / self.volume
 
     def coordination(self, max_gap: float = 0.0) -> float:
-        """Mean number of neighbours per sphere with gap <= ``max_gap`` [m] (2 M / N) [-]."""
+        """Mean number of neighbours per sphere with a gap of at most ``max_gap`` (2 M / N).
+
+        Parameters
+        ----------
+        max_gap : float, optional
+            The largest surface gap of a neighbour [m].
+
+        Returns
+        -------
+        float
+            The mean coordination [-].
+        """
         pairs, _, _ = self.neighbour_pairs(max_gap)
         return 2.0 * len(pairs) / max(self.n, 1)
 
     def select(self, mask) -> "Packing":
-        """The spheres where ``mask`` (bool (N,) or row indices) is true, same box and walls;
-        contact pairs are kept where both spheres are kept, renumbered."""
+        """The spheres where ``mask`` is true, same box and walls; contact pairs are kept where
+        both spheres are kept, renumbered.
+
+        Parameters
+        ----------
+        mask : array_like
+            Bool of shape (N,), or row indices.
+
+        Returns
+        -------
+        Packing
+            The selected spheres.
+        """
         index = np.arange(self.n)[np.asarray(mask)]
         pairs = None
         if self.contact_pairs is not None:
@@ -266,8 +365,23 @@ class Packing:
                        self.walls, None if self.ids is None else self.ids[index], pairs)
 
     def crop(self, lo, hi, *, periodic=(False, False, False), walls=()) -> "Packing":
-        """The spheres whose centres lie in [lo, hi) [m], in the new box ``lo``, ``hi`` with
-        the given periodic axes and walls (a bulk cube or a near-wall slab)."""
+        """The spheres whose centres lie in [lo, hi), in a new box (a bulk cube or a near-wall
+        slab).
+
+        Parameters
+        ----------
+        lo, hi : array_like
+            The new box's corners, shape (3,) [m].
+        periodic : tuple of bool, optional
+            The new box's periodic axes.
+        walls : tuple, optional
+            The new box's walls.
+
+        Returns
+        -------
+        Packing
+            The cropped packing.
+        """
         lo = np.asarray(lo, float)
         hi = np.asarray(hi, float)
         inside = np.all((self.centres >= lo) & (self.centres < hi), axis=1)
@@ -503,7 +617,23 @@ def _read_npz(path: Path) -> Packing:
 
 
 def read_packing(path) -> Packing:
-    """Read a packing from ``.csv`` or ``.npz`` (format in the module docstring), SI units."""
+    """Read a packing from ``.csv`` or ``.npz`` (format in the module docstring), SI units.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The packing file.
+
+    Returns
+    -------
+    Packing
+        The packing.
+
+    Raises
+    ------
+    DataError
+        If the file is malformed, naming the file and row.
+    """
     path = readable_file(path)
     if path.suffix.lower() == ".csv":
         return _inside(_read_csv(path), path)
@@ -513,11 +643,23 @@ def read_packing(path) -> Packing:
 
 
 def write_packing(path, packing: Packing) -> Path:
-    """Write ``packing`` to ``path`` (``.csv`` or ``.npz``) atomically; return the path.
+    """Write a packing atomically.
 
     The CSV holds centres, radii and ids (17 significant digits), its sidecar
     ``NAME.csv.json`` the box and walls (module docstring); contact pairs are kept only in
     ``.npz``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file, ``.csv`` or ``.npz``.
+    packing : Packing
+        The packing.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
     """
     path = Path(path)
     suffix = path.suffix.lower()

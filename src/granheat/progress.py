@@ -34,20 +34,48 @@ _quiet = False
 
 
 def set_quiet(quiet: bool) -> None:
-    """Silence (or not) every display made after this; the ``granheat`` command sets it
-    from ``--quiet``."""
+    """Silence (or not) every display made after this; the ``granheat`` command sets it from
+    ``--quiet``.
+
+    Parameters
+    ----------
+    quiet : bool
+        Silence the displays.
+    """
     global _quiet
     _quiet = bool(quiet)
 
 
 def shown(enabled: bool = True) -> bool:
-    """Whether a display asked for with ``enabled`` shows anything (a child process that
-    draws its own, such as an MPI rank, is told to be quiet when not)."""
+    """Whether a display asked for with ``enabled`` shows anything (a child process that draws
+    its own, such as an MPI rank, is told to be quiet when not).
+
+    Parameters
+    ----------
+    enabled : bool, optional
+        Whether the caller asks for a display.
+
+    Returns
+    -------
+    bool
+        True if it shows.
+    """
     return enabled and not _quiet
 
 
 def clock(seconds: float) -> str:
-    """``seconds`` [s] as H:MM:SS, or -:--:-- when not known."""
+    """Seconds as H:MM:SS, or -:--:-- when not known.
+
+    Parameters
+    ----------
+    seconds : float
+        The time [s]; inf or NaN when not known.
+
+    Returns
+    -------
+    str
+        The clock text.
+    """
     if not math.isfinite(seconds) or seconds < 0:
         return "-:--:--"
     s = round(seconds)
@@ -57,10 +85,22 @@ def clock(seconds: float) -> str:
 def progress(*fields: str, enabled: bool = True, transient: bool = False):
     """A progress display (module docstring) for one job.
 
-    ``fields`` are templates of further columns, shown between the count and the times,
-    written as rich's ``TextColumn`` reads them ("t = {task.fields[simtime]} s"); a task's
-    fields are given to ``add_task`` and ``update``. ``transient`` removes a terminal bar
-    when the job ends (plain lines stay)."""
+    Parameters
+    ----------
+    *fields : str
+        Templates of further columns, shown between the count and the times, written as
+        rich's ``TextColumn`` reads them ("t = {task.fields[simtime]} s"); a task's fields
+        are given to ``add_task`` and ``update``.
+    enabled : bool, optional
+        Whether to show anything (see :func:`shown`).
+    transient : bool, optional
+        Remove a terminal bar when the job ends (plain lines stay).
+
+    Returns
+    -------
+    rich.progress.Progress or PlainProgress
+        The display, a context manager.
+    """
     if not shown(enabled):
         return PlainProgress(fields, stream=None)
     if not sys.stderr.isatty():
@@ -98,8 +138,15 @@ class _Task:
 
 class PlainProgress:
     """The display of :func:`progress` when stderr is no terminal: complete lines, each with
-    done/total, the elapsed time and the ETA at the task's own rate. With ``stream=None``
-    (the default is stderr at each write) it writes nothing."""
+    done/total, the elapsed time and the ETA at the task's own rate.
+
+    Parameters
+    ----------
+    fields : tuple of str, optional
+        Templates of further columns, as for :func:`progress`.
+    stream : file or str or None, optional
+        Where the lines go: "stderr" is ``sys.stderr`` at each write; None writes nothing.
+    """
 
     def __init__(self, fields=(), stream="stderr"):
         self.fields = tuple(fields)
@@ -125,10 +172,34 @@ class PlainProgress:
                 self._line(task, now)
 
     def print(self, *objects) -> None:
-        """One line of text (what rich's console would print above the bar)."""
+        """One line of text (what rich's console would print above the bar).
+
+        Parameters
+        ----------
+        *objects
+            What the line shows, joined by spaces.
+        """
         self._write(" ".join(str(o) for o in objects))
 
     def add_task(self, description: str, total=None, completed: float = 0, **fields) -> int:
+        """Add a task, as rich's ``Progress.add_task`` does.
+
+        Parameters
+        ----------
+        description : str
+            The task's description.
+        total : float, optional
+            Its total; None when not known.
+        completed : float, optional
+            What is done already.
+        **fields
+            Values of the field templates.
+
+        Returns
+        -------
+        int
+            The task's id.
+        """
         self._flush()
         task_id = self._next_id
         self._next_id += 1
@@ -138,6 +209,23 @@ class PlainProgress:
 
     def update(self, task_id, *, total=None, completed=None, advance=None, description=None,
                **fields) -> None:
+        """Change a task, as rich's ``Progress.update`` does; a line is written when it is due.
+
+        Parameters
+        ----------
+        task_id : int
+            The task.
+        total : float, optional
+            A new total.
+        completed : float, optional
+            What is done now.
+        advance : float, optional
+            What was done since the last update.
+        description : str, optional
+            A new description.
+        **fields
+            New values of the field templates.
+        """
         task = self.tasks.get(task_id)
         if task is None:
             return
@@ -162,9 +250,25 @@ class PlainProgress:
             self._line(task, now)
 
     def advance(self, task_id, advance: float = 1) -> None:
+        """Advance a task by ``advance``.
+
+        Parameters
+        ----------
+        task_id : int
+            The task.
+        advance : float, optional
+            What was done.
+        """
         self.update(task_id, advance=advance)
 
     def remove_task(self, task_id) -> None:
+        """Remove a task.
+
+        Parameters
+        ----------
+        task_id : int
+            The task.
+        """
         self.tasks.pop(task_id, None)  # (silently: the caller says why, if it matters)
 
     @staticmethod
@@ -174,7 +278,20 @@ class PlainProgress:
         return int(10 * min(task.completed, task.total) / task.total)
 
     def eta(self, task, now: float) -> float:
-        """Seconds left to ``task`` at its own mean rate [s] (inf when not known yet)."""
+        """Seconds left to ``task`` at its own mean rate (inf when not known yet).
+
+        Parameters
+        ----------
+        task : object
+            The task.
+        now : float
+            The time now, of :func:`time.monotonic` [s].
+
+        Returns
+        -------
+        float
+            Seconds left [s].
+        """
         if task.total is None or task.first is None:
             return math.inf
         t0, c0 = task.first

@@ -30,7 +30,18 @@ from granheat.errors import DataError, NotRunError
 def to_data(value):
     """``value`` as JSON-ready data: dataclasses as dicts of their fields, numpy arrays and
     tuples as lists, numpy scalars as Python numbers, complex arrays as
-    ``{"real": [...], "imag": [...]}``, paths as strings."""
+    ``{"real": [...], "imag": [...]}``, paths as strings.
+
+    Parameters
+    ----------
+    value : object
+        The value.
+
+    Returns
+    -------
+    object
+        Its JSON-ready form.
+    """
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value)
                 if f.init and f.compare}
@@ -50,7 +61,20 @@ def to_data(value):
 def from_data(hint, data):
     """``data`` (from :func:`to_data`) as the type ``hint``: dataclasses from dicts of their
     fields, numpy arrays, tuples and paths from their JSON forms, dicts entry by entry;
-    other values as they are."""
+    other values as they are.
+
+    Parameters
+    ----------
+    hint : type
+        The type (a type hint) to rebuild.
+    data : object
+        The JSON-ready data.
+
+    Returns
+    -------
+    object
+        The value.
+    """
     import numpy as np
 
     origin = typing.get_origin(hint)
@@ -84,8 +108,19 @@ def from_data(hint, data):
 
 
 def rows_of(columns: dict) -> list[dict]:
-    """Equal-length ``columns`` ({name: array or list}) as rows ({name: value}), the form of
-    a result's ``table()``; numpy values become Python numbers."""
+    """Equal-length columns as rows, the form of a result's ``table()``; numpy values become
+    Python numbers.
+
+    Parameters
+    ----------
+    columns : dict
+        {name: array or list}, all of one length.
+
+    Returns
+    -------
+    list of dict
+        One {name: value} per row.
+    """
     lists = {k: v.tolist() if hasattr(v, "tolist") else list(v) for k, v in columns.items()}
     return [dict(zip(lists, row, strict=True)) for row in zip(*lists.values(), strict=True)]
 
@@ -107,7 +142,18 @@ class Result:
                             f"{exc})") from exc
 
     def write_json(self, path) -> Path:
-        """Write :meth:`to_dict` to ``path`` atomically; returns the path."""
+        """Write :meth:`to_dict` to ``path`` atomically.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The JSON file.
+
+        Returns
+        -------
+        pathlib.Path
+            The path written.
+        """
         from granheat.outputs import write_json
 
         return write_json(path, self.to_dict())

@@ -48,10 +48,25 @@ def _lattice(basis, cell, counts, radius, wall_axis):
 
 def simple_cubic(n, radius: float, overlap: float = 0.0, *, wall_axis: int | None = None
                  ) -> Packing:
-    """A simple cubic array of ``n`` (int or 3 ints) spheres of ``radius`` [m] per side.
+    """A simple cubic array of spheres. Periodic: solid fraction pi/6 at zero overlap,
+    coordination 6.
 
-    Neighbours overlap by ``overlap`` [m] (lattice spacing 2 r - overlap; a negative value is
-    a gap). Periodic: solid fraction pi/6 at zero overlap, coordination 6.
+    Parameters
+    ----------
+    n : int or tuple of int
+        Cells per side (one number, or one per axis).
+    radius : float
+        Sphere radius r [m].
+    overlap : float, optional
+        Overlap of neighbours [m] (lattice spacing 2 r - overlap; a negative value is a
+        gap).
+    wall_axis : int, optional
+        An axis (0-2) bounded by two walls at the box faces; None: periodic in all axes.
+
+    Returns
+    -------
+    Packing
+        The array.
     """
     counts = _counts(n)
     spacing = 2.0 * radius - overlap
@@ -63,9 +78,23 @@ def simple_cubic(n, radius: float, overlap: float = 0.0, *, wall_axis: int | Non
 
 
 def fcc(n, radius: float, *, wall_axis: int | None = None) -> Packing:
-    """A face-centred cubic crystal of ``n`` (int or 3 ints) cubic cells per side, four
-    touching spheres of ``radius`` [m] per cell (cell edge 2 sqrt(2) r). Periodic: solid
-    fraction pi/(3 sqrt 2) = 0.7405, coordination 12."""
+    """A face-centred cubic crystal: four touching spheres per cubic cell (cell edge
+    2 sqrt(2) r). Periodic: solid fraction pi/(3 sqrt 2) = 0.7405, coordination 12.
+
+    Parameters
+    ----------
+    n : int or tuple of int
+        Cells per side (one number, or one per axis).
+    radius : float
+        Sphere radius r [m].
+    wall_axis : int, optional
+        An axis (0-2) bounded by two walls at the box faces; None: periodic in all axes.
+
+    Returns
+    -------
+    Packing
+        The crystal.
+    """
     counts = _counts(n)
     cell = 2.0 * math.sqrt(2.0) * radius
     basis = np.array([[0.25, 0.25, 0.25], [0.75, 0.75, 0.25], [0.75, 0.25, 0.75],
@@ -75,9 +104,23 @@ def fcc(n, radius: float, *, wall_axis: int | None = None) -> Packing:
 
 
 def two_spheres(radius: float, gap: float, *, walls: bool = False) -> Packing:
-    """Two spheres of ``radius`` [m] on the x axis with surface gap ``gap`` [m] (negative:
-    overlap), in a non-periodic box that just holds them (x from 0 to 4 r + gap, y and z
-    from 0 to 2 r). With ``walls``, two walls at the x faces touch the spheres."""
+    """Two spheres on the x axis in a non-periodic box that just holds them (x from 0 to
+    4 r + gap, y and z from 0 to 2 r).
+
+    Parameters
+    ----------
+    radius : float
+        Sphere radius r [m].
+    gap : float
+        Surface gap [m]; negative: overlap.
+    walls : bool, optional
+        Two walls at the x faces, touching the spheres.
+
+    Returns
+    -------
+    Packing
+        The pair.
+    """
     if radius <= 0.0 or gap <= -radius:
         raise ConfigError(f"two_spheres: radius {radius!r} m must be positive and the gap "
                           f"{gap!r} m above -radius")
@@ -91,17 +134,41 @@ def two_spheres(radius: float, gap: float, *, walls: bool = False) -> Packing:
 def random_packing(n: int, radius: float, *, solid_fraction: float = 0.60,
                    polydispersity: float = 0.0, wall_axis: int | None = None,
                    seed: int = 0, max_sweeps: int = 5000, tolerance: float = 1e-3) -> Packing:
-    """A random dense packing of ``n`` spheres of mean ``radius`` [m] in a cube.
+    """A random dense packing of spheres in a cube.
 
     Collective rearrangement (overlap removal, in the spirit of Jodrey & Tory 1985 without
     their shrinking diameter): uniformly random centres in a box sized for the target
-    ``solid_fraction`` [-], then repeated sweeps that push every overlapping pair apart
-    along its line of centres by half the overlap each (with 20 % over-relaxation), until no
-    overlap exceeds ``tolerance`` times the mean diameter. This is a random close-ish packing
+    solid fraction, then repeated sweeps that push every overlapping pair apart along its
+    line of centres by half the overlap each (with 20 % over-relaxation), until no overlap
+    exceeds ``tolerance`` times the mean diameter. This is a random close-ish packing
     without gravity or friction: for targets up to about 0.62 it converges in tens to
     hundreds of sweeps, and many neighbours end up at gaps well below 1 % of the diameter,
-    as in a DEM bed. Radii are uniform in r (1 +- ``polydispersity``). Periodic in all axes,
-    or bounded by two walls across ``wall_axis`` (spheres are kept inside).
+    as in a DEM bed.
+
+    Parameters
+    ----------
+    n : int
+        Number of spheres.
+    radius : float
+        Mean radius [m].
+    solid_fraction : float, optional
+        Target solid fraction [-].
+    polydispersity : float, optional
+        Radii are uniform in r (1 +- polydispersity) [-].
+    wall_axis : int, optional
+        An axis (0-2) bounded by two walls (spheres are kept inside); None: periodic in all
+        axes.
+    seed : int, optional
+        Seed of the random centres and radii.
+    max_sweeps : int, optional
+        The most sweeps before giving up.
+    tolerance : float, optional
+        The largest overlap left, as a fraction of the mean diameter [-].
+
+    Returns
+    -------
+    Packing
+        The packing.
     """
     if n < 2 or radius <= 0.0 or not (0.05 <= solid_fraction <= 0.64):
         raise ConfigError("random_packing: need n >= 2, radius > 0 and a solid fraction of "
