@@ -37,12 +37,27 @@ from granheat.results import Computation, Result
 class TransverseMSD(Computation):
     """Wall-normal MSD per bin of starting distance from the wall.
 
-    ``geometry`` a :class:`WallGeometry`; ``edges`` (B+1,) [m] of the starting distance y0;
-    ``max_lag`` the longest lag [frames]; ``origin_stride`` frames between time origins
-    (default 1: every frame is an origin); ``window`` {lab axis: (lo, hi) [m]}: only the
-    particles whose centres are inside it at a time origin are followed (the measurement
-    section of a DEM channel, as in
-    :class:`~granheat.micromechanics.profiles.WallProfiles`).
+    ``run(frames)`` returns self, with :attr:`result` (an :class:`MSDResult`).
+
+    Parameters
+    ----------
+    geometry : WallGeometry
+        The wall geometry.
+    edges : array_like
+        Bin edges of the starting distance y0, shape (B+1,) [m], increasing.
+    max_lag : int, optional
+        The longest lag [frames].
+    origin_stride : int, optional
+        Frames between time origins; 1 makes every frame an origin.
+    window : dict, optional
+        {lab axis: (lo, hi) [m]}: only the particles whose centres are inside it at a time
+        origin are followed (the measurement section of a DEM channel, as in
+        :class:`~granheat.micromechanics.profiles.WallProfiles`).
+
+    Raises
+    ------
+    ConfigError
+        If the edges, ``max_lag`` or ``origin_stride`` are invalid.
     """
 
     compute_call = "run(frames)"
@@ -68,7 +83,13 @@ class TransverseMSD(Computation):
         return self
 
     def step(self, frame) -> None:
-        """Accumulate one frame (needs ids and a finite time)."""
+        """Accumulate one frame (it needs ids and a finite time).
+
+        Parameters
+        ----------
+        frame : Frame
+            The frame, SI.
+        """
         B, L = len(self.edges) - 1, self.max_lag
         index = self._index
         self._index += 1
@@ -114,7 +135,18 @@ class TransverseMSD(Computation):
         return self
 
     def run(self, frames) -> "TransverseMSD":
-        """Accumulate displacements over ``frames`` (needs ids and times). Returns self."""
+        """Accumulate displacements over frames (they need ids and times).
+
+        Parameters
+        ----------
+        frames : iterable of Frame
+            The frames, SI, in time order.
+
+        Returns
+        -------
+        TransverseMSD
+            self, with :attr:`result`.
+        """
         self.begin()
         for frame in frames:
             self.step(frame)
@@ -122,9 +154,20 @@ class TransverseMSD(Computation):
 
 @dataclass(frozen=True, eq=False)
 class MSDResult(Result):
-    """Per-origin MSD sums: ``edges`` (B+1,) [m] of the starting distance, ``lags`` (O,L) [s]
-    (NaN where an origin did not reach the lag), ``sums`` (O,L,B) [m2], ``counts`` (O,L,B),
-    for O time origins in frame order; the result face of :mod:`granheat.results`."""
+    """Per-origin MSD sums for O time origins in frame order; the result face of
+    :mod:`granheat.results`.
+
+    Parameters
+    ----------
+    edges : numpy.ndarray
+        Bin edges of the starting distance, shape (B+1,) [m].
+    lags : numpy.ndarray
+        Lags, shape (O, L) [s]; NaN where an origin did not reach the lag.
+    sums : numpy.ndarray
+        Sums of the squared wall-normal displacements, shape (O, L, B) [m2].
+    counts : numpy.ndarray
+        Number of particles in each sum, shape (O, L, B).
+    """
 
     edges: np.ndarray
     lags: np.ndarray
@@ -156,8 +199,19 @@ class MSDResult(Result):
             return self.sums.sum(0) / self.counts.sum(0)
 
     def reach(self, tau: float) -> str | None:
-        """Why D_yy cannot be read at lag ``tau`` [s] from these frames, or None if it can:
-        tau must lie within the measured lags."""
+        """Why D_yy cannot be read at a lag from these frames, or None if it can: the lag must
+        lie within the measured lags.
+
+        Parameters
+        ----------
+        tau : float
+            The lag [s].
+
+        Returns
+        -------
+        str or None
+            The reason, or None.
+        """
         lags = self.tau
         if not (math.isfinite(tau) and tau > 0):
             return f"no time scale D_p/U (tau = {tau:g} s)"
@@ -183,10 +237,26 @@ class MSDResult(Result):
         return out
 
     def diffusivity_at(self, tau: float, n_blocks: int = 5, bins=None):
-        """D_yy(tau) = MSD(tau) / (2 tau) [m2/s] per bin (or pooled over ``bins``, an index
-        array, exactly) and its standard error [m2/s] from up to ``n_blocks`` blocks of
-        contiguous origins, each spanning at least ``tau`` (NaN with fewer than two);
-        NaN everywhere when :meth:`reach` gives a reason."""
+        """D_yy(tau) = MSD(tau) / (2 tau) per bin, or pooled over ``bins``, with its standard
+        error from up to ``n_blocks`` blocks of contiguous origins, each spanning at least
+        ``tau`` (NaN with fewer than two); NaN everywhere when :meth:`reach` gives a reason.
+
+        Parameters
+        ----------
+        tau : float
+            The lag [s].
+        n_blocks : int, optional
+            Blocks of origins at most.
+        bins : array_like of int, optional
+            Bins pooled exactly into one value; None gives one value per bin.
+
+        Returns
+        -------
+        diffusivity : numpy.ndarray
+            D_yy [m2/s].
+        error : numpy.ndarray
+            Its standard error [m2/s].
+        """
         sums, counts = self.sums, self.counts
         if bins is not None:
             sums = sums[:, :, bins].sum(2, keepdims=True)
@@ -216,8 +286,23 @@ class MSDResult(Result):
 
     def layer_diffusivity_at(self, tau: float, y_lo: float, y_hi: float,
                              n_blocks: int = 5) -> tuple[float, float]:
-        """D_yy(tau) [m2/s] and its error for the particles starting at y_lo <= y0 < y_hi [m]
-        (bins whose centres fall in the range, pooled exactly)."""
+        """D_yy(tau) and its error for the particles starting at y_lo <= y0 < y_hi (bins whose
+        centres fall in the range, pooled exactly).
+
+        Parameters
+        ----------
+        tau : float
+            The lag [s].
+        y_lo, y_hi : float
+            The layer's limits of the starting distance [m].
+        n_blocks : int, optional
+            Blocks of origins at most.
+
+        Returns
+        -------
+        tuple of float
+            D_yy and its standard error [m2/s].
+        """
         bins = np.flatnonzero((self.y >= y_lo) & (self.y < y_hi))
         if len(bins) == 0:
             raise ConfigError(f"no MSD bin centre between {y_lo:g} m and {y_hi:g} m")

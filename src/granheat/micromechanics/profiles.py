@@ -93,10 +93,25 @@ class FrameSummaries:
 class ProfileResult(Result):
     """Profiles across the wall with block-averaged standard errors (see module docstring).
 
-    ``edges`` (B+1,) [m] of the wall distance y, ``diameter`` D_p [m], ``restitution`` e_p
-    [-], ``temperature`` the default T reading of D_yy, ``contacts`` the criterion,
-    ``n_blocks`` the requested number of blocks, ``frames`` the accumulators. The result
-    face of :mod:`granheat.results` (figures in :mod:`granheat.micromechanics.plots`).
+    The result face of :mod:`granheat.results` (figures in :mod:`granheat.micromechanics.plots`);
+    :class:`WallProfiles` makes it.
+
+    Parameters
+    ----------
+    edges : numpy.ndarray
+        Bin edges of the wall distance y, shape (B+1,) [m].
+    diameter : float
+        Particle diameter D_p [m].
+    restitution : float
+        Coefficient of restitution e_p [-].
+    temperature : str
+        The default reading of T for D_yy, "transverse" or "isotropic".
+    contacts : ContactCriterion or None
+        The contact criterion of the coordination numbers (None: none counted).
+    n_blocks : int
+        The requested number of blocks.
+    frames : FrameSummaries
+        The per-frame, per-bin accumulators.
     """
 
     edges: np.ndarray
@@ -170,20 +185,53 @@ class ProfileResult(Result):
         return self._cache["profiles"]
 
     def value(self, name: str) -> np.ndarray:
-        """Profile of a column of :data:`COLUMNS` per bin (its unit there)."""
+        """Profile of a column of :data:`COLUMNS` per bin.
+
+        Parameters
+        ----------
+        name : str
+            The column.
+
+        Returns
+        -------
+        numpy.ndarray
+            Its value per bin, in its unit in :data:`COLUMNS`.
+        """
         if name not in COLUMNS:
             raise ConfigError(f"unknown profile {name!r}; known: {', '.join(COLUMNS)}")
         return self._profiles()[0][name]
 
     def error(self, name: str) -> np.ndarray:
-        """Block-averaged standard error of :meth:`value` (NaN with fewer than 2 blocks)."""
+        """Block-averaged standard error of :meth:`value` (NaN with fewer than 2 blocks).
+
+        Parameters
+        ----------
+        name : str
+            The column.
+
+        Returns
+        -------
+        numpy.ndarray
+            Its standard error per bin, in its unit.
+        """
         if name not in COLUMNS:
             raise ConfigError(f"unknown profile {name!r}; known: {', '.join(COLUMNS)}")
         return self._profiles()[1][name]
 
     def layer(self, y_lo: float, y_hi: float) -> dict:
-        """All columns for the particles with centres at y_lo <= y < y_hi [m] as one bin (bins
-        whose centres fall in the range are merged exactly): {name: (value, error)}."""
+        """All columns for the particles with centres at y_lo <= y < y_hi as one bin (bins whose
+        centres fall in the range are merged exactly).
+
+        Parameters
+        ----------
+        y_lo, y_hi : float
+            The layer's limits of the wall distance [m].
+
+        Returns
+        -------
+        dict
+            {name: (value, error)}.
+        """
         bins = np.flatnonzero((self.y >= y_lo) & (self.y < y_hi))
         if len(bins) == 0:
             raise ConfigError(f"no bin centre between {y_lo:g} m and {y_hi:g} m")
@@ -198,9 +246,10 @@ class ProfileResult(Result):
     def bed_velocity(self) -> tuple[float, float]:
         """Bed velocity U [m/s] and its error: the mean transit velocity between successive
         frames (:func:`transit_velocity`, a time average) where every frame has one, else
-        |mean flow-axis velocity of the snapshots| (one frame, no ids or no times). In a
-        soft DEM column that rings elastically the snapshots can be biased: the paper
-        channel at 5 mm/s read 5.65 mm/s from 50 snapshots and 5.15 mm/s in transit."""
+        the magnitude of the snapshots' mean flow-axis velocity (one frame, no ids or no
+        times). In a soft DEM column that rings elastically the snapshots can be biased:
+        the paper channel at 5 mm/s read 5.65 mm/s from 50 snapshots and 5.15 mm/s in
+        transit."""
         u = self.frames.transit_velocity[1:]
         if not (len(u) and np.all(np.isfinite(u))):
             u = self.frames.flow_velocity
@@ -253,14 +302,38 @@ def _fluctuation_energy(energy_mean, v_mean, m2, n, components=slice(None)):
 class WallProfiles(Computation):
     """Profiles across the wall, run over frames (freud/MDAnalysis style).
 
-    ``geometry`` the :class:`WallGeometry`; bins either explicit ``edges`` [m] of y, or
-    ``bin_width`` [m] (default D_p/20) up to ``y_max`` [m] (default: half the gap between two
-    folded walls, or the gap); ``diameter`` D_p [m] (default: the mean diameter in the first
-    frame); ``density`` particle density [kg/m3] (3480, Table I); ``restitution`` e_p [-]
-    (0.5, Table I); ``temperature`` "transverse" (default) or "isotropic" for D_yy;
-    ``contacts`` a :class:`ContactCriterion` or None to skip coordination numbers;
-    ``window`` {lab axis: (lo, hi) [m]} limits on the centres across the other axes;
-    ``n_blocks`` blocks for the standard errors.
+    ``run(frames)`` returns self, with :attr:`result` (a :class:`ProfileResult`).
+
+    Parameters
+    ----------
+    geometry : WallGeometry
+        The wall geometry.
+    edges : array_like, optional
+        Explicit bin edges of y [m]; else ``bin_width`` and ``y_max`` make them.
+    bin_width : float, optional
+        Bin width [m]; None takes D_p/20.
+    y_max : float, optional
+        The last edge [m]; None takes half the gap between two folded walls, or the gap.
+    diameter : float, optional
+        D_p [m]; None takes the mean diameter in the first frame.
+    density : float, optional
+        Particle density [kg/m3] (3480, Table I).
+    restitution : float, optional
+        Coefficient of restitution e_p [-] (0.5, Table I).
+    temperature : str, optional
+        "transverse" or "isotropic" reading of T for D_yy.
+    contacts : ContactCriterion, optional
+        The contact criterion; None skips the coordination numbers.
+    window : dict, optional
+        {lab axis: (lo, hi) [m]}: limits on the particle centres across the other axes (the
+        measurement section of a DEM channel).
+    n_blocks : int, optional
+        Number of blocks for the standard errors.
+
+    Raises
+    ------
+    ConfigError
+        If an option is invalid.
     """
 
     compute_call = "run(frames)"
@@ -292,7 +365,18 @@ class WallProfiles(Computation):
         self._result = None
 
     def resolve_edges(self, frame) -> np.ndarray:
-        """The bin edges [m] this analysis uses for a run whose first frame is ``frame``."""
+        """The bin edges this analysis uses for a run whose first frame is ``frame``.
+
+        Parameters
+        ----------
+        frame : Frame
+            The run's first frame.
+
+        Returns
+        -------
+        numpy.ndarray
+            The bin edges [m].
+        """
         return self._prepare(frame)[1]
 
     def _prepare(self, frame):
@@ -377,7 +461,13 @@ class WallProfiles(Computation):
         return self
 
     def step(self, frame) -> None:
-        """Accumulate one :class:`granheat.trajectory.Frame`."""
+        """Accumulate one frame.
+
+        Parameters
+        ----------
+        frame : Frame
+            A :class:`granheat.trajectory.Frame`, SI.
+        """
         if self._edges_used is None:
             self._d_p, self._edges_used = self._prepare(frame)
         row = self._frame(frame, self._edges_used)
@@ -408,8 +498,18 @@ class WallProfiles(Computation):
         return self
 
     def run(self, frames) -> "WallProfiles":
-        """Accumulate over ``frames`` (iterable of :class:`granheat.trajectory.Frame`) and
-        return self."""
+        """Accumulate over frames.
+
+        Parameters
+        ----------
+        frames : iterable of Frame
+            :class:`granheat.trajectory.Frame` objects, SI.
+
+        Returns
+        -------
+        WallProfiles
+            self, with :attr:`result`.
+        """
         self.begin()
         for frame in frames:
             self.step(frame)

@@ -21,8 +21,24 @@ from granheat.trajectory import walls_of
 
 @dataclass(frozen=True)
 class WallGeometry:
-    """Wall-normal ``axis`` (0-2), ``walls`` as ((position [m], normal +1|-1), ...) on that
-    axis, ``flow_axis`` (0-2, not the wall axis), ``fold`` both walls onto one profile."""
+    """The walls of a run and the axes of the wall frame.
+
+    Parameters
+    ----------
+    axis : int
+        Wall-normal axis (0-2).
+    walls : tuple of (float, int)
+        Each wall as (position [m], normal +1 or -1) on that axis.
+    flow_axis : int
+        Flow axis (0-2, not the wall axis).
+    fold : bool, optional
+        Fold both walls onto one profile.
+
+    Raises
+    ------
+    ConfigError
+        If the axes or walls are invalid.
+    """
 
     axis: int
     walls: tuple[tuple[float, int], ...]
@@ -74,8 +90,20 @@ class WallGeometry:
         return self.gap / 2.0 if (self.fold and len(self.walls) == 2) else self.gap
 
     def assign(self, positions):
-        """For centres (N,3) [m]: distance y from the wall each belongs to (N,) [m] and that
-        wall's normal (N,) (+1|-1). Unfolded: all belong to the first (lower) wall."""
+        """The wall each centre belongs to; unfolded, all belong to the first (lower) wall.
+
+        Parameters
+        ----------
+        positions : array_like
+            Centres, shape (N, 3) [m].
+
+        Returns
+        -------
+        distance : numpy.ndarray
+            Distance y from its wall, shape (N,) [m].
+        normal : numpy.ndarray
+            That wall's normal, shape (N,), +1 or -1.
+        """
         s = np.asarray(positions, float)[:, self.axis]
         p0, n0 = self.walls[0]
         y = n0 * (s - p0)
@@ -89,34 +117,94 @@ class WallGeometry:
         return y, normal
 
     def to_wall_frame(self, vectors, normal):
-        """Lab vectors (N,3) -> wall-frame components (N,3) (x lateral, y along ``normal``
-        (N,), z flow), the same unit as the input."""
+        """Lab vectors in wall-frame components: x lateral, y along ``normal``, z flow.
+
+        Parameters
+        ----------
+        vectors : array_like
+            Lab vectors, shape (N, 3), in any unit.
+        normal : array_like
+            The normal of each vector's wall, shape (N,), +1 or -1.
+
+        Returns
+        -------
+        numpy.ndarray
+            Wall-frame components, shape (N, 3), in the unit of the input.
+        """
         v = np.asarray(vectors, float)
         out = v[:, list(self.lab_axes)].copy()
         out[:, 1] *= normal
         return out
 
     def to_wall_frame_axial(self, vectors, normal):
-        """Lab axial vectors (N,3), e.g. angular velocities, -> wall-frame components (N,3).
+        """Lab axial vectors, e.g. angular velocities, in wall-frame components.
 
-        An axial vector changes sign under an improper map: the wall frame is the lab's
-        axes permuted and, for a wall with normal -1, y reflected, so the components are
-        those of :meth:`to_wall_frame` times det = (permutation parity) * normal. A particle
-        rolling down either of two facing walls then has the same wall-frame spin, and its
-        bin's mean spin is not cancelled by the fold."""
+        An axial vector changes sign under an improper map: the wall frame is the lab's axes
+        permuted and, for a wall with normal -1, y reflected, so the components are those of
+        :meth:`to_wall_frame` times det = (permutation parity) * normal. A particle rolling down
+        either of two facing walls then has the same wall-frame spin, and its bin's mean spin is
+        not cancelled by the fold.
+
+        Parameters
+        ----------
+        vectors : array_like
+            Lab axial vectors, shape (N, 3), in any unit.
+        normal : array_like
+            The normal of each vector's wall, shape (N,), +1 or -1.
+
+        Returns
+        -------
+        numpy.ndarray
+            Wall-frame components, shape (N, 3), in the unit of the input.
+        """
         parity = round(np.linalg.det(np.eye(3)[list(self.lab_axes)]))
         return self.to_wall_frame(vectors, normal) * (parity * np.asarray(normal))[:, None]
 
     def wall_distances(self, positions):
-        """Signed distances from every wall along its normal, one (N,) array per wall [m]."""
+        """Signed distances from every wall along its normal.
+
+        Parameters
+        ----------
+        positions : array_like
+            Centres, shape (N, 3) [m].
+
+        Returns
+        -------
+        list of numpy.ndarray
+            One array of shape (N,) per wall [m].
+        """
         s = np.asarray(positions, float)[:, self.axis]
         return [n * (s - p) for p, n in self.walls]
 
 
 def geometry_from_metadata(metadata: dict, *, wall_axis=None, flow_axis=None,
                            fold: bool = True, source: str = "run") -> WallGeometry:
-    """Wall geometry from a granheat run's metadata (``walls``, ``wall_axis``,
-    ``flow_axis``; see :mod:`granheat.trajectory`); explicit arguments override it."""
+    """Wall geometry from a granheat run's metadata (``walls``, ``wall_axis``, ``flow_axis``;
+    see :mod:`granheat.trajectory`); explicit arguments override it.
+
+    Parameters
+    ----------
+    metadata : dict
+        The run's metadata.
+    wall_axis : int or str, optional
+        Wall-normal axis (0-2 or "x"/"y"/"z"); None reads the metadata's.
+    flow_axis : int or str, optional
+        Flow axis; None reads the metadata's.
+    fold : bool, optional
+        Fold both walls onto one profile.
+    source : str, optional
+        What an error message names.
+
+    Returns
+    -------
+    WallGeometry
+        The geometry.
+
+    Raises
+    ------
+    DataError
+        If the metadata give no wall axis or no wall on it.
+    """
     if wall_axis is None:
         wall_axis = metadata.get("wall_axis")
     if wall_axis is None:
