@@ -4,15 +4,46 @@ import time
 from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 
 def _case_name(particles: str, velocity: float) -> str:
     return f"{particles}_{velocity * 1e3:g}mm_s"
 
 
-def dem_runs(study):
-    """(particles, target velocity [m/s], folder name) of every DEM run of the study."""
-    return [(p, u, _case_name(p, u)) for p in study.particles for u in study.dem.velocities]
+class DemCase(NamedTuple):
+    """One DEM case of a study.
+
+    Attributes
+    ----------
+    particles : str
+        The particle material's name.
+    velocity : float
+        The target velocity [m/s]; 0 for the stationary bed.
+    name : str
+        The case's run folder name under the study's ``dem/``.
+    """
+
+    particles: str
+    velocity: float
+    name: str
+
+
+def dem_runs(study) -> list[DemCase]:
+    """The DEM cases of the study.
+
+    Parameters
+    ----------
+    study : Study
+        The study.
+
+    Returns
+    -------
+    list of DemCase
+        Every particle type at every DEM velocity.
+    """
+    return [DemCase(p, u, _case_name(p, u)) for p in study.particles
+            for u in study.dem.velocities]
 
 
 def _stop_velocity(study) -> float | None:

@@ -19,7 +19,7 @@ from pathlib import Path
 from granheat.errors import ConfigError
 from granheat.outputs import write_text
 from granheat.study.config import Study
-from granheat.study.plan import dem_runs, estimate_text
+from granheat.study.plan import DemCase, dem_runs, estimate_text
 from granheat.study.steps import STEPS, StepContext
 
 INTERIM = "interim"
@@ -194,16 +194,16 @@ class StudyRun:
             log(f"  {step}: " + (f"done ({self.timings[step]:.1f} s)" if self.done(step)
                                  else "not done"))
         log(estimate_text(self.study, self.ranks, self.workers, self.folder, self.cluster))
-        for _, _, name in self.dem_cases:
-            folder = self.folder / "dem" / name
+        for case in self.dem_cases:
+            folder = self.folder / "dem" / case.name
             log(status_text(folder) if (folder / RECIPE).is_file()
                 else f"{folder}: not started")
 
-    def finished_dem_cases(self) -> list:
+    def finished_dem_cases(self) -> list[DemCase]:
         """The DEM cases whose run folder says ``phase = "done"``."""
         from granheat.dem.status import run_phase
 
-        folders = [(case, self.folder / "dem" / case[2]) for case in self.dem_cases]
+        folders = [(case, self.folder / "dem" / case.name) for case in self.dem_cases]
         return [case for case, folder in folders
                 if folder.is_dir() and run_phase(folder) == "done"]
 
@@ -239,16 +239,16 @@ class StudyRun:
         tmp = self.folder / f".{INTERIM}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
         (tmp / "dem").mkdir(parents=True)
-        for _, _, name in finished:
-            os.symlink((self.folder / "dem" / name).resolve(), tmp / "dem" / name)
+        for case in finished:
+            os.symlink((self.folder / "dem" / case.name).resolve(), tmp / "dem" / case.name)
         write_text(tmp / "inputs.txt", self.inputs_text)
         part = StudyRun(self.study, tmp, workers=self.workers, ranks=self.ranks,
                         progress=self.progress, inputs_text=self.inputs_text,
                         cluster=self.cluster)
         part.dem_cases = finished
-        missing = [c[2] for c in self.dem_cases if c not in finished]
+        missing = [c.name for c in self.dem_cases if c not in finished]
         part.interim_note = (f"INTERIM report: {len(finished)} of {len(self.dem_cases)} DEM "
-                             f"cases had finished ({', '.join(c[2] for c in finished)}); not "
+                             f"cases had finished ({', '.join(c.name for c in finished)}); not "
                              f"yet: {', '.join(missing) or 'none'}. Claims that need those "
                              "read 'not testable here'. Written " +
                              time.strftime("%Y-%m-%d %H:%M:%S") + ".")

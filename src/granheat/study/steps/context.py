@@ -6,6 +6,7 @@ from pathlib import Path
 
 from granheat.study.cluster import Cluster
 from granheat.study.config import Study
+from granheat.study.plan import DemCase
 
 
 @dataclass(frozen=True)
@@ -19,9 +20,9 @@ class StepContext:
         The study being run.
     folder : Path
         The study folder every step writes into.
-    dem_cases : tuple of (str, float, str)
-        (particles, target velocity [m/s], run folder name) of the DEM cases the steps use
-        (:func:`granheat.study.plan.dem_runs`; an interim report's finished ones only).
+    dem_cases : tuple of DemCase
+        The DEM cases the steps use (:func:`granheat.study.plan.dem_runs`; an interim
+        report's finished ones only).
     workers : int
         Processes side by side for the fits and, with one rank each, the DEM cases.
     ranks : int
@@ -40,7 +41,7 @@ class StepContext:
 
     study: Study
     folder: Path
-    dem_cases: tuple[tuple[str, float, str], ...]
+    dem_cases: tuple[DemCase, ...]
     workers: int = 2
     ranks: int = 1
     cluster: Cluster | None = None

@@ -61,13 +61,13 @@ def _dem_run_times(ctx: StepContext) -> float:
     from granheat.dem.status import run_status
 
     rows = []
-    for _, _, name in ctx.dem_cases:
-        folder = ctx.folder / "dem" / name
+    for case in ctx.dem_cases:
+        folder = ctx.folder / "dem" / case.name
         if not folder.is_dir():
             continue
         st = run_status(folder)
         seconds, counted = st["wall_seconds"], st["wall_steps"]
-        rows.append({"case": name, "phase": st["phase"], "steps": st["step"],
+        rows.append({"case": case.name, "phase": st["phase"], "steps": st["step"],
                      "counted_steps": counted, "wall_s": seconds,
                      "steps_per_s": counted / seconds if seconds > 0 else math.nan,
                      "forked_from": Path(st["forked_from"]).name if st["forked_from"] else ""})
