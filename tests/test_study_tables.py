@@ -2,7 +2,7 @@
 
 import math
 
-from granheat.study.tables import condition_key, velocity_key
+from granheat.study.tables import condition_key, temperature_key, velocity_key
 
 
 def test_a_condition_and_its_csv_text_read_back_have_one_key():
@@ -15,4 +15,6 @@ def test_a_condition_and_its_csv_text_read_back_have_one_key():
     assert condition_key(t + 1e-3, u) != condition_key(t, u)
     assert condition_key(t, u + 1e-6) != condition_key(t, u)
     assert velocity_key(u) == condition_key(t, u)[1]
+    assert temperature_key(t) == condition_key(t, u)[0]
+    assert temperature_key(t + 2e-4) == temperature_key(t)  # within the key's 1 mK
     assert math.isnan(velocity_key(math.nan))

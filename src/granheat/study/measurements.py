@@ -18,7 +18,7 @@ from granheat.mpr.forward import surface_temperature_phasor
 from granheat.mpr.presets import paper_case, reported_d_air, reported_k_eff
 from granheat.mpr.sweep_data import SweepMetadata, sweep_from_phasor, write_sweep
 from granheat.study.config import MprPlan, Study
-from granheat.study.tables import condition_key
+from granheat.study.tables import condition_key, temperature_key
 
 
 def synthetic_sweep(particles: str, temperature: float, velocity: float, frequencies,
@@ -137,7 +137,7 @@ def plot_sweeps_and_fits(study: Study, sweeps_dir: Path, entries: list[dict], fi
     ax.set_xlabel(r"$1/\sqrt{\omega}$ (s$^{1/2}$)")
     ax.set_ylabel(r"$|\theta_s|$ (K)")
     kinds = {e.get("synthetic", True) for e in entries if e["material"] == particles
-             and math.isclose(e["temperature"], temperature)}
+             and temperature_key(e["temperature"]) == temperature_key(temperature)}
     data = {frozenset({True}): "synthetic data", frozenset({False}): "measured data"}.get(
         frozenset(kinds), "synthetic and measured data")
     ax.set_title(f"{particles}, {temperature - 273.15:.0f} °C ({data}; lines: fits)",

@@ -16,6 +16,12 @@ TEMPERATURE_DECIMALS = 3
 VELOCITY_DECIMALS = 6
 
 
+def temperature_key(temperature: float) -> float:
+    """The temperature [K] of a condition as it is matched: rounded to
+    :data:`TEMPERATURE_DECIMALS` decimals (NaN stays NaN)."""
+    return round(float(temperature), TEMPERATURE_DECIMALS)
+
+
 def velocity_key(velocity: float) -> float:
     """The velocity [m/s] of a condition as it is matched: rounded to
     :data:`VELOCITY_DECIMALS` decimals (NaN stays NaN)."""
@@ -26,4 +32,4 @@ def condition_key(temperature: float, velocity: float) -> tuple[float, float]:
     """The (temperature [K], velocity [m/s]) of a condition as it is matched: rounded to
     :data:`TEMPERATURE_DECIMALS` and :data:`VELOCITY_DECIMALS` decimals (a key of a table's
     rows is ``(particles, *condition_key(T, U))``)."""
-    return round(float(temperature), TEMPERATURE_DECIMALS), velocity_key(velocity)
+    return temperature_key(temperature), velocity_key(velocity)

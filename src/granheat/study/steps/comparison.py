@@ -12,6 +12,7 @@ from granheat.outputs import save_figure, write_text
 from granheat.plotting import span_from_zero
 from granheat.study.steps.conduction import group_means
 from granheat.study.steps.context import StepContext
+from granheat.study.tables import temperature_key
 
 
 def run(ctx: StepContext) -> None:
@@ -164,7 +165,7 @@ def _keff_figure(ctx: StepContext, mpr: list[dict], means: dict, name: str, agai
         column, shown = "U_m_s", lambda x: x * 1e3
 
         def at(u, t):
-            return u if math.isclose(t, t_ref) else None
+            return u if temperature_key(t) == temperature_key(t_ref) else None
     else:
         column, shown = "temperature_K", lambda x: x - 273.15
 
@@ -229,7 +230,7 @@ def _wall_gap_figure(ctx: StepContext, mpr: list[dict], t_ref: float) -> dict:
              **_extra_means(folder / "conduction" / "mpr_view.csv", "D_air_m",
                             "DEM through the MPR model", at_rest=True)}
     at_t = {(p, u, source): (m, e) for (_, p, u, t, source), (m, e, _) in means.items()
-            if math.isclose(t, t_ref)}
+            if temperature_key(t) == temperature_key(t_ref)}
     out = {(p, u): v for (p, u, source), v in at_t.items() if source == "DEM packing"}
     rows = [{"particles": p, "source": source, "U_m_s": u, "D_air_m": m, "D_air_std": e}
             for (p, u, source), (m, e) in sorted(at_t.items())]
@@ -237,7 +238,7 @@ def _wall_gap_figure(ctx: StepContext, mpr: list[dict], t_ref: float) -> dict:
               "U_m_s": float(r["velocity_m_s"]), "D_air_m": float(r["mean"]),
               "D_air_std": _num(r["std"])} for r in mpr
              if r["fit"] == "individual" and r["parameter"] == "d_air"
-             and math.isclose(float(r["temperature_K"]), t_ref)]
+             and temperature_key(r["temperature_K"]) == temperature_key(t_ref)]
     fig = Figure(figsize=(5 * len(study.particles), 4.6))
     axes = fig.subplots(1, len(study.particles), squeeze=False)
     for ax, p in zip(axes[0], study.particles, strict=True):
