@@ -20,7 +20,6 @@ alternating in one process, and prints both times, their ratio and the imbalance
 """
 
 import argparse
-import json
 import os
 import re
 import shutil
@@ -35,6 +34,7 @@ import numpy as np
 from granheat.dem import deck
 from granheat.dem import run as dem_run
 from granheat.dem.engine import Session, library_path
+from granheat.dem.folder import RECIPE, STATE, RunState
 from granheat.dem.presets import preset
 
 SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Output", "Other")
@@ -52,16 +52,16 @@ def flowing_copy(source: Path | None, folder: Path) -> Path:
     if source is None:
         source = folder / "demo-run"
         dem_run.run_recipe(preset("demo"), source, progress=False)
-    state = json.loads((source / dem_run.STATE).read_text())
-    if state["phase"] == "done":
-        state["phase"] = "sample"
-    if state["phase"] not in ("transient", "sample"):
+    state = RunState.read(source / STATE)
+    if state.phase == "done":
+        state.phase = "sample"
+    if state.phase not in ("transient", "sample"):
         raise SystemExit(f"{source}: no checkpoint in the flow phase yet")
     copy = folder / "flow"
     copy.mkdir()
-    for name in [dem_run.RECIPE, state["restart"], *[p.name for p in source.glob("grain-*.mol")]]:
+    for name in [RECIPE, state.restart, *[p.name for p in source.glob("grain-*.mol")]]:
         shutil.copy(source / name, copy / name)
-    (copy / dem_run.STATE).write_text(json.dumps(state))
+    state.write(copy / STATE)
     return copy
 
 

@@ -1,15 +1,15 @@
-"""The channel's velocity measurement and control: pure functions of granheat.dem.run/deck."""
+"""The channel's velocity measurement and control: pure functions of granheat.dem.flow_control
+and granheat.dem.deck."""
 
 import math
 
 import numpy as np
 import pytest
 
-from granheat.dem import deck
+from granheat.dem import deck, flow_control
 from granheat.dem.contact import GRAVITY
-from granheat.dem.deck import conveyor_update
+from granheat.dem.flow_control import conveyor_update, steady
 from granheat.dem.recipe import recipe_from_dict
-from granheat.dem.run import steady
 from granheat.trajectory import transit_velocity
 
 
@@ -261,28 +261,29 @@ def test_drive_integral_step_converges_on_the_friction_of_a_plug():
     base = GRAVITY
     for n in range(1, 30):
         v = u + (base - g_f) / k
-        base = deck.drive_update(base, k, u, v)
-        assert abs(base - g_f) == pytest.approx((GRAVITY - g_f) * deck.SERVO_DAMPING ** n)
-    assert deck.drive_update(base, k, u, float("nan")) == base
-    assert deck.drive_update(1.0, k, u, 1.0) == 0.0  # kept within 0-10 g
-    assert deck.drive_update(1.0, k, u, -1.0) == pytest.approx(10 * GRAVITY)
+        base = flow_control.drive_update(base, k, u, v)
+        assert abs(base - g_f) == pytest.approx((GRAVITY - g_f) * flow_control.SERVO_DAMPING ** n)
+    assert flow_control.drive_update(base, k, u, float("nan")) == base
+    assert flow_control.drive_update(1.0, k, u, 1.0) == 0.0  # kept within 0-10 g
+    assert flow_control.drive_update(1.0, k, u, -1.0) == pytest.approx(10 * GRAVITY)
     # what the walls carried over a window is the window mean of g_eff (linear in v)
-    assert deck.carried(5.0, k, u, u + 0.001) == pytest.approx(5.0 - 0.25)
+    assert flow_control.carried(5.0, k, u, u + 0.001) == pytest.approx(5.0 - 0.25)
 
 
 def test_stress_servo_raises_the_stress_of_weak_walls_and_holds_a_jammed_bed():
-    p, n = 50.0, deck.STRESS_DAMPING
-    assert deck.stress_update(p, GRAVITY, moving=True) == p
+    p, n = 50.0, flow_control.STRESS_DAMPING
+    assert flow_control.stress_update(p, GRAVITY, moving=True) == p
     # walls carrying half the weight: the target rises by 2 ** STRESS_DAMPING
-    assert deck.stress_update(p, 0.5 * GRAVITY, True) == pytest.approx(p * 2 ** n)
-    assert deck.stress_update(p, 1.44 * GRAVITY, True) == pytest.approx(p / 1.44 ** n)
+    assert flow_control.stress_update(p, 0.5 * GRAVITY, True) == pytest.approx(p * 2 ** n)
+    assert flow_control.stress_update(p, 1.44 * GRAVITY, True) == pytest.approx(p / 1.44 ** n)
     # the ratio is kept within 0.5-2: nothing carried is treated as half
-    assert deck.stress_update(p, 0.0, True) == deck.stress_update(p, 0.5 * GRAVITY, True)
-    assert deck.stress_update(p, 30.0, True) == pytest.approx(p / 2 ** n)
-    assert deck.stress_update(p, float("nan"), True) == p
+    assert flow_control.stress_update(p, 0.0, True) == \
+        flow_control.stress_update(p, 0.5 * GRAVITY, True)
+    assert flow_control.stress_update(p, 30.0, True) == pytest.approx(p / 2 ** n)
+    assert flow_control.stress_update(p, float("nan"), True) == p
     # a jammed bed's friction is static: held while below g, lowered above it
-    assert deck.stress_update(p, 0.3 * GRAVITY, moving=False) == p
-    assert deck.stress_update(p, 1.5 * GRAVITY, moving=False) == pytest.approx(0.8 * p)
+    assert flow_control.stress_update(p, 0.3 * GRAVITY, moving=False) == p
+    assert flow_control.stress_update(p, 1.5 * GRAVITY, moving=False) == pytest.approx(0.8 * p)
 
 
 def test_periodic_cut_and_drive_are_numbers_only():

@@ -13,8 +13,9 @@ from pathlib import Path
 
 import pytest
 
+from granheat.dem.folder import RECIPE, STATE
 from granheat.dem.presets import preset
-from granheat.dem.run import RECIPE, STATE, prepare_run
+from granheat.dem.run import prepare_run
 from granheat.errors import BusyError
 from granheat.locks import LOCK, folder_lock
 
@@ -188,6 +189,7 @@ def test_a_failed_checkpoint_leaves_no_temporary_and_no_restart_file(tmp_path):
 
 def test_a_checkpoint_whose_state_cannot_be_written_removes_its_restart(tmp_path,
                                                                         monkeypatch):
+    from granheat.dem import folder as dem_folder
     from granheat.dem import run as dem_run
     from granheat.errors import OutputError
 
@@ -207,11 +209,11 @@ def test_a_checkpoint_whose_state_cannot_be_written_removes_its_restart(tmp_path
 
     run = dem_run.DemRun(folder, progress=False)
     run.session = Session()
-    monkeypatch.setattr(dem_run, "write_text", full)
+    monkeypatch.setattr(dem_folder, "write_text", full)
     with pytest.raises(OutputError):
         run._checkpoint()
     assert sorted(p.name for p in folder.iterdir()) == [RECIPE]
-    assert run.state["restart"] is None and run.state["frames"] == 0
+    assert run.state.restart is None and run.state.frames == 0
 
 
 def test_a_resume_drops_unrecorded_frames_on_a_copy(tmp_path):
@@ -220,7 +222,8 @@ def test_a_resume_drops_unrecorded_frames_on_a_copy(tmp_path):
     kill while they are dropped leaves frames.h5 whole."""
     import numpy as np
 
-    from granheat.dem.run import FRAMES, DemRun
+    from granheat.dem.folder import FRAMES
+    from granheat.dem.run import DemRun
     from granheat.trajectory import Frame, count_frames, write_frames
 
     folder = prepare_run(preset("demo"), tmp_path / "run")

@@ -132,8 +132,8 @@ class _Valid(tuple):
 
 
 def _readers():
+    from granheat.dem.folder import RunState
     from granheat.dem.recipe import load_recipe
-    from granheat.dem.state import read_state
     from granheat.hx.design import read_design
     from granheat.materials import read_material
     from granheat.micromechanics.lammps_dump import read_dump
@@ -150,7 +150,7 @@ def _readers():
             "campaign.toml": read_manifest, "sweep.csv": read_sweep,
             "pairs.csv": read_detector_pairs, "record.csv": read_time_series,
             "run.dump": lambda p: list(read_dump(p)), "packing.csv": read_packing,
-            "flow/state.json": read_state}
+            "flow/state.json": RunState.read}
 
 
 #: the command that reads each input ({f}: the input, {d}: the folder it is in)

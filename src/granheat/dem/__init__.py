@@ -4,7 +4,9 @@ Pipeline: a recipe (:mod:`granheat.dem.recipe`, validated TOML) is planned and r
 LAMMPS commands (:mod:`granheat.dem.deck`, with the contact mapping of
 :mod:`granheat.dem.contact`), run by :class:`granheat.dem.run.DemRun` through one
 :class:`granheat.dem.engine.Session`, and written as a trajectory
-(:mod:`granheat.trajectory`). A batch of cases (:class:`DemJob`, forks after their
+(:mod:`granheat.trajectory`); the run folder and its checkpointed state are
+:mod:`granheat.dem.folder`'s, the laws that hold the flow at its velocity
+:mod:`granheat.dem.flow_control`'s. A batch of cases (:class:`DemJob`, forks after their
 sources, one after another or side by side) runs with :func:`run_batch`.
 """
 

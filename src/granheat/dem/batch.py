@@ -62,12 +62,13 @@ def prepare_case(job: DemJob) -> None:
     last checkpoint (which must be done). A folder holding a run of another recipe (made by
     an older granheat, or by hand) is refused, not mixed in. The folder's lock file
     (:mod:`granheat.locks`), held by the caller, is kept."""
+    from granheat.dem.folder import RECIPE, STATE
     from granheat.dem.recipe import load_recipe, recipe_to_data
-    from granheat.dem.run import RECIPE, fork_stopped, prepare_run
+    from granheat.dem.run import fork_stopped, prepare_run
     from granheat.locks import LOCK
 
     folder, recipe = job.folder, job.recipe
-    if (folder / "state.json").exists():
+    if (folder / STATE).exists():
         if recipe_to_data(load_recipe(folder / RECIPE)) != recipe_to_data(recipe):
             raise ConfigError(f"{folder}: holds a DEM run of another recipe than this study's "
                               f"{recipe.name}; move the folder away to run the study's case")

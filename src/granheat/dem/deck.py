@@ -335,7 +335,8 @@ def outlet_commands(recipe: Recipe, pl: Plan, seed: int, speed: float) -> list[s
     docs/performance.md); particles that leave the layer through ``z < -D_p`` are deleted
     (``fix evaporate``). The
     column above rests on the conveyor as a bed rests on a slide gate or a screw feeder; the
-    conveyor speed is adjusted by :func:`conveyor_command` so that the bed above moves at U.
+    conveyor speed is set by :func:`conveyor_command`, stepped by
+    :func:`~granheat.dem.flow_control.conveyor_update` so that the bed above moves at U.
     """
     tau = CONVEYOR_STEPS * pl.timestep
     g = contact.GRAVITY
@@ -354,20 +355,6 @@ def outlet_commands(recipe: Recipe, pl: Plan, seed: int, speed: float) -> list[s
 def conveyor_command(speed: float) -> str:
     """Set the conveyor speed [m/s] (an equal-style variable the drag force reads)."""
     return f"variable conveyor_speed equal {num(float(speed))}"
-
-
-def conveyor_update(speed: float, target: float, measured: float) -> float:
-    """Next conveyor speed [m/s]: a damped multiplicative integral step towards ``target``.
-
-    ``speed`` current conveyor speed, ``target`` U, ``measured`` the bed velocity of the last
-    window [m/s]. The step is the square root of the ratio, limited to x0.8-x1.25, and the
-    speed to 0.5-3 U (a frictional column can hang above the conveyor and lag behind it).
-    """
-    if not measured > 0:
-        ratio = 1.25
-    else:
-        ratio = min(max(math.sqrt(target / measured), 0.8), 1.25)
-    return min(max(speed * ratio, 0.5 * target), 3.0 * target)
 
 
 def feed_commands(recipe: Recipe, pl: Plan, interval: int, seed: int,
@@ -423,10 +410,6 @@ def stopped_commands() -> list[str]:
 #: jammed and broke free in turn, its block velocities 0-60 mm/s around 20 mm/s); K dt is
 #: about 0.1 at the studies' stiffness, well inside the integrator's stability
 SERVO_TIME = 1e-3
-SERVO_DAMPING = 0.5  # fraction of the measured offset the integral step removes [-]
-#: exponent of the stress servo's step [-]: the walls' normal stress lags the axial stress
-#: the barostat sets
-STRESS_DAMPING = 0.25
 BAROSTAT_STEPS = 200  # damping time of the period's barostat in time steps [-]
 
 
@@ -493,8 +476,8 @@ def drive_commands(recipe: Recipe, pl: Plan, base: float) -> list[str]:
     v_down = -vcm(all, z) is the bed's mean downward velocity [m/s] at the step and K
     :func:`servo_gain`; ``fix addforce`` adds m (g - g_eff) upwards to the weight m g that
     ``fix gravity`` applies, so the bed feels g_eff. ``base`` [m/s2] is the integral part,
-    set by :func:`drive_update` from each control window: in steady flow the walls'
-    friction carries m g_eff.
+    set by :func:`~granheat.dem.flow_control.drive_update` from each control window: in
+    steady flow the walls' friction carries m g_eff.
     """
     k, u, g = servo_gain(recipe, pl), recipe.flow.velocity, contact.GRAVITY
     return [drive_command(base),
@@ -508,24 +491,6 @@ def drive_command(base: float) -> str:
     return f"variable drive_base equal {num(float(base))}"
 
 
-def drive_update(base: float, gain: float, target: float, measured: float) -> float:
-    """Next integral part [m/s2] of the drive: with a proportional servo of ``gain`` K
-    [1/s] the steady velocity sits at U + (base - g_fric) / K, so the step
-    ``-SERVO_DAMPING K (measured - target)`` [m/s] moves ``base`` towards the friction's
-    g_fric; kept within 0-3 g. A window without a measured velocity (NaN) leaves it."""
-    if not math.isfinite(measured):
-        return base
-    step = base - SERVO_DAMPING * gain * (measured - target)
-    return min(max(step, 0.0), 10.0 * contact.GRAVITY)
-
-
-def carried(base: float, gain: float, target: float, measured: float) -> float:
-    """The acceleration [m/s2] the walls' friction carried over a window: the mean of
-    g_eff = base - K (v_down - U) over it, ``measured`` its mean velocity [m/s] (g_eff is
-    linear in v_down, so the window mean is exact); NaN without a measured velocity."""
-    return base - gain * (measured - target)
-
-
 def barostat_commands(pl: Plan, target: float) -> list[str]:
     """Hold the axial stress sigma_zz of a flow-periodic channel at ``target`` [Pa]: a
     Berendsen barostat on the periodic z (``fix press/berendsen``, the particles dilated
@@ -537,23 +502,6 @@ def barostat_commands(pl: Plan, target: float) -> list[str]:
     return ["fix period all press/berendsen z "
             f"{num(float(target))} {num(float(target))} {num(BAROSTAT_STEPS * pl.timestep)} "
             f"modulus {num(modulus)} dilate all"]
-
-
-def stress_update(target: float, carried_: float, moving: bool) -> float:
-    """Next axial stress target [Pa] of a flow-periodic channel, so that its walls come to
-    carry the bed's weight: the walls' friction carried ``carried_`` [m/s2] per unit mass
-    over the last window (:func:`carried`); that friction grows with the walls' normal
-    stress, which follows the axial one, so the target is scaled by
-    (g / carried) ** STRESS_DAMPING, the ratio kept within 0.5-2. ``moving`` False (the
-    bed's velocity under half of U: jammed): the friction is then static, not what
-    sliding walls carry, so the target is held while it is <= g and lowered by 20 % while
-    it is > g (the walls hold more than the weight)."""
-    ratio = carried_ / contact.GRAVITY
-    if not math.isfinite(ratio):
-        return target
-    if not moving:
-        return 0.8 * target if ratio > 1.0 else target
-    return target * min(max(ratio, 0.5), 2.0) ** -STRESS_DAMPING
 
 
 def balance_commands() -> list[str]:

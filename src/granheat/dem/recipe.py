@@ -307,7 +307,7 @@ class Flow(_Checked):
     its axial stress held by a barostat on the period
     (:func:`granheat.dem.deck.barostat_commands`) at ``axial_stress`` [Pa], or, without
     it, servo-controlled from the plan's Janssen estimate until the walls' friction carries
-    the bed's weight (:func:`granheat.dem.deck.stress_update`): a channel
+    the bed's weight (:func:`granheat.dem.flow_control.stress_update`): a channel
     without an outlet, to tell the outlet's kinematics from the wall's (docs/reproduce.md,
     experiment E4). ``stop`` needs the conveyor."""
 
@@ -337,7 +337,7 @@ class Sampling(_Checked):
     (at least 4, two per half of the drift test) blocks of ``block_time`` [s] stays within
     ``tolerance`` [-] of the target, and, with ``packing_tolerance`` [-] (None: not
     tested), the section's solid fraction does not drift by more than that over the window
-    (:func:`granheat.dem.run.steady`); then ``frames`` frames every ``interval`` [s]; a
+    (:func:`granheat.dem.flow_control.steady`); then ``frames`` frames every ``interval`` [s]; a
     checkpoint every ``checkpoint_frames``. After them, a fine-frame tail of
     ``tail_frames`` frames every ``tail_interval`` [s] (without contacts), dense enough for
     the transverse mean-square displacement at the transit time D_p/U that Eq. 6 asks for

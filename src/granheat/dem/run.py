@@ -4,18 +4,8 @@ resume.
 Phases in ``state.json``: ``settle``, ``transient`` (a channel until its flow is steady),
 ``stop`` (a channel with ``flow.stop``, its outlet shut, coming to rest), ``sample``, ``done``.
 
-A run lives in a folder::
-
-    RUN/recipe.toml        the recipe (SI numbers, the layout :func:`load_recipe` reads)
-    RUN/state.json         phase, step, frames written, current checkpoint, flow history
-    RUN/checkpoint-<step>.restart   the LAMMPS restart file named in state.json
-    RUN/frames.h5          the trajectory (:mod:`granheat.trajectory`)
-    RUN/fill.data          the particles before they were poured (LAMMPS data file)
-    RUN/log.lammps         LAMMPS's own log, appended to by every LAMMPS instance of the run
-    RUN/in.lammps          every command granheat sent to LAMMPS, appended as it is issued
-                           (``clear`` where a new instance starts, ``#`` notes for what
-                           granheat did between commands)
-    RUN/citations.lammps   the citations LAMMPS asks for the styles the run used
+A run lives in a folder (:mod:`granheat.dem.folder`: its files, and its ``state.json`` as a
+:class:`~granheat.dem.folder.RunState`).
 
 A process that writes a run folder (:func:`run_recipe`, :func:`resume_run`,
 :func:`fork_stopped`, :func:`prepare_run`) holds its lock (:func:`granheat.locks.folder_lock`)
@@ -33,7 +23,7 @@ Under ``mpirun`` every rank runs :class:`DemRun` with the same commands; decisio
 arrays gathered on every rank, and only rank 0 writes files.
 """
 
-import json
+import dataclasses
 import logging
 import math
 import os
@@ -46,10 +36,21 @@ from pathlib import Path
 import numpy as np
 
 from granheat import __version__
-from granheat.dem import deck
+from granheat.dem import deck, flow_control
 from granheat.dem.engine import EngineError, Session, library_path
+from granheat.dem.folder import (
+    CITATIONS,
+    DECK,
+    FILL,
+    FRAMES,
+    LOG,
+    RECIPE,
+    STATE,
+    RunState,
+    restart_name,
+    run_state,
+)
 from granheat.dem.recipe import Recipe, load_recipe, recipe_to_data, stopped_channel
-from granheat.dem.state import read_state
 from granheat.errors import ConfigError
 from granheat.locks import folder_lock
 from granheat.outputs import atomic_path, file_mode, write_text
@@ -58,13 +59,6 @@ from granheat.trajectory import Frame, count_frames, transit_velocity, write_fra
 
 log = logging.getLogger(__name__)
 
-STATE = "state.json"
-RECIPE = "recipe.toml"
-FRAMES = "frames.h5"
-FILL = "fill.data"  # the particles before they are poured (LAMMPS data file)
-LOG = "log.lammps"  # LAMMPS's log
-DECK = "in.lammps"  # the commands sent to LAMMPS
-CITATIONS = "citations.lammps"  # LAMMPS's citation reminder for the styles used
 MAX_OVERLAP = 0.05  # largest overlap tolerated, in D_p [-]: beyond it the contacts blew up
 
 
@@ -82,38 +76,6 @@ def contacts_of(positions, radii, box, periodic):
     pairs = pairs[touching]
     normals = packing.displacement(pairs[:, 0], pairs[:, 1]) / distances[touching, None]
     return pairs, -gaps[touching], normals
-
-
-def _drift(values) -> tuple[float, float]:
-    """(|mean of the second half - mean of the first|, the standard error of that
-    difference from the scatter within each half, pooled) of a window of block values."""
-    u = np.asarray(values, float)
-    half = len(u) // 2
-    first, second = u[:half], u[half:]
-    pooled = ((len(first) - 1) * np.var(first, ddof=1) +
-              (len(second) - 1) * np.var(second, ddof=1)) / (len(u) - 2)
-    return abs(second.mean() - first.mean()), math.sqrt(pooled * (1 / len(first) +
-                                                                  1 / len(second)))
-
-
-def steady(blocks, target: float, tolerance: float,
-           packing_tolerance: float | None = None) -> bool:
-    """Stationarity test of the flow: the mean velocity over the window of ``blocks`` (at
-    least 4) is within ``tolerance`` [-] of ``target`` [m/s], and the means of the window's
-    first and second halves differ by less than twice their noise plus ``tolerance`` times
-    the target (no drift). The noise is the standard error of that difference from the
-    scatter within each half (pooled), so that a drift does not widen its own allowance.
-    With ``packing_tolerance`` [-], the measurement section's solid fraction must not
-    drift either: its halves may differ by twice their noise plus that much (a bed still
-    compacting under the flow has a steady velocity long before a steady packing)."""
-    u = np.array([b["velocity"] for b in blocks])
-    drift, noise = _drift(u)
-    if not (abs(u.mean() / target - 1) < tolerance and drift < 2 * noise + tolerance * target):
-        return False
-    if packing_tolerance is None:
-        return True
-    drift, noise = _drift([b["solid_fraction"] for b in blocks])
-    return bool(drift < 2 * noise + packing_tolerance)
 
 
 class DemRun:
@@ -136,11 +98,7 @@ class DemRun:
         self.plan = deck.plan(self.recipe)
         self.progress = progress
         self.stop_after_frames = stop_after_frames
-        path = self.folder / STATE
-        self.state = read_state(path) if path.exists() else {
-            "phase": "settle", "step": 0, "frames": 0, "restart": None, "interval": None,
-            "solid_fraction": None, "surface": None, "blocks": [], "frame_velocity": [],
-            "flow_start_step": None}
+        self.state: RunState = run_state(self.folder)
         self.buffer: list[Frame] = []
         self.session: Session | None = None
         self.rank = 0
@@ -159,7 +117,7 @@ class DemRun:
     def _period(self) -> tuple[float, float] | None:
         """Bottom and top [m] of the box of a flow-periodic channel once its bed is cut
         (``driving = "body-force"``), else None."""
-        span = self.state.get("period")
+        span = self.state.period
         return tuple(span) if span else None
 
     @property
@@ -176,7 +134,7 @@ class DemRun:
     @property
     def _flowing(self) -> bool:
         """A channel whose outlet is open (not yet stopped)."""
-        return self.recipe.kind == "channel" and self.state.get("stopped_step") is None
+        return self.recipe.kind == "channel" and self.state.stopped_step is None
 
     def _steps(self, seconds: float) -> int:
         return max(1, int(round(seconds / self.dt)))
@@ -189,14 +147,14 @@ class DemRun:
         pre = "yes" if self._fixes_changed else "no"
         self._fixes_changed = False
         self.session.command(f"run {deck.num(int(steps))} pre {pre} post no")
-        self.state["step"] = self.session.step
+        self.state.step = self.session.step
         if self._period:  # the barostat moves the period's ends
             lo, hi = self.session.lmp.extract_box()[:2]
-            self.state["period"] = [float(lo[2]), float(hi[2])]
+            self.state.period = [float(lo[2]), float(hi[2])]
         n = self.session.natoms
-        expected = self.state.get("particles") or self.plan.n_particles
+        expected = self.state.particles or self.plan.n_particles
         if n < 0.9 * expected:
-            raise EngineError(f"step {self.state['step']}: {n} particles left of "
+            raise EngineError(f"step {self.state.step}: {n} particles left of "
                               f"{expected} (atoms lost through the box or the "
                               "outflow outran the feed)")
 
@@ -218,7 +176,7 @@ class DemRun:
         if self._period:
             return self._period
         d = self.plan.diameter
-        top = (self.state["surface"] or self.plan.bed_height) - 3 * d
+        top = (self.state.surface or self.plan.bed_height) - 3 * d
         return self.plan.outlet_top + 3 * d, top
 
     def _section_record(self) -> dict | None:
@@ -276,8 +234,8 @@ class DemRun:
                                 "wall": pl.wall_law.lammps_args()},
                 "target_velocity": r.flow.velocity if self._flowing else 0.0,
                 "stopped_from_velocity": r.flow.velocity if r.flow and r.flow.stop else None,
-                "solid_fraction_at_rest": self.state["solid_fraction"],
-                "bed_surface": self.state["surface"],
+                "solid_fraction_at_rest": self.state.solid_fraction,
+                "bed_surface": self.state.surface,
                 "measurement_section": self._section_record(),
                 "sampling_tail": ({"first_frame": r.sampling.frames,
                                    "frames": r.sampling.tail_frames,
@@ -324,18 +282,18 @@ class DemRun:
         now, step = time.monotonic(), self.session.step
         if self._clock is not None and now > self._clock[0]:
             seconds, steps = now - self._clock[0], step - self._clock[1]
-            self.state["wall_seconds"] = self.state.get("wall_seconds", 0.0) + seconds
-            self.state["wall_steps"] = self.state.get("wall_steps", 0) + steps
-            self.state["recent_steps_per_second"] = steps / seconds
+            self.state.wall_seconds += seconds
+            self.state.wall_steps += steps
+            self.state.recent_steps_per_second = steps / seconds
         self._clock = (now, step)
 
     def _checkpoint(self) -> None:
         step = self.session.step
         self._count_wall_time()
-        name = f"checkpoint-{step:010d}.restart"
+        name = restart_name(step)
         target = self.folder / name
         tmp = self.folder / f".{name}.tmp"
-        old = self.state.get("restart")
+        old = self.state.restart
         committed = False
         try:
             self.session.command(f"write_restart {deck.safe_path(tmp)}")
@@ -350,14 +308,13 @@ class DemRun:
                         write_frames(tmp_frames, self.buffer, self._metadata(),
                                      append=frames_path.exists())
                 if self.session.size > 1:
-                    self.state["load_imbalance"] = self._imbalance()
-                write_text(self.folder / STATE, json.dumps(
-                    {**self.state, "frames": self.state["frames"] + len(self.buffer),
-                     "restart": name, "step": step}, indent=1))
+                    self.state.load_imbalance = self._imbalance()
+                dataclasses.replace(self.state, frames=self.state.frames + len(self.buffer),
+                                    restart=name, step=step).write(self.folder / STATE)
                 committed = True
                 log.debug("%s: checkpoint at step %d, %d frames, %.0f steps/s", self.folder,
-                          step, self.state["frames"] + len(self.buffer),
-                          self.state.get("recent_steps_per_second") or 0.0)
+                          step, self.state.frames + len(self.buffer),
+                          self.state.recent_steps_per_second or 0.0)
         finally:
             # a checkpoint that failed (a full disk) leaves neither its temporary nor its
             # restart file: state.json still names the previous one
@@ -365,10 +322,10 @@ class DemRun:
                 tmp.unlink(missing_ok=True)
                 if name != old:
                     target.unlink(missing_ok=True)
-        self.state["frames"] += len(self.buffer)
-        self.state["restart"] = name
+        self.state.frames += len(self.buffer)
+        self.state.restart = name
         if self.rank == 0:
-            self.state["step"] = step
+            self.state.step = step
             if old and old != name:
                 (self.folder / old).unlink(missing_ok=True)
         self.buffer = []
@@ -403,9 +360,9 @@ class DemRun:
         self.session = Session(deck=deck_path, cite=self.folder / f".{CITATIONS}.tmp")
         if continued:
             self.session.note(f"granheat: a new LAMMPS instance, from "
-                              f"{self.state['restart'] or 'the start'}")
-        elif self.state.get("forked_from"):
-            source = self.state["forked_from"]
+                              f"{self.state.restart or 'the start'}")
+        elif self.state.forked_from:
+            source = self.state.forked_from
             self.session.note(f"granheat: forked from {source['run']} at step "
                               f"{source['step']} (its in.lammps has the commands before)")
         self.session.command("clear")
@@ -428,12 +385,12 @@ class DemRun:
             return
         patterns = (".checkpoint-*", f".{FRAMES}.*", f".{STATE}.*", "checkpoint-*.restart")
         for left in (p for pattern in patterns for p in self.folder.glob(pattern)):
-            if left.is_file() and left.name != self.state["restart"]:
+            if left.is_file() and left.name != self.state.restart:
                 left.unlink()
         path = self.folder / FRAMES
         if not path.exists():
             return
-        keep = self.state["frames"]
+        keep = self.state.frames
         if count_frames(path) > keep:  # (on a copy, renamed: a kill here loses nothing)
             import h5py
 
@@ -447,16 +404,16 @@ class DemRun:
     def _start(self) -> None:
         r, pl = self.recipe, self.plan
         s = self.session
-        if self.state["restart"]:
-            s.run(deck.restart_commands(self.folder / self.state["restart"]))
+        if self.state.restart:
+            s.run(deck.restart_commands(self.folder / self.state.restart))
             s.run(deck.interaction_commands(r, pl, floor=self._period is None))
-            if self._period and self.state["phase"] in ("transient", "sample"):
-                s.run(deck.drive_commands(r, pl, self.state["drive_base"])
-                      + deck.barostat_commands(pl, self.state["stress_target"]))
-            elif self.state["interval"] and self.state["phase"] in ("transient", "stop",
+            if self._period and self.state.phase in ("transient", "sample"):
+                s.run(deck.drive_commands(r, pl, self.state.drive_base)
+                      + deck.barostat_commands(pl, self.state.stress_target))
+            elif self.state.interval and self.state.phase in ("transient", "stop",
                                                                     "sample"):
-                self._flow_on(self.state["interval"])
-            if self.state.get("stopped_step") is not None:
+                self._flow_on(self.state.interval)
+            if self.state.stopped_step is not None:
                 s.run(deck.stopped_commands())
         else:
             fill = self.folder / FILL
@@ -485,11 +442,13 @@ class DemRun:
             self._molecules = True
         seed = (self.recipe.seed + 7919 * (self.session.step // 1000 + 1)) % (2 ** 31 - 2) + 1
         if outlet:
-            speed = self.state.setdefault("conveyor_speed", self.recipe.flow.velocity)
+            if self.state.conveyor_speed is None:
+                self.state.conveyor_speed = self.recipe.flow.velocity
+            speed = self.state.conveyor_speed
             self.session.run(deck.outlet_commands(self.recipe, self.plan, seed, speed))
         self.session.run(deck.feed_commands(self.recipe, self.plan, interval, seed + 1,
-                                            self.state["surface"]))
-        self.state["interval"] = interval
+                                            self.state.surface))
+        self.state.interval = interval
         self._fixes_changed = True
 
     @staticmethod
@@ -501,35 +460,37 @@ class DemRun:
         raise EngineError(f"files not visible to every MPI rank: {files}")
 
     def _interval_for(self, phi: float) -> int:
-        u = self.state.get("conveyor_speed", self.recipe.flow.velocity)
+        u = self.state.conveyor_speed
+        if u is None:
+            u = self.recipe.flow.velocity
         rate = phi * u * self.plan.cross_section / self.recipe.particles.mean_volume
         return deck.flow_interval(rate, self.dt)
 
     def _control(self, u: float, phi: float) -> None:
         """Adjust the conveyor speed to the measured bed velocity ``u`` [m/s] of the last
         window, and the feed to the new outflow; in a flow-periodic channel the drive's
-        integral part (:func:`~granheat.dem.deck.drive_update`)."""
+        integral part (:func:`~granheat.dem.flow_control.drive_update`)."""
         if self._period:
             k, target_u = deck.servo_gain(self.recipe, self.plan), self.recipe.flow.velocity
-            carried = deck.carried(self.state["drive_base"], k, target_u, u)
-            self.state["carried"] = carried
-            base = deck.drive_update(self.state["drive_base"], k, target_u, u)
-            self.state["drive_base"] = base
+            carried = flow_control.carried(self.state.drive_base, k, target_u, u)
+            self.state.carried = carried
+            base = flow_control.drive_update(self.state.drive_base, k, target_u, u)
+            self.state.drive_base = base
             self.session.command(deck.drive_command(base))
             if self.recipe.flow.axial_stress is not None:  # held where the recipe says
                 return
-            target = deck.stress_update(self.state["stress_target"], carried,
-                                        moving=u > 0.5 * target_u)
-            if target != self.state["stress_target"]:
-                self.state["stress_target"] = target
+            target = flow_control.stress_update(self.state.stress_target, carried,
+                                                moving=u > 0.5 * target_u)
+            if target != self.state.stress_target:
+                self.state.stress_target = target
                 self.session.run(["unfix period", *deck.barostat_commands(self.plan, target)])
             return
-        speed = deck.conveyor_update(self.state["conveyor_speed"], self.recipe.flow.velocity,
-                                     u)
-        self.state["conveyor_speed"] = speed
+        speed = flow_control.conveyor_update(self.state.conveyor_speed,
+                                             self.recipe.flow.velocity, u)
+        self.state.conveyor_speed = speed
         self.session.command(deck.conveyor_command(speed))
         interval = self._interval_for(phi)
-        if abs(interval / self.state["interval"] - 1) > 0.01:
+        if abs(interval / self.state.interval - 1) > 0.01:
             self.session.run(deck.unfeed_commands())
             self._flow_on(interval, outlet=False)
 
@@ -557,21 +518,21 @@ class DemRun:
         r, pl = self.recipe, self.plan
         self._come_to_rest(bar, "settling")
         g = self._gather()
-        self.state["surface"] = float(np.percentile(g["x"][:, 2] + g["radius"], 99))
+        self.state.surface = float(np.percentile(g["x"][:, 2] + g["radius"], 99))
         _, phi = self._section_stats(g)
-        self.state["solid_fraction"] = phi
+        self.state.solid_fraction = phi
         if r.kind == "channel":
-            if self.state["surface"] < pl.outlet_top + 8 * pl.diameter:
+            if self.state.surface < pl.outlet_top + 8 * pl.diameter:
                 raise ConfigError("geometry.height_dp: the settled bed is too short for a "
                                   "measurement section between outlet and surface")
             if self._body_force:
                 self._cut_periodic(g)
             else:
                 self._flow_on(self._interval_for(phi))
-            self.state["flow_start_step"] = self.session.step
-            self.state["phase"] = "transient"
+            self.state.flow_start_step = self.session.step
+            self.state.phase = "transient"
         else:
-            self.state["phase"] = "sample"
+            self.state.phase = "sample"
         self._checkpoint()
 
     def _cut_periodic(self, g) -> None:
@@ -587,11 +548,13 @@ class DemRun:
                                   2.0 * self.plan.typical_overlap)
         self.session.run(deck.periodic_commands(self.recipe, self.plan, bottom, top,
                                                 g["id"][inside][seam]))
-        self.state.update(period=[bottom, top], particles=int(self.session.natoms),
-                          drive_base=deck.contact.GRAVITY, seam_deleted=int(len(seam)),
-                          stress_target=self._axial_stress)
-        self.session.run(deck.drive_commands(self.recipe, self.plan, self.state["drive_base"])
-                         + deck.barostat_commands(self.plan, self.state["stress_target"]))
+        self.state.period = [bottom, top]
+        self.state.particles = int(self.session.natoms)
+        self.state.drive_base = deck.contact.GRAVITY
+        self.state.seam_deleted = int(len(seam))
+        self.state.stress_target = self._axial_stress
+        self.session.run(deck.drive_commands(self.recipe, self.plan, self.state.drive_base)
+                         + deck.barostat_commands(self.plan, self.state.stress_target))
         self._fixes_changed = True
 
     def _transient(self, bar) -> None:
@@ -617,22 +580,23 @@ class DemRun:
             u = (float(np.mean(moved)) if self._period
                  else self._transit(start, end, self.session.step - first))
             phi = float(np.mean(fractions))
-            self.state["blocks"].append({"step": self.session.step, "velocity": u,
-                                         "snapshot_velocity": float(np.mean(snapshots)),
-                                         "solid_fraction": phi,
-                                         **({"drive_base": self.state["drive_base"],
-                                             "carried": self.state.get("carried", math.nan),
-                                             "stress_target": self.state["stress_target"],
-                                             "period": self.state["period"]}
-                                            if self._period else {})})
-            elapsed = self.session.step - self.state["flow_start_step"]
+            carried = math.nan if self.state.carried is None else self.state.carried
+            self.state.blocks.append({"step": self.session.step, "velocity": u,
+                                      "snapshot_velocity": float(np.mean(snapshots)),
+                                      "solid_fraction": phi,
+                                      **({"drive_base": self.state.drive_base,
+                                          "carried": carried,
+                                          "stress_target": self.state.stress_target,
+                                          "period": self.state.period}
+                                         if self._period else {})})
+            elapsed = self.session.step - self.state.flow_start_step
             bar.update(task, elapsed, f"U = {u * 1e3:.2f} mm/s")
-            recent = self.state["blocks"][-s.window:]
-            if (len(self.state["blocks"]) >= 2 * s.window and
-                    steady(recent, r.flow.velocity, s.tolerance,
+            recent = self.state.blocks[-s.window:]
+            if (len(self.state.blocks) >= 2 * s.window and
+                    flow_control.steady(recent, r.flow.velocity, s.tolerance,
                            s.packing_tolerance) and self._weight_carried(recent)):
-                self.state["phase"] = "stop" if r.flow.stop else "sample"
-                self.state["steady_step"] = self.session.step
+                self.state.phase = "stop" if r.flow.stop else "sample"
+                self.state.steady_step = self.session.step
                 self._checkpoint()
                 return
             self._control(u, phi)
@@ -646,26 +610,27 @@ class DemRun:
     def _weight_carried(self, blocks) -> bool:
         """True unless the channel is flow-periodic without a set ``flow.axial_stress``
         and the acceleration the walls' friction carried over the ``blocks``
-        (:func:`~granheat.dem.deck.carried`) is not yet steady at g by the velocity's
-        test (:func:`steady`: the window mean within ``sampling.tolerance`` of g, its
-        halves not drifting apart): the axial stress servo
-        (:func:`~granheat.dem.deck.stress_update`) has not converged."""
+        (:func:`~granheat.dem.flow_control.carried`) is not yet steady at g by the
+        velocity's test (:func:`~granheat.dem.flow_control.steady`: the window mean within
+        ``sampling.tolerance`` of g, its halves not drifting apart): the axial stress servo
+        (:func:`~granheat.dem.flow_control.stress_update`) has not converged."""
         if not self._period or self.recipe.flow.axial_stress is not None:
             return True
-        return steady([{"velocity": b["carried"]} for b in blocks], deck.contact.GRAVITY,
-                      self.recipe.sampling.tolerance, None)
+        return flow_control.steady([{"velocity": b["carried"]} for b in blocks],
+                                   deck.contact.GRAVITY, self.recipe.sampling.tolerance, None)
 
     def _stop(self, bar) -> None:
         """A stopped channel (``flow.stop``): shut the outlet of the steady flow (once), let
         the bed come to rest, then sample it."""
-        if self.state.get("stopped_step") is None:
+        if self.state.stopped_step is None:
             if self._reload:  # continue from the steady checkpoint first, as a resume would
                 self._restart_session()
             self.session.run(deck.stop_commands())
             self._fixes_changed = True  # the next run needs a setup without those fixes
-            self.state.update(stopped_step=self.session.step, interval=None)
+            self.state.stopped_step = self.session.step
+            self.state.interval = None
         self._come_to_rest(bar, "coming to rest")
-        self.state["phase"] = "sample"
+        self.state.phase = "sample"
         self._checkpoint()
 
     def _sample(self, bar) -> None:
@@ -682,10 +647,10 @@ class DemRun:
             return min(k, s.frames) * main + max(0, k - s.frames) * tail
 
         task = bar.add("sampling frames", steps_to(total))
-        bar.update(task, steps_to(self.state["frames"]), "")
+        bar.update(task, steps_to(self.state.frames), "")
         previous = self._gather()
-        while self.state["frames"] + len(self.buffer) < total:
-            in_tail = self.state["frames"] + len(self.buffer) >= s.frames
+        while self.state.frames + len(self.buffer) < total:
+            in_tail = self.state.frames + len(self.buffer) >= s.frames
             steps = tail if in_tail else main
             self._advance(steps)
             g = self._gather()
@@ -693,22 +658,22 @@ class DemRun:
             u = self._transit(previous, g, steps)
             _, phi = self._section_stats(g)
             previous = g
-            self.state["frame_velocity"].append([self.session.step, u, phi])
-            done = self.state["frames"] + len(self.buffer)
+            self.state.frame_velocity.append([self.session.step, u, phi])
+            done = self.state.frames + len(self.buffer)
             bar.update(task, steps_to(done), f"U = {u * 1e3:.2f} mm/s, frame {done}/{total}")
             self._session_frames += 1
-            recent = self.state["frame_velocity"][-s.window:]
+            recent = self.state.frame_velocity[-s.window:]
             if (self._flowing and not in_tail
-                    and len(self.state["frame_velocity"]) % s.window == 0):
+                    and len(self.state.frame_velocity) % s.window == 0):
                 self._control(float(np.mean([f[1] for f in recent])),
                               float(np.mean([f[2] for f in recent])))
             if len(self.buffer) >= every[in_tail] or done in (s.frames, total):
                 self._checkpoint()
             if self.stop_after_frames and self._session_frames >= self.stop_after_frames:
                 raise KeyboardInterrupt("stop_after_frames reached")
-        self.state["phase"] = "done"
+        self.state.phase = "done"
         if self.rank == 0:
-            write_text(self.folder / STATE, json.dumps(self.state, indent=1))
+            self.state.write(self.folder / STATE)
 
     def run(self, finalize_mpi: bool = False) -> "DemRun":
         """Simulate until the recipe's frames are written; resumes where state.json says.
@@ -724,7 +689,7 @@ class DemRun:
         DemRun
             self.
         """
-        if self.state["phase"] == "done":
+        if self.state.phase == "done":
             return self
         self._open_session()
         try:
@@ -733,13 +698,13 @@ class DemRun:
             self._start()
             self._count_wall_time()
             with _Progress(self.progress and self.rank == 0, self.dt) as bar:
-                if self.state["phase"] == "settle":
+                if self.state.phase == "settle":
                     self._settle(bar)
-                if self.state["phase"] == "transient":
+                if self.state.phase == "transient":
                     self._transient(bar)
-                if self.state["phase"] == "stop":
+                if self.state.phase == "stop":
                     self._stop(bar)
-                if self.state["phase"] == "sample":
+                if self.state.phase == "sample":
                     self._sample(bar)
         finally:
             self._close_session(finalize_mpi)
@@ -855,34 +820,32 @@ def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     """
     source = Path(source)
     recipe = load_recipe(source / RECIPE)
-    state = read_state(source / STATE) if (source / STATE).is_file() else {}
+    state = run_state(source)
     if recipe.kind != "channel" or recipe.flow.stop:
         raise ConfigError(f"{source}: not a flowing channel run (a stopped channel is forked "
                           "from the flowing run it stops)")
-    if state.get("phase") not in ("sample", "done"):
-        raise ConfigError(f"{source}: its flow is not steady yet (phase "
-                          f"{state.get('phase', 'none')!r}); fork once it samples or is done")
+    if state.phase not in ("sample", "done"):
+        raise ConfigError(f"{source}: its flow is not steady yet (phase {state.phase!r}); "
+                          "fork once it samples or is done")
     stopped = stopped_channel(recipe, sampling or {}, name=f"{source.name}-stopped")
     with folder_lock(out):
         folder = prepare_run(stopped, out)
         try:
-            shutil.copyfile(source / state["restart"], folder / state["restart"])
+            shutil.copyfile(source / state.restart, folder / state.restart)
         except FileNotFoundError:
             (folder / RECIPE).unlink()
-            raise ConfigError(f"{source}: its checkpoint {state['restart']} was replaced "
+            raise ConfigError(f"{source}: its checkpoint {state.restart} was replaced "
                               "while it was copied (the run is going on); try again") from None
         _write_fork_state(folder, source, state)
     return folder
 
 
-def _write_fork_state(folder: Path, source: Path, state: dict) -> None:
+def _write_fork_state(folder: Path, source: Path, state: RunState) -> None:
     """The state of a run forked at the checkpoint of ``state`` (``source``'s)."""
-    forked = {**state, "phase": "stop", "frames": 0, "frame_velocity": [],
-              "stopped_step": None, "forked_from": {"run": str(source.resolve()),
-                                                    "step": state["step"]},
-              "wall_seconds": 0.0, "wall_steps": 0}
-    forked.pop("recent_steps_per_second", None)
-    write_text(folder / STATE, json.dumps(forked, indent=1))
+    dataclasses.replace(state, phase="stop", frames=0, frame_velocity=[], stopped_step=None,
+                        forked_from={"run": str(source.resolve()), "step": state.step},
+                        wall_seconds=0.0, wall_steps=0,
+                        recent_steps_per_second=None).write(folder / STATE)
 
 
 #: What LAMMPS's documentation asks every publication that uses it to cite.

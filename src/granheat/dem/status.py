@@ -10,30 +10,18 @@ interval, with the least remaining wall time that follows from them.
 from pathlib import Path
 
 from granheat.dem import deck
+from granheat.dem.folder import RECIPE, RunState, run_state
 from granheat.dem.presets import estimate_run_time, estimated_steps
 from granheat.dem.recipe import load_recipe
-from granheat.dem.run import RECIPE, STATE
-from granheat.dem.state import read_state
-from granheat.errors import ConfigError
 
 
-def _read_state(folder: Path) -> dict:
-    path = folder / STATE
-    if not path.is_file():
-        if (folder / RECIPE).is_file():  # started, no checkpoint yet
-            return {"phase": "settle", "step": 0, "frames": 0, "blocks": []}
-        raise ConfigError(f"{folder}: not a DEM run folder (no {RECIPE} or {STATE}; "
-                          "start one with `granheat dem run`)")
-    return {"blocks": [], **read_state(path)}
-
-
-def _least_steps_left(state: dict, recipe, plan) -> int:
+def _least_steps_left(state: RunState, recipe, plan) -> int:
     """The fewest steps the run still needs: the frames not yet written and, for a channel
     before sampling, the flow blocks the steadiness test needs at the least (two windows)."""
     s = recipe.sampling
-    steps = (s.frames - state["frames"]) * max(1, round(s.interval / plan.timestep))
-    if recipe.kind == "channel" and state["phase"] in ("settle", "transient"):
-        blocks_left = max(0, 2 * s.window - len(state["blocks"]))
+    steps = (s.frames - state.frames) * max(1, round(s.interval / plan.timestep))
+    if recipe.kind == "channel" and state.phase in ("settle", "transient"):
+        blocks_left = max(0, 2 * s.window - len(state.blocks))
         steps += blocks_left * max(1, round(s.block_time / plan.timestep))
     return steps
 
@@ -44,22 +32,22 @@ def steps_left(folder) -> tuple[int, int]:
     the run still needs (frames not written; flow blocks the steadiness test needs at the
     least); 0 once it is done."""
     folder = Path(folder)
-    state = _read_state(folder)
-    if state["phase"] == "done":
-        return state["step"], 0
+    state = run_state(folder)
+    if state.phase == "done":
+        return state.step, 0
     recipe = load_recipe(folder / RECIPE)
     least = _least_steps_left(state, recipe, deck.plan(recipe))
-    return state["step"], max(estimated_steps(recipe) - state["step"], least)
+    return state.step, max(estimated_steps(recipe) - state.step, least)
 
 
 def measured_rate(folder) -> float | None:
     """The run's own throughput [steps/s]: that of its last checkpoint interval (the ranks
     and load it runs with now), else the mean over every session that ran it; None before
     its first checkpoint."""
-    state = _read_state(Path(folder))
-    rate = state.get("recent_steps_per_second")
-    if not rate and state.get("wall_seconds") and state.get("wall_steps"):
-        rate = state["wall_steps"] / state["wall_seconds"]
+    state = run_state(folder)
+    rate = state.recent_steps_per_second
+    if not rate and state.wall_seconds and state.wall_steps:
+        rate = state.wall_steps / state.wall_seconds
     return float(rate) if rate else None
 
 
@@ -81,7 +69,7 @@ def remaining_run_time(folder, ranks: int = 1) -> float:
 def run_phase(folder) -> str:
     """The phase of the run in ``folder``: settle, transient, stop (a stopped channel coming
     to rest), sample or done."""
-    return _read_state(Path(folder))["phase"]
+    return run_state(folder).phase
 
 
 def run_status(folder) -> dict:
@@ -100,31 +88,31 @@ def run_status(folder) -> dict:
     and ``forked_from`` (the source run's folder of a forked stopped channel, or None).
     """
     folder = Path(folder)
-    state = _read_state(folder)
+    state = run_state(folder)
     recipe = load_recipe(folder / RECIPE)
     plan = deck.plan(recipe)
     s = recipe.sampling
     dt = plan.timestep
-    rate = state.get("recent_steps_per_second")
-    phase = state["phase"]
+    rate = state.recent_steps_per_second
+    phase = state.phase
     remaining = None
     if phase == "done":
         remaining = 0.0
     elif rate and phase != "settle":
         remaining = _least_steps_left(state, recipe, plan) / rate
-    velocities = [b["velocity"] for b in state["blocks"]][-s.window:]
-    if state.get("frame_velocity"):
-        velocities = [f[1] for f in state["frame_velocity"]][-s.window:]
-    return {"name": recipe.name, "phase": phase, "step": state["step"],
-            "time": state["step"] * dt, "frames": state["frames"], "frames_wanted": s.frames,
+    velocities = [b["velocity"] for b in state.blocks][-s.window:]
+    if state.frame_velocity:
+        velocities = [f[1] for f in state.frame_velocity][-s.window:]
+    return {"name": recipe.name, "phase": phase, "step": state.step,
+            "time": state.step * dt, "frames": state.frames, "frames_wanted": s.frames,
             "target_velocity": recipe.flow.velocity if recipe.flow else 0.0,
             "stop": bool(recipe.flow and recipe.flow.stop),
-            "last_velocities": velocities, "blocks": len(state["blocks"]),
+            "last_velocities": velocities, "blocks": len(state.blocks),
             "steps_per_second": rate, "remaining_seconds": remaining,
-            "load_imbalance": state.get("load_imbalance"),
-            "wall_seconds": float(state.get("wall_seconds", 0.0)),
-            "wall_steps": int(state.get("wall_steps") or 0),
-            "forked_from": state.get("forked_from", {}).get("run")}
+            "load_imbalance": state.load_imbalance,
+            "wall_seconds": float(state.wall_seconds),
+            "wall_steps": int(state.wall_steps or 0),
+            "forked_from": state.forked_from["run"] if state.forked_from else None}
 
 
 def status_text(folder) -> str:

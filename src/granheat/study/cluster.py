@@ -270,6 +270,7 @@ class ParslCases:
         forked from them) to the end; ``watch`` (:class:`granheat.dem.batch.CaseWatch` or
         None) shows them. Returns {folder: why} of the cases that did not finish."""
         from granheat.dem.batch import prepare_case
+        from granheat.dem.folder import STATE
         from granheat.dem.status import run_phase
 
         todo, failed = [], {}
@@ -277,7 +278,7 @@ class ParslCases:
             folder = job.folder
             if job.source in failed:
                 failed[folder] = "not run: its source failed"
-            elif (folder / "state.json").is_file() and run_phase(folder) == "done":
+            elif (folder / STATE).is_file() and run_phase(folder) == "done":
                 try:  # a finished folder is only checked to hold this case's recipe
                     prepare_case(job)
                 except GranheatError as exc:

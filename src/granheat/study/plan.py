@@ -84,8 +84,8 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None,
     With the study's output ``folder``, the runs it holds count with the time they have
     left (:func:`granheat.dem.status.remaining_run_time`: at their own measured rate once
     they have one; ``dem_done`` of them are done)."""
+    from granheat.dem.folder import RECIPE
     from granheat.dem.presets import estimate_run_time, estimated_steps, useful_ranks
-    from granheat.dem.run import RECIPE
     from granheat.dem.status import measured_rate, remaining_run_time
 
     n_fits = len(study.particles) * len(study.mpr.temperatures) * len(study.mpr.velocities)

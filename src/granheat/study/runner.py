@@ -186,7 +186,7 @@ class StudyRun:
         log : callable, optional
             Where each line goes; ``print`` by default.
         """
-        from granheat.dem.run import RECIPE
+        from granheat.dem.folder import RECIPE
         from granheat.dem.status import status_text
 
         log(f"study {self.study.name!r} in {self.folder}")
