@@ -41,10 +41,11 @@ def _duration(seconds: float) -> str:
 
 def _finished(folder: Path) -> None:
     """Print the trajectory's path, and log LAMMPS's citation reminder."""
+    from granheat.dem.folder import FRAMES
     from granheat.dem.run import citation_reminder
 
     log.info(citation_reminder(folder))
-    typer.echo(str(folder / "frames.h5"))
+    typer.echo(str(folder / FRAMES))
 
 
 @app.command("run")
@@ -172,6 +173,7 @@ def export_command(
 ):
     """Export the frames as a LAMMPS text dump (OVITO) or VTK files (ParaView), SI units."""
     from granheat.dem.export import vtk_paths, write_contacts_dump, write_lammps_dump, write_vtk
+    from granheat.dem.folder import FRAMES
     from granheat.errors import ConfigError
     from granheat.outputs import transaction
     from granheat.trajectory import count_frames
@@ -182,7 +184,7 @@ def export_command(
                           f"{fmt!r}")
     if fmt == "vtk" and out.suffix.lower() != ".pvd":
         raise ConfigError(f"--out {out}: a VTK export is a ParaView collection; name it .pvd")
-    source = run_dir / "frames.h5" if run_dir.is_dir() else run_dir
+    source = run_dir / FRAMES if run_dir.is_dir() else run_dir
     planned = [out] + (vtk_paths(out, count_frames(source)) if fmt == "vtk" else [])
     with transaction(files=planned + [contacts]):
         if fmt == "vtk":

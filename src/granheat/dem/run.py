@@ -410,8 +410,7 @@ class DemRun:
             if self._period and self.state.phase in ("transient", "sample"):
                 s.run(deck.drive_commands(r, pl, self.state.drive_base)
                       + deck.barostat_commands(pl, self.state.stress_target))
-            elif self.state.interval and self.state.phase in ("transient", "stop",
-                                                                    "sample"):
+            elif self.state.interval and self.state.phase in ("transient", "stop", "sample"):
                 self._flow_on(self.state.interval)
             if self.state.stopped_step is not None:
                 s.run(deck.stopped_commands())
