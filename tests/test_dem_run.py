@@ -257,9 +257,11 @@ def test_analyze_cuts_samples_sized_to_a_small_channel(channel, tmp_path, cli):
     code, out, err = cli("analyze", channel, "--out", tmp_path / "p.csv", "--msd-lag", "0",
                          "--samples", tmp_path / "samples")
     assert code == 0, err
-    assert "reduced to fit: slab flow " in out and "slab lateral 5 D_p (the period along y)" in out
+    assert "reduced to fit: slab flow " in out
+    # the default sizes keep the margins of the study's samples: 0.999 of the period across
+    assert "slab lateral 5 D_p (0.999 of the period along y)" in out
     slab = read_packing(tmp_path / "samples" / "channel_near_wall_slab.npz")
-    assert slab.size[1] == pytest.approx(5 * d) and slab.size[0] == pytest.approx(1.3 * d)
+    assert slab.size[1] == pytest.approx(0.999 * 5 * d) and slab.size[0] == pytest.approx(1.3 * d)
     assert section[0] - 1e-12 <= slab.lo[2] < slab.hi[2] <= section[1] + 1e-12
     across = read_packing(tmp_path / "samples" / "channel_wall_to_wall_slab.npz")
     assert len(across.walls) == 2 and across.n > slab.n

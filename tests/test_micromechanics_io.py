@@ -201,7 +201,8 @@ def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
 
 
 def test_cli_cuts_the_fig3a_samples(tmp_path, capsys):
-    p, h5, _ = _run(tmp_path, n_frames=2, cells=(6, 8, 8))   # 8.5 x 11.3 D_p: room for both
+    # 8.5 x 12.7 D_p: room for both, the slab's 10 D_p within 0.8 of the 12.7 D_p period
+    p, h5, _ = _run(tmp_path, n_frames=2, cells=(6, 8, 9))
     main(["analyze", str(h5), "--out", str(tmp_path / "p.csv"), "--msd-lag", "0",
           "--gap-tolerance", "1e-12 m", "--samples", str(tmp_path / "samples")])
     slab = read_packing(tmp_path / "samples" / "run_near_wall_slab.npz")
@@ -354,25 +355,29 @@ def test_diffusion_length_from_the_msd_of_a_random_walk(tmp_path):
 def test_samples_are_sized_to_a_small_periodic_box_or_refused_before_any_output(tmp_path,
                                                                              capsys):
     """The demo channel's cross-section is 6 D_p: the paper's 8 D_p wide slab does not fit
-    its periodic lateral axis. By default each edge is reduced to what fits (the slab spans
-    the whole period); a size given explicitly that does not fit is refused in one line,
-    exit 2, before the analysis and with nothing written."""
+    its periodic lateral axis. By default each edge is reduced to a fraction of what fits
+    (SAMPLE_MARGINS: the slab spans 0.999 of the period); a size given explicitly that does
+    not fit the whole edge is refused in one line, exit 2, before the analysis and with
+    nothing written."""
     from granheat.micromechanics.samples import near_wall_slab
     from granheat.micromechanics.wall_frame import WallGeometry
 
     p, h5, _ = _run(tmp_path, n_frames=2, cells=(4, 4, 8))  # 5.7 (periodic) x 5.3 x 11.3 D_p
     d_p = 2 * R
-    lateral = p.size[0] / d_p
+    lateral, flow = p.size[0] / d_p, p.size[2] / d_p
+    gap = (p.walls[1].position - p.walls[0].position) / d_p
     out, samples = tmp_path / "p.csv", tmp_path / "samples"
     main(["analyze", str(h5), "--out", str(out), "--msd-lag", "0", "--gap-tolerance",
           "1e-12 m", "--samples", str(samples)])
     text = capsys.readouterr().out
-    assert "reduced to fit: slab lateral 5.66 D_p (the period along x)" in text
+    # the default sizes keep the margins of the study's samples (docs/reproduce.md's numbers)
+    assert "slab lateral 5.65 D_p (0.999 of the period along x)" in text
     slab = read_packing(samples / "run_near_wall_slab.npz")
-    np.testing.assert_allclose(slab.size[[2, 0, 1]] / d_p, [10, lateral, 1.3], rtol=1e-12)
-    # a slab across the whole period holds every sphere of the wall layer in its flow range
+    np.testing.assert_allclose(slab.size[[2, 0, 1]] / d_p, [0.8 * flow, 0.999 * lateral, 1.3],
+                               rtol=1e-12)
+    # a slab across the period holds every sphere of the wall layer in its flow range
     frame = next(iter(lattice_flow(p, 1, dt=2e-4)))
-    in_range = (np.abs(frame.positions[:, 2] - p.size[2] / 2) < 5 * d_p) & (
+    in_range = (np.abs(frame.positions[:, 2] - p.size[2] / 2) < 0.4 * flow * d_p) & (
         frame.positions[:, 1] < 1.3 * d_p)
     assert slab.n == int(in_range.sum())
     # pairs that touch only through the periodic boundary are not contacts of the sample
@@ -380,8 +385,8 @@ def test_samples_are_sized_to_a_small_periodic_box_or_refused_before_any_output(
     assert np.all(np.abs(slab.centres[i, 0] - slab.centres[j, 0]) < 0.5 * p.size[0])
     np.testing.assert_allclose(np.linalg.norm(slab.centres[i] - slab.centres[j], axis=1),
                                2 * R, rtol=1e-9)
-    cube = read_packing(samples / "run_bulk_cube.npz")
-    np.testing.assert_allclose(cube.size / d_p, 5, rtol=1e-12)
+    cube = read_packing(samples / "run_bulk_cube.npz")   # 0.8 of the gap: off both walls
+    np.testing.assert_allclose(cube.size / d_p, 0.8 * gap, rtol=1e-12)
     # a slab across the periodic boundary takes the periodic images: at x = 0 it holds what
     # the same slab half a period away holds (the lattice repeats every cell)
     g = WallGeometry(1, tuple((w.position, w.normal) for w in p.walls), 2)

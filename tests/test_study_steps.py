@@ -1,5 +1,5 @@
 """The study's steps (:mod:`granheat.study.steps`): the DEM step's display and failures,
-and the conduction step's group means."""
+and the conduction step's samples and group means."""
 
 from dataclasses import replace
 
@@ -25,6 +25,63 @@ def test_frames_of_one_sample_count_once_in_the_errors():
         del r["position"]
     (mean, err, n), = group_means(rows, "k_eff").values()
     assert n == 1 and mean == pytest.approx(0.2051)
+
+
+def _jittered_run(folder, cells, section_dp):
+    """A jittered FCC channel between walls (periodic across and, here, not along the flow)
+    as a run folder with a measurement section of ``section_dp`` (lo, hi) [D_p] along z."""
+    import numpy as np
+
+    from granheat.micromechanics.synthetic import lattice_flow
+    from granheat.testing import fcc
+    from granheat.trajectory import write_frames
+
+    r = 2e-4
+    p = fcc(cells, r, wall_axis=1)
+    rng = np.random.default_rng(5)
+    frames = []
+    for f in lattice_flow(p, 2, mean=(0.0, 0.0, -0.01), std=(1e-3,) * 3, dt=2e-4, seed=3):
+        x = f.positions + rng.normal(0.0, 0.05 * r, f.positions.shape)
+        x[:, 1] = np.clip(x[:, 1], r, p.hi[1] - r)
+        frames.append(replace(f, positions=x, periodic=np.array([True, False, False])))
+    walls = [{"axis": 1, "position": w.position, "normal": w.normal} for w in p.walls]
+    limits = [v * 2 * r for v in section_dp]
+    folder.mkdir()
+    write_frames(folder / "frames.h5", frames, {
+        "walls": walls, "wall_axis": 1, "flow_axis": 2,
+        "measurement_section": {"axis": 2, "limits": limits}})
+    return folder
+
+
+def test_the_cli_and_the_study_cut_the_same_samples(tmp_path):
+    """`granheat analyze --samples` (cut_samples) and the study's conduction step
+    (samples_of) size and place the samples by one rule (sample_plan): asked for one
+    position, the study's samples of the last frame are the command line's, sphere for
+    sphere, here in a channel narrower than the paper's slab (5.7 D_p period across, each
+    default edge reduced with its margin); with more positions they do not overlap."""
+    import numpy as np
+
+    from granheat.micromechanics.pipeline import AnalysisOptions, cut_samples
+    from granheat.study.steps.conduction import samples_of
+
+    run = _jittered_run(tmp_path / "run", (4, 6, 30), (3, 40))
+    cli = cut_samples(run, AnalysisOptions())
+    study = {(s, w): (packing, size) for s, f, pos, w, packing, size
+             in samples_of(run, n_frames=1, positions=1) if f == 1 and pos == 0}
+    for name, key in (("near_wall_slab", ("near_wall", 0)), ("bulk_cube", ("bulk", -1)),
+                      ("wall_to_wall_slab", ("wall_to_wall", -1))):
+        packing, _ = study[key]
+        assert cli[name].n > 0
+        np.testing.assert_array_equal(np.sort(cli[name].ids), np.sort(packing.ids))
+        np.testing.assert_array_equal(cli[name].lo, packing.lo)
+        np.testing.assert_array_equal(cli[name].hi, packing.hi)
+    assert study[("near_wall", 0)][1] == "10x5.65x1.3" and study[("bulk", -1)][1] == "5"
+    # the study's several positions along the 37 D_p section: three 10 D_p slabs, apart
+    slabs = [p for s, f, pos, w, p, _ in samples_of(run, n_frames=1)
+             if s == "near_wall" and w == 0]
+    assert len(slabs) == 3
+    for a, b in zip(slabs[:-1], slabs[1:], strict=True):
+        assert a.hi[2] <= b.lo[2] and not set(a.ids) & set(b.ids)
 
 
 def test_side_by_side_dem_cases_show_their_progress_from_their_folders(tmp_path):

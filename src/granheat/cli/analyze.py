@@ -22,8 +22,9 @@ HELP = {
                'the wall-to-wall slab for `granheat wall-gap` (last frame, .npz), sized to '
                'the box (periodic axes wrapped).',
     'slab_size': "Near-wall slab 'FLOWxLATERALxNORMAL' in D_p (default: the paper's 10x8x1.3, "
-                 "each edge reduced to what fits); refused if it does not fit.",
-    'cube_edge': 'Bulk cube edge in D_p (default: 5, reduced to what fits); refused if it '
+                 "each edge that does not fit reduced to 0.8 of the section or gap, 0.999 "
+                 "across); refused if it does not fit.",
+    'cube_edge': 'Bulk cube edge in D_p (default: 5, reduced likewise); refused if it '
                  'does not fit.',
     'wall_axis': "Wall-normal axis x|y|z (default: metadata or the dump's single 'ff' axis).",
     'flow_axis': 'Flow axis x|y|z (default: metadata, else z).',
@@ -174,14 +175,11 @@ def _cut(runs, sizes, options) -> list:
     """[(samples, the edges reduced to fit)] of each run, cut before any analysis or output
     so that a size that does not fit is refused first."""
     from granheat.micromechanics.pipeline import frame_samples, sample_frame
-    from granheat.micromechanics.samples import fit_sample_sizes
 
     cuts = []
     for run in runs:
         traj, frame = sample_frame(run, options)
-        fitted = fit_sample_sizes(frame, traj.geometry, slab_dp=sizes[0], cube_dp=sizes[1],
-                                  diameter=options.diameter, window=traj.options.window)
-        cuts.append((frame_samples(frame, traj, fitted), fitted))
+        cuts.append(frame_samples(frame, traj, slab_dp=sizes[0], cube_dp=sizes[1]))
     return cuts
 
 

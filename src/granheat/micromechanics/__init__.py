@@ -34,6 +34,7 @@ from granheat.micromechanics.samples import (
                                               frame_to_packing,
                                               near_wall_slab,
                                               packing_to_frame,
+                                              sample_plan,
 )
 from granheat.micromechanics.slab_volume import binned_solid_volume, sphere_slab_volume
 from granheat.micromechanics.wall_frame import WallGeometry, geometry_from_metadata
@@ -46,6 +47,6 @@ __all__ = [
     "diffusion_length",
     "flowing_air_gap", "frame_to_packing", "geometry_from_metadata", "granular_temperature",
     "near_wall_slab", "open_trajectory", "packing_to_frame", "profiles_columns", "read_dump",
-    "savage_dai_self_diffusivity", "sphere_slab_volume", "write_dump", "write_profiles_csv",
-    "write_summary_csv",
+    "sample_plan", "savage_dai_self_diffusivity", "sphere_slab_volume", "write_dump",
+    "write_profiles_csv", "write_summary_csv",
 ]

@@ -593,41 +593,55 @@ def sample_frame(path, options: AnalysisOptions = AnalysisOptions(), frame: int 
     return traj, next(iter(one.frames()))
 
 
-def frame_samples(frame, traj: Trajectory, sizes, *, wall: int = 0) -> dict:
-    """The samples of ``frame`` (of ``traj``) at ``sizes``
-    (:func:`~granheat.micromechanics.samples.fit_sample_sizes`): the near-wall slab against
-    wall number ``wall`` and the bulk cube, centred across the channel and in the middle of
-    the flow range (:func:`~granheat.micromechanics.samples.flow_range`), the cube midway
-    between the walls, and with two walls the wall-to-wall slab of the slab's face, with
-    the contact pairs under ``traj.options.contacts``."""
-    from granheat.micromechanics.samples import (
-        bulk_cube,
-        flow_range,
-        near_wall_slab,
-        wall_to_wall_slab,
-    )
+#: The files (and keys) of the samples that the command line cuts, by kind
+#: (:data:`~granheat.micromechanics.samples.SAMPLE_KINDS`)
+SAMPLE_FILES = {"near_wall": "near_wall_slab", "bulk": "bulk_cube",
+                "wall_to_wall": "wall_to_wall_slab"}
+
+
+def frame_samples(frame, traj: Trajectory, *, wall: int = 0, slab_dp=None, cube_dp=None):
+    """The samples of ``frame`` (of ``traj``) that the command line cuts, as the study's
+    first position of a frame with one position: the
+    :func:`~granheat.micromechanics.samples.sample_plan` of one position of the near-wall
+    slab against wall number ``wall``, the bulk cube and, with two walls, the wall-to-wall
+    slab, with the contact pairs under ``traj.options.contacts``.
+
+    Parameters
+    ----------
+    frame : Frame
+        A frame of ``traj`` (:func:`sample_frame`), SI.
+    traj : Trajectory
+        The opened run: its geometry, measurement section (``window``), diameter and
+        contact criterion.
+    wall : int, optional
+        The wall the near-wall slab lies against.
+    slab_dp : tuple of float, optional
+        (flow, lateral, wall-normal) size of the slab [D_p]; None: the paper's, reduced to
+        what fits.
+    cube_dp : float, optional
+        Edge of the cube [D_p], likewise.
+
+    Returns
+    -------
+    tuple
+        ({name: Packing} by the names of :data:`SAMPLE_FILES`, the
+        :class:`~granheat.micromechanics.samples.SampleSizes`).
+    """
+    from granheat.micromechanics.samples import sample_plan
 
     g, o = traj.geometry, traj.options
-    centre = np.asarray(frame.box, float).mean(axis=0)
-    lo, hi, _ = flow_range(frame, g, o.window)
-    centre[g.flow_axis] = 0.5 * (lo + hi)
-    middle = centre.copy()
-    middle[g.axis] = 0.5 * (g.walls[0][0] + g.walls[-1][0]) if len(g.walls) == 2 \
-        else centre[g.axis]
-    kw = {"diameter": o.diameter, "contacts": o.contacts}
-    out = {"near_wall_slab": near_wall_slab(frame, g, wall=wall, size_dp=sizes.slab,
-                                            centre=centre, **kw),
-           "bulk_cube": bulk_cube(frame, g, edge_dp=sizes.cube, centre=middle, **kw)}
-    if len(g.walls) == 2:
-        out["wall_to_wall_slab"] = wall_to_wall_slab(frame, g, size_dp=sizes.slab[:2],
-                                                     centre=centre, **kw)
-    return out
+    plan = sample_plan(frame, g, slab_dp=slab_dp, cube_dp=cube_dp, diameter=o.diameter,
+                       window=o.window, walls=(wall,), kinds=tuple(SAMPLE_FILES))
+    return ({SAMPLE_FILES[p.kind]: p.cut(frame, g, diameter=o.diameter, contacts=o.contacts)
+             for p in plan.samples}, plan.sizes)
 
 
 def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: int = -1,
                 wall: int = 0, slab_dp=None, cube_dp=None):
     """The near-wall slab and bulk cube of Fig. 3a from one frame of a run and, in a channel
-    with two walls, the wall-to-wall slab of the wall resistance (beyond the paper).
+    with two walls, the wall-to-wall slab of the wall resistance (beyond the paper), sized
+    and placed as the study places its first sample of a frame with one position
+    (:func:`~granheat.micromechanics.samples.sample_plan`).
 
     Parameters
     ----------
@@ -642,7 +656,7 @@ def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: in
         The wall the near-wall slab lies against.
     slab_dp : tuple of float, optional
         (flow, lateral, wall-normal) size of the slab [D_p], as in
-        :func:`~granheat.micromechanics.samples.fit_sample_sizes`; None takes the paper's,
+        :func:`~granheat.micromechanics.samples.sample_plan`; None takes the paper's,
         reduced to what fits the run.
     cube_dp : float, optional
         Edge of the cube [D_p], likewise.
@@ -653,9 +667,5 @@ def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: in
         {"near_wall_slab": Packing, "bulk_cube": Packing, "wall_to_wall_slab": Packing},
         the last only with two walls.
     """
-    from granheat.micromechanics.samples import fit_sample_sizes
-
     traj, chosen = sample_frame(path, options, frame)
-    sizes = fit_sample_sizes(chosen, traj.geometry, slab_dp=slab_dp, cube_dp=cube_dp,
-                             diameter=options.diameter, window=traj.options.window)
-    return frame_samples(chosen, traj, sizes, wall=wall)
+    return frame_samples(chosen, traj, wall=wall, slab_dp=slab_dp, cube_dp=cube_dp)[0]

@@ -11,9 +11,10 @@ into the bed; it carries the channel wall, its other faces are open (not periodi
 Along a periodic axis of the run a sample may cross the boundary and be as long as the
 period: the particles are taken at their periodic images inside the sample, and contact
 pairs that only touch through the boundary (across the sample's open faces) are dropped.
-:func:`fit_sample_sizes` sizes the samples to a run's box: the paper's sizes where they fit,
-each edge reduced to what fits otherwise, or a :class:`ConfigError` for an explicit size
-that does not fit.
+:func:`sample_plan` sizes and places the samples of a frame, for the command line and the
+study alike: the paper's sizes where they fit, each edge reduced to a fraction of what fits
+otherwise (:data:`SAMPLE_MARGINS`), or a :class:`ConfigError` for an explicit size that does
+not fit; :meth:`SamplePlacement.cut` cuts each.
 """
 
 from dataclasses import replace
@@ -36,6 +37,20 @@ MPR_DEPTH_DP = 3.0
 #: study's samples of each frame sit at up to this many positions that do not overlap: the
 #: independent samples of a run, since its frames are milliseconds apart).
 SAMPLE_POSITIONS = 5
+#: Fractions [-] of what each edge may span (the flow range, the lateral period or box, the
+#: gap between the walls: :func:`sample_plan`) that a sample sized to the run takes at most
+#: when no size is given: a slab as long as the whole measurement section would reach its
+#: ends, and a cube as tall as the whole gap would touch both walls and hold the wall
+#: layers' packing instead of the bulk's; across the channel the sample stays just inside
+#: the period or the box. The study's numbers (docs/reproduce.md) come from these.
+SAMPLE_MARGINS = {"flow": 0.8, "lateral": 0.999, "normal": 0.8}
+#: Largest thickness of the MPR-depth slab as a fraction of the gap [-]: the slabs at the
+#: two walls do not meet.
+MPR_DEPTH_GAP = 0.45
+#: The kinds of sample of a frame (:func:`sample_plan`): the near-wall slab of Fig. 3a, the
+#: slab as deep as MPR probes (:data:`MPR_DEPTH_DP`), the bulk cube of Fig. 3a and the
+#: wall-to-wall slab of the wall resistance (:func:`wall_to_wall_slab`).
+SAMPLE_KINDS = ("near_wall", "mpr_depth", "bulk", "wall_to_wall")
 #: Distance [D_p] from each wall beyond which the wall-to-wall slab's particles enter the
 #: line of the wall resistance: the layering of the solid fraction (Fig. 3d) has faded to a
 #: few per cent there. At paper size, moving it from 1.5 to 3 D_p raises D_air by 8 %
@@ -223,6 +238,61 @@ class SampleSizes(NamedTuple):
     reduced: tuple
 
 
+class SamplePlacement(NamedTuple):
+    """One sample of a frame as :func:`sample_plan` places it: its ``kind`` (one of
+    :data:`SAMPLE_KINDS`), its ``position`` (number along the flow range), the ``wall`` it
+    lies against (-1: none, or both), its ``size`` [D_p] ((flow, lateral, wall-normal),
+    the cube's (edge,)) and its ``centre`` (3,) [m] along the flow and lateral axes (and,
+    for the cube, the wall-normal axis)."""
+
+    kind: str
+    position: int
+    wall: int
+    size: tuple
+    centre: np.ndarray
+
+    @property
+    def label(self) -> str:
+        """The size as the tables write it, e.g. '10x8x1.3' (D_p)."""
+        return "x".join(f"{v:.3g}" for v in self.size)
+
+    def cut(self, frame, geometry: WallGeometry, *, diameter: float | None = None,
+            contacts: ContactCriterion | None = OVERLAP) -> Packing:
+        """Cut this sample from ``frame``.
+
+        Parameters
+        ----------
+        frame : Frame
+            The frame the plan was made for (:class:`granheat.trajectory.Frame`), SI.
+        geometry : WallGeometry
+            Its wall geometry.
+        diameter : float, optional
+            D_p [m]; None takes the mean diameter of the frame.
+        contacts : ContactCriterion, optional
+            How the sample's contact pairs are found; None records none.
+
+        Returns
+        -------
+        Packing
+            The sample (:func:`near_wall_slab`, :func:`bulk_cube` or
+            :func:`wall_to_wall_slab`).
+        """
+        kw = {"diameter": diameter, "centre": self.centre, "contacts": contacts}
+        if self.kind == "bulk":
+            return bulk_cube(frame, geometry, edge_dp=self.size[0], **kw)
+        if self.kind == "wall_to_wall":
+            return wall_to_wall_slab(frame, geometry, size_dp=self.size[:2], **kw)
+        return near_wall_slab(frame, geometry, wall=self.wall, size_dp=self.size, **kw)
+
+
+class SamplePlan(NamedTuple):
+    """The samples of one frame (:func:`sample_plan`): their ``sizes`` and, in the order
+    they are cut, their ``samples`` (:class:`SamplePlacement`)."""
+
+    sizes: SampleSizes
+    samples: tuple
+
+
 def flow_range(frame, geometry: WallGeometry, window=None) -> tuple[float, float, str]:
     """Where samples may lie along the flow axis: (lo [m], hi [m], what that is): the
     period of a periodic flow axis, else ``window``'s limits on that axis where given (a
@@ -240,12 +310,12 @@ def flow_range(frame, geometry: WallGeometry, window=None) -> tuple[float, float
     return float(lo), float(hi), f"the middle 90 % of the particles along {name}"
 
 
-def _limits(frame, geometry: WallGeometry, d_p: float, window=None) -> dict:
-    """{edge: (largest size [D_p], what limits it)} for the flow (:func:`flow_range`),
-    lateral (its period, or the box) and wall-normal edges (the gap between two walls, or
-    the box with one)."""
+def _limits(frame, geometry: WallGeometry, d_p: float, flow: tuple) -> dict:
+    """{edge: (largest size [D_p], what limits it)} for the flow (``flow``, the
+    :func:`flow_range`), lateral (its period, or the box) and wall-normal edges (the gap
+    between two walls, or the box with one)."""
     box = np.asarray(frame.box, float)
-    lo, hi, why = flow_range(frame, geometry, window)
+    lo, hi, why = flow
     lateral = geometry.lateral_axis
     extent = (box[1] - box[0]) / d_p
     a = geometry.axis
@@ -260,15 +330,8 @@ def _limits(frame, geometry: WallGeometry, d_p: float, window=None) -> dict:
             "normal": normal}
 
 
-def fit_sample_sizes(frame, geometry: WallGeometry, *, slab_dp=None, cube_dp=None,
-                     diameter: float | None = None, window=None) -> SampleSizes:
-    """The sizes [D_p] of the near-wall slab (flow, lateral, wall-normal) and the bulk
-    cube's edge that fit ``frame`` (:func:`_limits`; ``window`` as in :func:`flow_range`).
-    ``slab_dp`` and ``cube_dp`` given: checked, a one-line :class:`ConfigError` if they do
-    not fit; None: the paper's :data:`SLAB_SIZE_DP` and :data:`CUBE_EDGE_DP`, each edge
-    reduced to what fits (named in ``reduced``)."""
-    d_p = _diameter(frame, diameter)
-    limits = _limits(frame, geometry, d_p, window)
+def _fit_sizes(limits: dict, slab_dp, cube_dp) -> SampleSizes:
+    """The sizes of :func:`sample_plan` from the ``limits`` of :func:`_limits`."""
     edges = ("flow", "lateral", "normal")
     asked = ([("slab size (--slab-size)", dict(zip(edges, slab_dp, strict=True)))]
              if slab_dp else [])
@@ -281,23 +344,110 @@ def fit_sample_sizes(frame, geometry: WallGeometry, *, slab_dp=None, cube_dp=Non
             raise ConfigError(f"{what}: {sizes[edge]:.4g} D_p does not fit the {edge} edge: "
                               f"{limits[edge][1]} is {limit:.4g} D_p (leave the option out "
                               "to size the samples to the box)")
+    room = {e: (SAMPLE_MARGINS[e] * limits[e][0],
+                f"{SAMPLE_MARGINS[e]:g} of {limits[e][1]}") for e in edges}
     reduced = []
     if slab_dp:
         slab = tuple(float(v) for v in slab_dp)
     else:
-        slab = tuple(min(default, limits[edge][0])
+        slab = tuple(min(default, room[edge][0])
                      for edge, default in zip(edges, SLAB_SIZE_DP, strict=True))
-        reduced += [f"slab {edge} {limits[edge][0]:.3g} D_p ({limits[edge][1]})"
+        reduced += [f"slab {edge} {room[edge][0]:.3g} D_p ({room[edge][1]})"
                     for edge, default in zip(edges, SLAB_SIZE_DP, strict=True)
-                    if limits[edge][0] < default]
+                    if room[edge][0] < default]
     if cube_dp:
         cube = float(cube_dp)
     else:
-        limit, edge = min((limits[e][0], e) for e in edges)
+        limit, edge = min((room[e][0], e) for e in edges)
         cube = min(CUBE_EDGE_DP, limit)
         if limit < CUBE_EDGE_DP:
-            reduced.append(f"cube {limit:.3g} D_p ({limits[edge][1]})")
+            reduced.append(f"cube {limit:.3g} D_p ({room[edge][1]})")
     return SampleSizes(slab, cube, tuple(reduced))
+
+
+def sample_plan(frame, geometry: WallGeometry, *, slab_dp=None, cube_dp=None,
+                diameter: float | None = None, window=None, positions: int = 1,
+                walls=None, kinds=SAMPLE_KINDS) -> SamplePlan:
+    """The samples of a frame, sized and placed: the one rule of ``granheat analyze
+    --samples``, :func:`~granheat.micromechanics.cut_samples` and the study's conduction
+    step.
+
+    Each edge may span the flow range (:func:`flow_range`: the period, the
+    measurement section or ``window``, else the middle 90 % of the particles), the lateral
+    period or box, and normal to the walls the gap between them (the box with one wall).
+    Sizes given are checked against those whole spans; by default the paper's sizes
+    (:data:`SLAB_SIZE_DP`, :data:`CUBE_EDGE_DP`) are taken, each edge reduced to the
+    :data:`SAMPLE_MARGINS` of its span where that is less. The MPR-depth slab has the slab's
+    face and is :data:`MPR_DEPTH_DP` thick, or :data:`MPR_DEPTH_GAP` of the gap where that
+    is less; the wall-to-wall slab has the slab's face and spans the gap. The samples sit at
+    ``positions`` positions spread evenly along the flow range, fewer where they would
+    overlap (at least one, in its middle), centred across the channel; the cube lies midway
+    between two walls.
+
+    Parameters
+    ----------
+    frame : Frame
+        A frame of a run (:class:`granheat.trajectory.Frame`), SI.
+    geometry : WallGeometry
+        The wall geometry.
+    slab_dp : tuple of float, optional
+        (flow, lateral, wall-normal) size of the near-wall slab [D_p]; None: the paper's,
+        reduced to what fits. A size that does not fit raises a one-line
+        :class:`~granheat.errors.ConfigError` naming the edge and what limits it.
+    cube_dp : float, optional
+        Edge of the bulk cube [D_p], likewise.
+    diameter : float, optional
+        D_p [m]; None takes the mean diameter of the frame.
+    window : dict, optional
+        {axis: (lo, hi) [m]}: the measurement section along the flow axis, as in
+        :func:`flow_range`.
+    positions : int, optional
+        Largest number of positions along the flow range (the study's
+        :data:`SAMPLE_POSITIONS`; one, in the middle, for the command line).
+    walls : iterable of int, optional
+        The walls (numbers in ``geometry``) the near-wall and MPR-depth slabs lie against;
+        None: every wall.
+    kinds : iterable of str, optional
+        The kinds of sample (:data:`SAMPLE_KINDS`) to place; a wall-to-wall slab only in a
+        channel with two walls.
+
+    Returns
+    -------
+    SamplePlan
+        The sizes and the samples: at each position the kinds in the order of ``kinds``
+        (the slabs at each wall in the order of ``walls``).
+    """
+    d_p = _diameter(frame, diameter)
+    flow = flow_range(frame, geometry, window)
+    limits = _limits(frame, geometry, d_p, flow)
+    sizes = _fit_sizes(limits, slab_dp, cube_dp)
+    gap = limits["normal"][0]
+    slab = sizes.slab
+    shapes = {"near_wall": slab, "mpr_depth": slab[:2] + (min(MPR_DEPTH_DP, MPR_DEPTH_GAP * gap),),
+              "bulk": (sizes.cube,), "wall_to_wall": slab[:2] + (gap,)}
+    unknown = set(kinds) - set(shapes)
+    if unknown:
+        raise ConfigError(f"sample kinds {sorted(unknown)}: expected some of {SAMPLE_KINDS}")
+    walls = range(len(geometry.walls)) if walls is None else tuple(walls)
+    two = len(geometry.walls) == 2
+    lo, hi, _ = flow
+    n = max(1, min(int(positions), int(limits["flow"][0] // max(slab[0], sizes.cube))))
+    out = []
+    for position in range(n):
+        centre = np.asarray(frame.box, float).mean(axis=0)
+        centre[geometry.flow_axis] = lo + (position + 0.5) * (hi - lo) / n
+        for kind in kinds:
+            if kind in ("near_wall", "mpr_depth"):
+                out += [SamplePlacement(kind, position, wall, shapes[kind], centre)
+                        for wall in walls]
+            elif kind == "bulk":
+                middle = centre.copy()
+                if two:
+                    middle[geometry.axis] = 0.5 * (geometry.walls[0][0] + geometry.walls[1][0])
+                out.append(SamplePlacement(kind, position, -1, shapes[kind], middle))
+            elif two:
+                out.append(SamplePlacement(kind, position, -1, shapes[kind], centre))
+    return SamplePlan(sizes, tuple(out))
 
 
 def wall_to_wall_slab(frame, geometry: WallGeometry, *, size_dp=SLAB_SIZE_DP[:2],

@@ -13,66 +13,30 @@ from granheat.outputs import write_text
 from granheat.study.steps.context import StepContext
 
 
-def samples_of(folder: Path, n_frames: int = 3):
-    """The near-wall slabs (at each wall) and bulk cubes of Fig. 3a (10 x 8 x 1.3 D_p and
-    5 D_p) from the last ``n_frames`` frames of a run, at up to ``SAMPLE_POSITIONS``
-    positions spread evenly along its measurement section (the middle 90 % of the particles
-    where the run records none) that do not overlap, and (beyond the paper)
-    slabs as thick as the MPR probing depth (``mpr_depth``: 10 x 8 x 3 D_p) and, in a
-    channel, the ``wall_to_wall`` slab (10 x 8 D_p across the whole gap) of the wall
-    resistance. Where the box is smaller than those sizes (the small demo channel) each edge
-    is reduced to what fits. Returns a list of (sample, frame, position, wall, packing,
-    size)."""
+def samples_of(folder: Path, n_frames: int = 3, positions: int | None = None):
+    """The samples of the last ``n_frames`` frames of a run, each frame's as
+    :func:`~granheat.micromechanics.samples.sample_plan` sizes and places them (the rule of
+    ``granheat analyze --samples`` too): the near-wall slabs (at each wall) and bulk cubes
+    of Fig. 3a (10 x 8 x 1.3 D_p and 5 D_p), and (beyond the paper) slabs as thick as the
+    MPR probing depth (``mpr_depth``: 10 x 8 x 3 D_p) and, in a channel, the
+    ``wall_to_wall`` slab (10 x 8 D_p across the whole gap) of the wall resistance, at up to
+    ``positions`` positions (None: ``SAMPLE_POSITIONS``) spread evenly along the
+    measurement section that do not overlap. Returns a list of (sample, frame, position,
+    wall, packing, size)."""
     from collections import deque
 
     from granheat.micromechanics.pipeline import AnalysisOptions, open_trajectory
-    from granheat.micromechanics.samples import (
-        CUBE_EDGE_DP,
-        MPR_DEPTH_DP,
-        SAMPLE_POSITIONS,
-        SLAB_SIZE_DP,
-        bulk_cube,
-        near_wall_slab,
-        wall_to_wall_slab,
-    )
+    from granheat.micromechanics.samples import SAMPLE_POSITIONS, sample_plan
 
     traj = open_trajectory(folder, AnalysisOptions())
-    frames = deque(enumerate(traj.frames()), maxlen=n_frames)
-    g = traj.geometry
-    section = (traj.options.window or {}).get(g.flow_axis)
+    g, o = traj.geometry, traj.options
     out = []
-    for index, frame in frames:
-        d = float(np.mean(2 * frame.radii))
-        box = np.asarray(frame.box, float)
-        centre = box.mean(axis=0)
-        flow = frame.positions[:, g.flow_axis]
-        lo, hi = section or (np.quantile(flow, 0.05), np.quantile(flow, 0.95))
-        filled = (hi - lo) / d
-        lateral = (box[1, g.lateral_axis] - box[0, g.lateral_axis]) / d
-        gap = ((g.walls[1][0] - g.walls[0][0]) if len(g.walls) == 2
-               else box[1, g.axis] - box[0, g.axis]) / d
-        slab_size = (min(SLAB_SIZE_DP[0], 0.8 * filled),
-                     min(SLAB_SIZE_DP[1], 0.999 * lateral), SLAB_SIZE_DP[2])
-        edge = min(CUBE_EDGE_DP, 0.999 * lateral, 0.8 * gap, 0.8 * filled)
-        deep_size = slab_size[:2] + (min(MPR_DEPTH_DP, 0.45 * gap),)
-        n_positions = max(1, min(SAMPLE_POSITIONS, int(filled // slab_size[0])))
-        for position in range(n_positions):
-            centre[g.flow_axis] = lo + (position + 0.5) * (hi - lo) / n_positions
-            for sample, dims in (("near_wall", slab_size), ("mpr_depth", deep_size)):
-                size = "x".join(f"{v:.3g}" for v in dims)
-                for wall in range(len(g.walls)):
-                    out.append((sample, index, position, wall,
-                                near_wall_slab(frame, g, wall=wall, size_dp=dims,
-                                               centre=centre), size))
-            middle = np.where(np.arange(3) == g.axis, 0.5 * (g.walls[0][0] + g.walls[-1][0]),
-                              centre)
-            out.append(("bulk", index, position, -1,
-                        bulk_cube(frame, g, edge_dp=edge, centre=middle), f"{edge:.3g}"))
-            if len(g.walls) == 2:
-                size = f"{slab_size[0]:.3g}x{slab_size[1]:.3g}x{gap:.3g}"
-                out.append(("wall_to_wall", index, position, -1,
-                            wall_to_wall_slab(frame, g, size_dp=slab_size[:2], centre=centre),
-                            size))
+    for index, frame in deque(enumerate(traj.frames()), maxlen=n_frames):
+        plan = sample_plan(frame, g, diameter=o.diameter, window=o.window,
+                           positions=SAMPLE_POSITIONS if positions is None else positions)
+        out += [(p.kind, index, p.position, p.wall,
+                 p.cut(frame, g, diameter=o.diameter, contacts=o.contacts), p.label)
+                for p in plan.samples]
     return out
 
 
