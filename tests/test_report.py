@@ -14,7 +14,7 @@ from granheat.study.report import (
 )
 
 #: A per-run table in SI as the study writes it, and the MPR summary (units by row).
-RUNS = """particles,U_target_m_s,temperature_K,L_D_m,L_D_m_err,first_layer_D_yy,tau_m_s,steps,notes
+RUNS = """particles,U_target_m_s,temperature_K,L_D_m,L_D_m_err,first_layer_D_yy,tau_s,steps,notes
 hsp-40-70,0.01,573.15,1.3667124117184415e-05,5.929616817771588e-07,4.607e-09,0.0405,87121,
 hsp-40-70,0,923.15,nan,nan,1.8285e-10,nan,96614,"no L_D: bed at rest, U = 0"
 """
@@ -38,7 +38,7 @@ def test_numbers_to_significant_figures(value, digits, text):
     ("U_target_m_s", "mm/s", 1e3, 0.0), ("L_D_m_err", "µm", 1e6, 0.0),
     ("temperature_K", "°C", 1.0, -273.15), ("temperature_K_err", "°C", 1.0, 0.0),
     ("D_air_err", "µm", 1e6, 0.0), ("first_layer_D_yy", "10⁻⁹ m²/s", 1e9, 0.0),
-    ("tau_m_s", "s", 1.0, 0.0), ("steps_per_s", "1/s", 1.0, 0.0),
+    ("tau_s", "s", 1.0, 0.0), ("steps_per_s", "1/s", 1.0, 0.0),
     ("R_NW_m2K_W", "m²K/W", 1.0, 0.0), ("k_eff_std", "W/m/K", 1.0, 0.0),
     ("k_s_over_k_g", "", 1.0, 0.0), ("steps", "", 1.0, 0.0),
 ])
@@ -75,7 +75,7 @@ def test_tables_show_display_units_and_significant_figures(tmp_path):
     page = _report(tmp_path, with_figures=False).read_text()
     assert "<th title='L_D_m_err'>L_D_err<br>(µm)</th>" in page
     assert "<th title='temperature_K'>temperature<br>(°C)</th>" in page
-    assert "<th title='tau_m_s'>tau<br>(s)</th>" in page
+    assert "<th title='tau_s'>tau_s<br>(s)</th>" in page
     for cell in ("13.67", "0.59", "10.00", "0", "300.0", "650.0", "4.607", "0.04050",
                  "87121", "—"):
         assert f"<td class='num'>{cell}</td>" in page, cell

@@ -339,7 +339,7 @@ class RunAnalysis(Result):
         fl = self.first_layer
         z, z_err = self.profiles.mean_coordination()
         out = {"run": self.label, "U_m_s": self.velocity, "U_m_s_err": self.velocity_err,
-               "D_p_m": self.profiles.diameter, "tau_m_s": self.passage_time}
+               "D_p_m": self.profiles.diameter, "tau_s": self.passage_time}
         for name in ("D_yy", "D_yy_transverse", "D_yy_isotropic", "v_fluct_x", "v_fluct_y",
                      "v_fluct_z", "solid_fraction", "P_center", "E_trans", "E_rot",
                      "E_trans_fluct_xy", "E_rot_fluct", "coordination"):

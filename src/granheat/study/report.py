@@ -57,7 +57,6 @@ def versions() -> dict:
 #: ``_std`` ending, unit, factor from SI, offset); the first match wins, and a column that
 #: matches none is shown as written (SI or dimensionless).
 DISPLAY_UNITS = (
-    (r"tau(_m_s)?", "s", 1.0, 0.0),  # summary.csv's passage time D_p/U [s]
     (r".*_per_s", "1/s", 1.0, 0.0),
     (r".*_m_s", "mm/s", 1e3, 0.0),
     (r".*v_fluct_[xyz]", "mm/s", 1e3, 0.0),
