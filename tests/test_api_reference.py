@@ -1,6 +1,6 @@
-"""The API reference (docs/api): Sphinx builds it with warnings as errors, each package
-face's page documents every class and function in the face's ``__all__`` (the foundations
-page those of units, bounds and errors), and each of them has numpydoc ``Parameters`` and
+"""The API reference (docs/api): Sphinx builds it nitpicky (every cross-reference resolves)
+with warnings as errors, each package face's page documents every class and function in the
+face's ``__all__`` (the foundations page those of units, bounds and errors), and each of them has numpydoc ``Parameters`` and
 ``Returns`` sections that name every parameter of its signature."""
 
 import importlib
@@ -29,7 +29,7 @@ def built(tmp_path_factory):
     """The reference built into a fresh folder (a subprocess: autodoc's mock of lammps and
     the imports of every face stay out of the test process)."""
     out = tmp_path_factory.mktemp("api")
-    run = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-E", "-q",
+    run = subprocess.run([sys.executable, "-m", "sphinx", "-n", "-W", "--keep-going", "-E", "-q",
                           "-b", "html", str(ROOT / "docs" / "api"), str(out)],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr

@@ -51,10 +51,10 @@ class Bound:
         raw : str, optional
             The text the value was read from, which the message quotes.
         unit : str, optional
-            The unit of ``value``; None is :attr:`unit`.
+            The unit of ``value``; None is the bound's ``unit``.
         error : type, optional
             The error raised: a data file's :class:`~granheat.errors.DataError`, by default
-            :class:`ConfigError`.
+            :class:`~granheat.errors.ConfigError`.
 
         Returns
         -------

@@ -16,7 +16,7 @@ from granheat.errors import DataError
 
 
 def readable_file(path, error=DataError) -> Path:
-    """``path`` as a :class:`Path` once it is known to be a regular file this process can
+    """``path`` as a :class:`~pathlib.Path` once it is known to be a regular file this process can
     open; raises ``error`` naming the file otherwise."""
     path = Path(path)
     try:

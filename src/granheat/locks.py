@@ -85,8 +85,8 @@ def _open_locked(folder: Path) -> int:
 @contextlib.contextmanager
 def folder_lock(folder):
     """Hold ``folder`` (created if missing) exclusively for the ``with`` block; raises
-    :class:`BusyError` naming the holder if another process holds it. Folders it had to
-    create are removed again if they are empty when the block ends."""
+    :class:`~granheat.errors.BusyError` naming the holder if another process holds it. Folders
+    it had to create are removed again if they are empty when the block ends."""
     folder = Path(folder)
     key = folder.resolve()
     if key in _HELD:

@@ -100,8 +100,8 @@ def _make_parents(target: Path) -> list[Path]:
 
 
 def _writable_ancestor(path: Path, what: str) -> None:
-    """Raise :class:`OutputError` unless the nearest existing ancestor of ``path`` is a
-    folder this process may write in."""
+    """Raise :class:`~granheat.errors.OutputError` unless the nearest existing ancestor of
+    ``path`` is a folder this process may write in."""
     parent = path.parent
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent
@@ -119,9 +119,9 @@ def figure_formats() -> set[str]:
 
 
 def check_file(target, *, figure: bool = False) -> None:
-    """Raise :class:`OutputError` if ``target`` cannot become an output file: it is a folder,
-    a parent is a file or not writable, or (``figure``) its suffix is not a format matplotlib
-    writes (no suffix means .png)."""
+    """Raise :class:`~granheat.errors.OutputError` if ``target`` cannot become an output file:
+    it is a folder, a parent is a file or not writable, or (``figure``) its suffix is not a
+    format matplotlib writes (no suffix means .png)."""
     path = Path(target)
     if path.is_dir():
         raise OutputError(f"{path}: is a folder, expected a file name")
@@ -134,7 +134,8 @@ def check_file(target, *, figure: bool = False) -> None:
 
 
 def check_folder(target) -> None:
-    """Raise :class:`OutputError` if ``target`` cannot become (or be) an output folder."""
+    """Raise :class:`~granheat.errors.OutputError` if ``target`` cannot become (or be) an output
+    folder."""
     path = Path(target)
     if path.exists():
         if not path.is_dir():
@@ -183,7 +184,7 @@ def transaction(files=(), figures=(), folders=()):
 def atomic_path(target):
     """Yield a temporary path beside ``target``; on success rename it to ``target`` (inside a
     :func:`transaction`, when the transaction ends). An output that cannot be written raises
-    :class:`OutputError` and leaves nothing behind."""
+    :class:`~granheat.errors.OutputError` and leaves nothing behind."""
     target = Path(target)
     tx = _ACTIVE.get()
     if target.is_dir():

@@ -466,7 +466,8 @@ _SIDECAR_KEYS = ("units", "box_lo_m", "box_hi_m", "periodic", "walls")
 
 def _sidecar_box(meta: dict, sidecar: Path) -> tuple:
     """(lo [m], hi [m], periodic, walls as (axis, position [m], normal)) from the metadata
-    of a packing's sidecar (module docstring); raises :class:`DataError` naming the key."""
+    of a packing's sidecar (module docstring); raises :class:`~granheat.errors.DataError` naming
+    the key."""
     unknown = sorted(set(meta) - set(_SIDECAR_KEYS))
     missing = [k for k in _SIDECAR_KEYS if k not in meta]
     if unknown or missing:

@@ -173,16 +173,17 @@ class Result:
 
 
 class Computation:
-    """The guard of a compute object: :attr:`result` raises :class:`NotRunError` until the
-    object has computed one. A subclass names its computing call in ``compute_call`` and
-    stores what it computed in ``_result`` (other outputs through :meth:`_computed`)."""
+    """The guard of a compute object: :attr:`result` raises
+    :class:`~granheat.errors.NotRunError` until the object has computed one. A subclass names
+    its computing call in ``compute_call`` and stores what it computed in ``_result`` (other
+    outputs through ``_computed``)."""
 
     compute_call: str  # the call that computes, as the guard's message names it
     _result = None
 
     @property
     def result(self):
-        """What the last computation gave; raises :class:`NotRunError` before."""
+        """What the last computation gave; raises :class:`~granheat.errors.NotRunError` before."""
         return self._computed(self._result)
 
     def _computed(self, value):

@@ -18,8 +18,8 @@ _MISSING = object()
 
 
 def load_toml(path) -> dict:
-    """Parse a TOML file, turning syntax and I/O errors into :class:`ConfigError` (the file
-    passes :func:`granheat.inputs.read_text`)."""
+    """Parse a TOML file, turning syntax and I/O errors into
+    :class:`~granheat.errors.ConfigError` (the file passes :func:`granheat.inputs.read_text`)."""
     path = Path(path)
     text = read_text(path, ConfigError)
     try:
@@ -32,9 +32,9 @@ def check_quantity(value, unit: str, where: str, raw=None, *, positive=False,
                    nonnegative=False, maximum=None, bound=None) -> float:
     """``value`` (a number in ``unit``, SI) checked: the sign rule (``positive``,
     ``nonnegative``), ``maximum`` and then ``bound`` (default: its unit's,
-    :mod:`granheat.bounds`); a :class:`ConfigError` naming ``where`` and showing ``raw`` (what
-    was written, default ``value``) otherwise. What :meth:`Table.quantity` and the dataclasses
-    that check themselves (:mod:`granheat.dem.recipe`) check."""
+    :mod:`granheat.bounds`); a :class:`~granheat.errors.ConfigError` naming ``where`` and
+    showing ``raw`` (what was written, default ``value``) otherwise. What :meth:`Table.quantity`
+    and the dataclasses that check themselves (:mod:`granheat.dem.recipe`) check."""
     raw = value if raw is None else raw
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{where}: expected a number in {unit}, got {raw!r}")
@@ -49,7 +49,7 @@ def check_quantity(value, unit: str, where: str, raw=None, *, positive=False,
 
 def check_integer(value, where: str, *, minimum=None, maximum=None) -> int:
     """``value`` checked to be an integer in [``minimum``, ``maximum``] (either may be None);
-    a :class:`ConfigError` naming ``where`` otherwise."""
+    a :class:`~granheat.errors.ConfigError` naming ``where`` otherwise."""
     if isinstance(value, bool) or not isinstance(value, int):
         raise ConfigError(f"{where}: expected an integer, got {value!r}")
     if minimum is not None and value < minimum:
@@ -60,8 +60,8 @@ def check_integer(value, where: str, *, minimum=None, maximum=None) -> int:
 
 
 def check_choice(value, choices, where: str):
-    """``value`` checked to be one of ``choices`` (an enum); a :class:`ConfigError` naming
-    ``where`` otherwise."""
+    """``value`` checked to be one of ``choices`` (an enum); a
+    :class:`~granheat.errors.ConfigError` naming ``where`` otherwise."""
     if value not in choices:
         options = ", ".join(repr(c) for c in choices)
         raise ConfigError(f"{where}: expected one of {options}, got {value!r}")
@@ -69,8 +69,8 @@ def check_choice(value, choices, where: str):
 
 
 def check_boolean(value, where: str) -> bool:
-    """``value`` checked to be true or false; a :class:`ConfigError` naming ``where``
-    otherwise."""
+    """``value`` checked to be true or false; a :class:`~granheat.errors.ConfigError` naming
+    ``where`` otherwise."""
     if not isinstance(value, bool):
         raise ConfigError(f"{where}: expected true or false, got {value!r}")
     return value
@@ -175,7 +175,7 @@ class Table:
         return [Table(item, self.source, f"{base}[{i}]") for i, item in enumerate(raw)]
 
     def finish(self) -> None:
-        """Raise :class:`ConfigError` naming any key that was not read."""
+        """Raise :class:`~granheat.errors.ConfigError` naming any key that was not read."""
         unknown = sorted(set(self.data) - self._used)
         if unknown:
             raise ConfigError(f"{self.where(unknown[0])}: unknown key (known here: "

@@ -175,7 +175,7 @@ def to_si(value, unit: str, where: str) -> float:
     ----------
     value : float or str
         A number (already in ``unit``) or a string with a unit ("300 degC"), at most
-        :data:`MAX_LENGTH` characters.
+        :data:`~granheat.units.MAX_LENGTH` characters.
     unit : str
         The SI unit to convert to, such as "W/m/K".
     where : str

@@ -1,10 +1,10 @@
 """The ``granheat`` command: a thin layer over the library.
 
-Each subcommand calls the same public function a script would. A :class:`GranheatError`
-becomes one line on stderr and exit code 2, with no traceback. The root options
-``--verbose``, ``--quiet`` and ``--log-level`` set what the command tells on stderr: the
-library logs through the standard ``logging`` module (the ``granheat`` logger and those
-below it) and never configures it; the command gives that logger its one handler
+Each subcommand calls the same public function a script would. A
+:class:`~granheat.errors.GranheatError` becomes one line on stderr and exit code 2, with no
+traceback. The root options ``--verbose``, ``--quiet`` and ``--log-level`` set what the command
+tells on stderr: the library logs through the standard ``logging`` module (the ``granheat``
+logger and those below it) and never configures it; the command gives that logger its one handler
 (:func:`configure_logging`) and silences the progress displays (:mod:`granheat.progress`)
 under ``--quiet``.
 """

@@ -84,17 +84,18 @@ def gas_gap_conductance(r1, r2, distance, facet_radius, k_solid, k_gas, jump_len
 
     from the intersection circle r_c (contact area is :func:`contact_conductance`'s).
     n (0, 1, 2) is the number of particle or wall surfaces the column meets and l the
-    Smoluchowski ``jump_length`` [m] (:func:`~granheat.conduction.properties.
-    modified_mean_free_path`). The solid path is s_i = min(z_i, spreading * r): heat that
-    crosses the gap at radius r near a contact spreads into the particle within a depth of
-    order r, not along the whole column (the constriction that gives Batchelor & O'Brien's
-    pi ln(alpha^2) near-contact conductance for alpha = k_s/k_g >> 1 instead of the pi ln alpha
-    of straight columns); ``spreading`` = inf restores straight columns. An isothermal wall
-    adds no solid resistance. A plane with ``plane_surface`` False is a cut through the bed
-    (the isothermal face of a sample), not a surface: the columns meet no surface there and
-    take no temperature jump from it. Valid for gaps below about one radius, rarefaction in the
-    temperature-jump regime (l well below the gaps that carry the heat) and any k_s/k_g.
-    ``distance`` [m] is centre to centre, or centre to wall plane; conductivities [W/m/K].
+    Smoluchowski ``jump_length`` [m]
+    (:func:`~granheat.conduction.properties.modified_mean_free_path`). The solid path is s_i =
+    min(z_i, spreading * r): heat that crosses the gap at radius r near a contact spreads into
+    the particle within a depth of order r, not along the whole column (the constriction that
+    gives Batchelor & O'Brien's pi ln(alpha^2) near-contact conductance for alpha = k_s/k_g >> 1
+    instead of the pi ln alpha of straight columns); ``spreading`` = inf restores straight
+    columns. An isothermal wall adds no solid resistance. A plane with ``plane_surface`` False
+    is a cut through the bed (the isothermal face of a sample), not a surface: the columns meet
+    no surface there and take no temperature jump from it. Valid for gaps below about one
+    radius, rarefaction in the temperature-jump regime (l well below the gaps that carry the
+    heat) and any k_s/k_g. ``distance`` [m] is centre to centre, or centre to wall plane;
+    conductivities [W/m/K].
     """
     r1, r2, d, rf, ks, kg, l, wall = _arrays(r1, r2, distance, facet_radius, k_solid, k_gas,
                                              jump_length, plane_surface)

@@ -9,9 +9,10 @@ the conductance of :mod:`granheat.conduction.conductance`. The graph Laplacian
   DEM bed, the paper's COMSOL set-up of Fig. 3b): the two faces normal to the direction are
   isothermal planes at T_hot and T_cold, as COMSOL and the voxel solver hold them. A face
   with a wall is the wall; a face without one is a cut through the bed, an extra node that
-  the spheres near or across it reach through a cut edge (:func:`pair_network`, ``cuts``).
-  k_eff follows Eq. 2, k_eff = L Q/(Delta T A), with L the distance between the faces and
-  A the face area. The heat balance error is |Q_in - Q_out|/Q.
+  the spheres near or across it reach through a cut edge
+  (:func:`~granheat.conduction.network.pair_network`, ``cuts``). k_eff follows Eq. 2, k_eff = L
+  Q/(Delta T A), with L the distance between the faces and A the face area. The heat balance
+  error is |Q_in - Q_out|/Q.
 * **periodic** (a periodic direction): T = -G z + theta with theta periodic, driven by the
   mean gradient G across the periodic images; k_eff = (1/(V G)) sum_edges F_e dz_e. The heat
   balance error is the largest difference between the heat crossing four planes normal to
@@ -75,7 +76,7 @@ class Graph:
     parts: dict = field(default_factory=dict)
 
     def check(self, where: str) -> None:
-        """Raise :class:`DataError` for NaN, infinite or negative conductances."""
+        """Raise :class:`~granheat.errors.DataError` for NaN, infinite or negative conductances."""
         bad = ~np.isfinite(self.conductance) | (self.conductance < 0.0)
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
@@ -453,8 +454,8 @@ class ThermalNetwork(Computation):
     """Effective conductivity of a packing from its particle-scale thermal network.
 
     Configure in the constructor; then ``compute(packing, direction)`` returns self, with
-    :attr:`result` (a :class:`~granheat.conduction.result.KeffResult`). Walls parallel to
-    the heat flow are adiabatic.
+    :attr:`~granheat.results.Computation.result` (a
+    :class:`~granheat.conduction.result.KeffResult`). Walls parallel to the heat flow are adiabatic.
 
     Parameters
     ----------
@@ -462,7 +463,7 @@ class ThermalNetwork(Computation):
         The bed's properties at its temperature.
     cutoff : float, optional
         Largest surface gap of a particle pair in the network, in mean radii [-] (see
-        :func:`pair_network`).
+        :func:`~granheat.conduction.network.pair_network`).
     wall_cutoff : float, optional
         Largest surface gap of a particle-wall pair, in mean radii [-].
     spreading : float, optional
@@ -471,7 +472,8 @@ class ThermalNetwork(Computation):
     body : float, optional
         Body coefficient [-] of :func:`~granheat.conduction.conductance.body_resistance`.
     contact : str, optional
-        Contact radius model, "hertz" or "geometric" (see :func:`pair_network`).
+        Contact radius model, "hertz" or "geometric" (see
+        :func:`~granheat.conduction.network.pair_network`).
     solver : str, optional
         "auto", "direct" or "amg-cg".
     tolerance : float, optional
@@ -521,7 +523,7 @@ class ThermalNetwork(Computation):
         Returns
         -------
         ThermalNetwork
-            self, with :attr:`result` and :attr:`temperatures`.
+            self, with :attr:`~granheat.results.Computation.result` and :attr:`temperatures`.
 
         Raises
         ------

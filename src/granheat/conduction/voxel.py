@@ -49,7 +49,7 @@ def _sphere_voxels(packing: Packing, shape):
 def voxelise(packing: Packing, spacing: float, subsamples: int = 1) -> np.ndarray:
     """Solid volume fraction (nx, ny, nz) [-] of voxels of edge ~``spacing`` [m] (each box
     edge is split into a whole number of voxels, so the edges differ from ``spacing`` by
-    < 1/n), sampled at ``subsamples``^3 points per voxel (1: a voxel is solid when its
+    < 1/n), sampled at ``subsamples**3`` points per voxel (1: a voxel is solid when its
     centre is inside a sphere)."""
     counts = np.maximum(np.round(packing.size / spacing).astype(int), 1)
     s = int(subsamples)
@@ -75,8 +75,8 @@ def sphere_means(packing: Packing, field: np.ndarray) -> np.ndarray:
 def voxel_graph(conductivity: np.ndarray, spacing: np.ndarray, periodic, axis: int):
     """The FV network of a conductivity field (nx, ny, nz) [W/m/K], or of one field per
     axis (3, nx, ny, nz) (the diagonal of an anisotropic voxel conductivity: faces normal to
-    axis a use field a), with voxel edges ``spacing`` (3,) [m]; returns a :class:`Graph`
-    (no boundary nodes)."""
+    axis a use field a), with voxel edges ``spacing`` (3,) [m]; returns a
+    :class:`~granheat.conduction.network.Graph` (no boundary nodes)."""
     fields = conductivity if conductivity.ndim == 4 else (conductivity,) * 3
     shape = fields[0].shape
     index = np.arange(fields[0].size).reshape(shape)
@@ -134,7 +134,7 @@ def mixed_conductivity(solid: np.ndarray, k_solid: float, k_gas: float, periodic
 class VoxelConduction(Computation):
     """Finite-volume k_eff of a packing.
 
-    ``compute(packing, direction)`` returns self; :attr:`result` is a
+    ``compute(packing, direction)`` returns self; :attr:`~granheat.results.Computation.result` is a
     :class:`~granheat.conduction.result.KeffResult`.
 
     Parameters
@@ -147,10 +147,10 @@ class VoxelConduction(Computation):
         Voxels per mean particle diameter [-], at least 4.
     subsamples : int, optional
         Points per voxel edge at which the solid fraction is sampled [-] (see
-        :func:`voxelise`).
+        :func:`~granheat.conduction.voxel.voxelise`).
     mixing : str, optional
         Conductivity of a mixed voxel, "mean" or "tensor" (see
-        :func:`mixed_conductivity`).
+        :func:`~granheat.conduction.voxel.mixed_conductivity`).
     solver : str, optional
         "auto", "direct" or "amg-cg", as for the network.
     tolerance : float, optional
@@ -208,7 +208,7 @@ class VoxelConduction(Computation):
         Returns
         -------
         VoxelConduction
-            self, with :attr:`result` and :attr:`temperatures`.
+            self, with :attr:`~granheat.results.Computation.result` and :attr:`temperatures`.
         """
         from granheat.conduction.result import KeffResult
 

@@ -94,13 +94,13 @@ def wall_resistance(packing: Packing, temperature: float, direction="y", *,
     """R_NW of every wall of ``packing`` normal to ``direction`` at ``temperature`` [K].
 
     The packing must carry a wall at both faces along ``direction`` (a wall-to-wall slab of a
-    channel). The thermal network (:class:`ThermalNetwork`, ``options``) holds the walls at
-    1 K and 0 K; the line is fitted to the temperatures of the particles whose centres lie
-    between ``interior`` = (near, far) [m] from the hot wall (choose it at least two particle
-    diameters from each wall, where the layering has faded). Raises :class:`DataError` when
-    fewer than three particles lie in that window. The zone between each wall and ``near``
-    is described by ``layers`` equal bins of particle depth (:class:`WallLayers`; empty
-    bins are skipped).
+    channel). The thermal network (:class:`~granheat.conduction.ThermalNetwork`, ``options``)
+    holds the walls at 1 K and 0 K; the line is fitted to the temperatures of the particles
+    whose centres lie between ``interior`` = (near, far) [m] from the hot wall (choose it at
+    least two particle diameters from each wall, where the layering has faded). Raises
+    :class:`~granheat.errors.DataError` when fewer than three particles lie in that window. The
+    zone between each wall and ``near`` is described by ``layers`` equal bins of particle depth
+    (:class:`WallLayers`; empty bins are skipped).
     """
     axis, walls, near, far = _walls_and_window(packing, direction, interior)
     props = properties if properties is not None else bed_properties(temperature, particles)

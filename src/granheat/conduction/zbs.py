@@ -1,6 +1,6 @@
 """The Zehner-Bauer-Schluender model of packed-bed conductivity (VDI Heat Atlas, D6.3).
 
-Conductivities relative to the gas, k_p = k_s/k_g; porosity psi = 1 - solid fraction:
+Conductivities relative to the gas, k_p = k_s/k_g; porosity psi = 1 - solid fraction::
 
     k_bed = (1 - sqrt(1 - psi)) psi [1/(psi - 1 + 1/k_G) + k_rad]
             + sqrt(1 - psi) [phi k_p + (1 - phi) k_c],
@@ -65,7 +65,8 @@ def zbs_conductivity(solid_conductivity: float, gas_conductivity: float, porosit
 
 def zbs_for_bed(props: BedProperties, solid_fraction: float,
                 flattening: float = DEFAULT_FLATTENING) -> float:
-    """ZBS k_eff [W/m/K] for :class:`BedProperties` at ``solid_fraction`` [-]."""
+    """ZBS k_eff [W/m/K] for :class:`~granheat.conduction.BedProperties` at ``solid_fraction``
+    [-]."""
     return zbs_conductivity(props.solid_conductivity, props.gas_conductivity,
                             1.0 - solid_fraction, props.particle_diameter, props.temperature,
                             props.emissivity, props.jump_length, flattening)

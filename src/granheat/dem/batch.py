@@ -1,4 +1,5 @@
-"""A batch of DEM cases, each in its own run folder: :class:`DemJob` and :func:`run_batch`.
+"""A batch of DEM cases, each in its own run folder: :class:`DemJob` and
+:func:`~granheat.dem.run_batch`.
 
 The cases run one after another in this process, or side by side in spawned worker
 processes (each loads its own LAMMPS). A stationary case forked from a flowing one
@@ -107,9 +108,9 @@ def run_batch(jobs: Iterable[DemJob], *, workers: int = 1, progress: bool = True
     """Run ``jobs`` to their end, a forked case after its source.
 
     With one rank each and ``workers`` > 1, up to ``workers`` of them run side by side in
-    spawned worker processes (:func:`side_by_side`, with a progress bar over the cases);
-    otherwise one after another, each source followed by its forks. Side by side, a case that
-    fails stops only itself and its forks; the others run on.
+    spawned worker processes (:func:`~granheat.dem.batch.side_by_side`, with a progress bar over
+    the cases); otherwise one after another, each source followed by its forks. Side by side, a
+    case that fails stops only itself and its forks; the others run on.
 
     Parameters
     ----------
@@ -164,9 +165,9 @@ def side_by_side(pool, jobs: list[DemJob], watch: "CaseWatch") -> dict:
     them; returns {folder: why} of the cases that did not finish. A job with a source (a
     stationary case forked from a flowing one, which must be among the jobs) is submitted
     as soon as its source has finished, so that no worker waits for the last flowing case.
-    A case's own error (:class:`GranheatError`) stops that case and the fork of it, not the
-    others. A worker process that dies (a crash of the engine, memory) breaks the pool: the
-    cases it held are reported, the ones not yet started are not run."""
+    A case's own error (:class:`~granheat.errors.GranheatError`) stops that case and the fork of
+    it, not the others. A worker process that dies (a crash of the engine, memory) breaks the
+    pool: the cases it held are reported, the ones not yet started are not run."""
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 

@@ -257,8 +257,8 @@ def _random_fill(recipe: Recipe, width: float, depth: float, spacing: float,
 def fill_positions(recipe: Recipe, width: float, depth: float, spacing: float,
                    n_target: float) -> np.ndarray:
     """Centres (N, 3) [m] of the particles before they are poured: with ``fill =
-    "lattice"`` simple cubic layers ``spacing`` [m] apart (:func:`_lattice_fill`), with
-    ``"random"`` a random loose fill (:func:`_random_fill`), which leaves the settled bed
+    "lattice"`` simple cubic layers ``spacing`` [m] apart (``_lattice_fill``), with
+    ``"random"`` a random loose fill (``_random_fill``), which leaves the settled bed
     no period to remember (tests/test_dem_fill.py). Every pair is at least the largest
     diameter apart and every sphere clear of the walls and the floor."""
     fill = _random_fill if recipe.fill == "random" else _lattice_fill

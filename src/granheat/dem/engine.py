@@ -167,7 +167,8 @@ class Session:
         return int(self.lmp.extract_setting("world_size"))
 
     def command(self, line: str) -> "Session":
-        """Run one command; a LAMMPS error becomes :class:`EngineError` naming it."""
+        """Run one command; a LAMMPS error becomes :class:`~granheat.errors.EngineError` naming
+        it."""
         self.last_command = line
         if self._deck is not None:
             self._deck.write(line + "\n")

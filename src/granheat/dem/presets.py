@@ -10,10 +10,10 @@ from granheat.dem import deck
 from granheat.dem.recipe import Recipe, recipe_from_dict
 from granheat.errors import ConfigError
 
-#: Throughput assumed by :func:`estimate_run_time` [atom-steps/s per rank]: what the paper's
-#: 49 010-sphere channel reached while flowing, on 2 load-balanced ranks of the development
-#: machine (3.1e6 in all; 2.0e6 on one rank). Small channels and beds run faster per atom
-#: (benchmarks/bench_dem.py, the 240 GPa run), so the estimate is pessimistic for them.
+#: Throughput assumed by :func:`~granheat.dem.estimate_run_time` [atom-steps/s per rank]: what
+#: the paper's 49 010-sphere channel reached while flowing, on 2 load-balanced ranks of the
+#: development machine (3.1e6 in all; 2.0e6 on one rank). Small channels and beds run faster per
+#: atom (benchmarks/bench_dem.py, the 240 GPa run), so the estimate is pessimistic for them.
 #: See docs/performance.md.
 ATOM_STEPS_PER_SECOND = 1.5e6
 
@@ -27,8 +27,8 @@ def _paper_channel(material: str) -> dict:
             "flow": {"velocity": "10 mm/s"}, "sampling": _PAPER_SAMPLING}
 
 
-#: The preset recipes by name, in the layout of a recipe file (:func:`preset` reads one
-#: into a :class:`Recipe`).
+#: The preset recipes by name, in the layout of a recipe file (:func:`~granheat.dem.preset`
+#: reads one into a :class:`~granheat.dem.Recipe`).
 PRESETS = {
     "demo": {
         "kind": "channel", "seed": 1,
@@ -51,7 +51,7 @@ PRESETS = {
 
 
 def preset(name: str, velocity: float | None = None) -> Recipe:
-    """The preset recipe ``name`` (one of :data:`PRESETS`).
+    """The preset recipe ``name`` (one of :data:`~granheat.dem.presets.PRESETS`).
 
     Parameters
     ----------
@@ -124,7 +124,7 @@ def estimate_run_time(recipe: Recipe, ranks: int = 1,
     atom_steps_per_second : float, optional
         Throughput of one rank [particle time steps/s].
     steps : int, optional
-        Time steps; None takes the whole run (:func:`estimated_steps`).
+        Time steps; None takes the whole run (:func:`~granheat.dem.presets.estimated_steps`).
 
     Returns
     -------

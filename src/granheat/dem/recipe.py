@@ -30,6 +30,7 @@ from granheat.tomlconfig import (
     load_toml,
 )
 
+#: The kinds of run: a stationary bed or a flowing channel
 KINDS = ("bed", "channel")
 SPANWISE = ("periodic", "walls")
 #: How the particles are placed before they are poured (:func:`granheat.dem.deck.fill_commands`):
@@ -124,7 +125,8 @@ class _Checked:
     """A part of a recipe that checks its own values when made (``__post_init__``): each
     field with a rule (:func:`_rule`) by it, an error naming the field as the key
     ``TABLE.field`` of the recipe's TOML layout, with the reader's message
-    (:func:`recipe_from_table` builds every part, so a file's values are checked here)."""
+    (:func:`~granheat.dem.recipe.recipe_from_table` builds every part, so a file's values are
+    checked here)."""
 
     TABLE: ClassVar[str] = ""
 
@@ -368,7 +370,8 @@ class Recipe(_Checked):
     Parameters
     ----------
     kind : str
-        "bed" (a stationary bed) or "channel" (a flowing channel), one of :data:`KINDS`.
+        "bed" (a stationary bed) or "channel" (a flowing channel), one of
+        :data:`~granheat.dem.recipe.KINDS`.
     seed : int
         Seed of the random fill and of LAMMPS.
     particles : Particles
@@ -386,7 +389,8 @@ class Recipe(_Checked):
     name : str, optional
         The recipe's name.
     fill : str, optional
-        How the particles are placed before they are poured, one of :data:`FILLS`.
+        How the particles are placed before they are poured, one of
+        :data:`~granheat.dem.recipe.FILLS`.
     """
 
     kind: str = _rule(_Choice(KINDS))
@@ -482,8 +486,8 @@ def _particles(table: Table) -> Particles:
 
 
 def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
-    """Read a recipe from a :class:`Table` (all keys known; every value checked by the part
-    of the recipe it makes, its errors naming the file and key)."""
+    """Read a recipe from a :class:`~granheat.tomlconfig.Table` (all keys known; every value
+    checked by the part of the recipe it makes, its errors naming the file and key)."""
     kind = table.string("kind")
     particles = _particles(table.table("particles", {}))
     w = table.table("wall", {})
@@ -501,7 +505,7 @@ def recipe_from_table(table: Table, name: str = "recipe") -> Recipe:
 
 
 def load_recipe(path) -> Recipe:
-    """Read a recipe TOML file (see :func:`recipe_from_table`).
+    """Read a recipe TOML file (see :func:`~granheat.dem.recipe.recipe_from_table`).
 
     Parameters
     ----------

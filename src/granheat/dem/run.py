@@ -7,16 +7,17 @@ Phases in ``state.json``: ``settle``, ``transient`` (a channel until its flow is
 A run lives in a folder (:mod:`granheat.dem.folder`: its files, and its ``state.json`` as a
 :class:`~granheat.dem.folder.RunState`).
 
-A process that writes a run folder (:func:`run_recipe`, :func:`resume_run`,
-:func:`fork_stopped`, :func:`prepare_run`) holds its lock (:func:`granheat.locks.folder_lock`)
-meanwhile, so a second process on the same folder is refused before it writes anything.
+A process that writes a run folder (:func:`~granheat.dem.run_recipe`,
+:func:`~granheat.dem.resume_run`, :func:`fork_stopped`, :func:`prepare_run`) holds its lock
+(:func:`granheat.locks.folder_lock`) meanwhile, so a second process on the same folder is
+refused before it writes anything.
 
 Crash safety: frames are buffered between checkpoints; a checkpoint writes a new restart file,
 then the trajectory (copied, appended, renamed), then ``state.json`` (renamed), and only then
 deletes the previous restart file. Whenever the run dies, ``state.json`` names a restart
-file that exists and the number of frames that belong to it; :func:`resume_run` drops any
-frames beyond that number and continues from the restart, so no frame is lost or duplicated.
-An uninterrupted run also continues from each restart file it writes (a new LAMMPS
+file that exists and the number of frames that belong to it; :func:`~granheat.dem.resume_run`
+drops any frames beyond that number and continues from the restart, so no frame is lost or
+duplicated. An uninterrupted run also continues from each restart file it writes (a new LAMMPS
 instance), so on one rank a resumed run reproduces it to the last bit.
 
 Under ``mpirun`` every rank runs :class:`DemRun` with the same commands; decisions use only
@@ -680,8 +681,8 @@ class DemRun:
         Parameters
         ----------
         finalize_mpi : bool, optional
-            End MPI at the end (:meth:`Session.close`): the entry point of an ``mpirun`` rank
-            needs it, or rank 0 is killed while it writes the last checkpoint.
+            End MPI at the end (:meth:`~granheat.dem.engine.Session.close`): the entry point of
+            an ``mpirun`` rank needs it, or rank 0 is killed while it writes the last checkpoint.
 
         Returns
         -------
@@ -810,8 +811,8 @@ def fork_stopped(source, out, sampling: dict | None = None) -> Path:
     """A stopped channel started from the last checkpoint of the steady flow in run folder
     ``source`` (phase ``sample`` or ``done``): the new run folder ``out`` holds the source's
     recipe with ``flow.stop = true``, a copy of that checkpoint and the source's state up to
-    it, in phase ``stop``; :func:`resume_run` then shuts the outlet, lets the bed come to
-    rest and samples it. This saves the settling and transient of a new channel (hours for
+    it, in phase ``stop``; :func:`~granheat.dem.resume_run` then shuts the outlet, lets the bed
+    come to rest and samples it. This saves the settling and transient of a new channel (hours for
     the paper's), and the stopped bed has exactly the packing history of the flowing one.
     ``sampling`` may set how the stopped bed is sampled (the keys of
     :data:`~granheat.dem.recipe.FORK_SAMPLING`, SI values); everything else is the

@@ -55,7 +55,7 @@ def remaining_run_time(folder, ranks: int = 1) -> float:
     """Wall time [s] left to the run in ``folder``: its :func:`steps_left` at the run's own
     :func:`measured_rate` once it has one (then ``ranks`` plays no part: the rate is that of
     the ranks and load it ran with), else at the throughput that
-    :func:`granheat.dem.presets.estimate_run_time` assumes on ``ranks`` ranks; 0 once it is
+    :func:`~granheat.dem.estimate_run_time` assumes on ``ranks`` ranks; 0 once it is
     done."""
     _, left = steps_left(folder)
     if not left:

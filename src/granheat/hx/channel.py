@@ -1,9 +1,10 @@
 """A moving-bed channel: geometry, bed, near-wall gap, wall condition, and its rating.
 
 The bed moves in plug flow at U = m_dot / (rho A n) through ``count`` parallel channels
-(plates of spacing s heated on one or both walls, or tubes of diameter D). :func:`rate` marches
-the bulk temperature along x and returns the local and mean wall-to-bed coefficients, the
-Nusselt numbers, the bulk and wall temperatures and the outlet temperature.
+(plates of spacing s heated on one or both walls, or tubes of diameter D).
+:func:`~granheat.hx.rate` marches the bulk temperature along x and returns the local and mean
+wall-to-bed coefficients, the Nusselt numbers, the bulk and wall temperatures and the outlet
+temperature.
 
 Two-resistance picture (paper, Sec. 1): the wall couples to the bed through the near-wall
 resistance R_NW = D_air / k_air(T) in series with conduction into the bed (k_eff).
@@ -436,8 +437,8 @@ class Design:
 
 @dataclass(frozen=True)
 class Rating(Result):
-    """Result of :func:`rate`, with the result face of :mod:`granheat.results` (figures in
-    :mod:`granheat.hx.figures`). Arrays are along ``x``.
+    """Result of :func:`~granheat.hx.rate`, with the result face of :mod:`granheat.results`
+    (figures in :mod:`granheat.hx.figures`). Arrays are along ``x``.
 
     Parameters
     ----------

@@ -1,10 +1,10 @@
 """What the paper's finding means for equipment: sensitivity to D_air and k_eff.
 
 The paper measures D_air = 20.5 um (stationary) and about 31 um (flowing) for HSP 40/70 and a
-14-26 % lower k_eff when flowing. :func:`sensitivity` rates one design for a set of gap
-thicknesses (by default: no gap, stationary, flowing, and Sullivan & Sabersky's 0.085 D_p)
-and of k_eff scale factors, and, given a target outlet temperature, sizes the channel length
-for each, so that the engineering consequence (h, T_out, length) is read off directly.
+14-26 % lower k_eff when flowing. :func:`~granheat.hx.sensitivity.sensitivity` rates one design
+for a set of gap thicknesses (by default: no gap, stationary, flowing, and Sullivan & Sabersky's
+0.085 D_p) and of k_eff scale factors, and, given a target outlet temperature, sizes the channel
+length for each, so that the engineering consequence (h, T_out, length) is read off directly.
 """
 
 from dataclasses import dataclass, replace
@@ -46,8 +46,8 @@ class SensitivityCase:
 
 @dataclass(frozen=True)
 class Sensitivity(Result):
-    """All variants of :func:`sensitivity`. The result face of :mod:`granheat.results`; the
-    figure is :func:`granheat.hx.figures.plot_sensitivity`.
+    """All variants of :func:`~granheat.hx.sensitivity.sensitivity`. The result face of
+    :mod:`granheat.results`; the figure is :func:`granheat.hx.plot_sensitivity`.
 
     Parameters
     ----------

@@ -136,9 +136,9 @@ def size(design: Design, *, outlet_temperature: float | None = None,
     solve_for : str, optional
         "length" (keep the count) or "count" (keep the length).
     method : str, optional
-        As in :func:`~granheat.hx.channel.rate`.
+        As in :func:`~granheat.hx.rate`.
     points : int, optional
-        As in :func:`~granheat.hx.channel.rate`.
+        As in :func:`~granheat.hx.rate`.
     max_count : int, optional
         Bound of the search over the count.
 

@@ -47,7 +47,7 @@ class PropertyTable:
     values: tuple[float, ...]
 
     def at(self, temperature=None, *, extrapolate: bool = False) -> float | np.ndarray:
-        """Value at ``temperature``, in :attr:`unit`.
+        """Value at ``temperature``, in the table's ``unit``.
 
         Linear interpolation between the table points (:func:`numpy.interp`, so a table point
         gives its own value); beyond the table an error unless ``extrapolate``, which extends
@@ -141,7 +141,7 @@ class Material:
         Returns
         -------
         float
-            The value in the property's unit (:attr:`PropertyTable.unit`).
+            The value in the property's unit (the table's ``unit``).
 
         Raises
         ------

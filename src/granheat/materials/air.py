@@ -12,7 +12,7 @@ tabulated every 1 K to 17 digits (``data/air-1atm.csv``, written by
 scripts/make_air_table.py) and interpolated by cubic Lagrange polynomials through the four
 nearest points: CoolProp's import costs about 1.3 s of CPU (its fluid library loads then),
 twice a whole ``granheat mpr fit``. The interpolation error in mid-interval,
-(3/128) (1 K)^4 |f''''|, is largest for the ideal-gas density (~ 1/T, f''''/f = 24/T^4):
+(3/128) (1 K)^4 abs(f''''), is largest for the ideal-gas density (~ 1/T, f''''/f = 24/T^4):
 4e-10 of the value at 200 K and 4e-12 at 573 K (tests/test_materials.py). Any other pressure
 or temperature asks CoolProp.
 """

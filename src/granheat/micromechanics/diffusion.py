@@ -10,12 +10,12 @@ unwrapping.
 
 Eq. 6 of the paper asks for the transverse spreading during the time a particle takes to
 pass one diameter, tau = D_p / U. The diffusivity is therefore read *at that lag*,
-D_yy(tau) = MSD(tau) / (2 tau) (Einstein; :meth:`MSDResult.diffusivity_at`), so that
-L_D = sqrt(D_yy tau) = sqrt(MSD(tau) / 2) is the measured spreading itself. The MSD is
-interpolated linearly between the two lags that bracket tau. A slope fitted over lags much
-longer than tau would measure something else: the first layer's coordinate is confined
-between the wall and the second layer, so its MSD bends over (caged motion) and a long-lag
-slope underestimates the spreading during tau.
+D_yy(tau) = MSD(tau) / (2 tau) (Einstein;
+:meth:`~granheat.micromechanics.MSDResult.diffusivity_at`), so that L_D = sqrt(D_yy tau) =
+sqrt(MSD(tau) / 2) is the measured spreading itself. The MSD is interpolated linearly between
+the two lags that bracket tau. A slope fitted over lags much longer than tau would measure
+something else: the first layer's coordinate is confined between the wall and the second layer,
+so its MSD bends over (caged motion) and a long-lag slope underestimates the spreading during tau.
 
 The standard error comes from blocks of contiguous time origins: the origins are split
 into up to ``n_blocks`` groups each spanning at least tau, D_yy(tau) is computed in each
@@ -37,7 +37,8 @@ from granheat.results import Computation, Result
 class TransverseMSD(Computation):
     """Wall-normal MSD per bin of starting distance from the wall.
 
-    ``run(frames)`` returns self, with :attr:`result` (an :class:`MSDResult`).
+    ``run(frames)`` returns self, with :attr:`~granheat.results.Computation.result` (an
+    :class:`MSDResult`).
 
     Parameters
     ----------
@@ -123,9 +124,9 @@ class TransverseMSD(Computation):
             self._lags.append(np.full(L, np.nan))
 
     def finish(self) -> "TransverseMSD":
-        """Build :attr:`result` (an :class:`MSDResult`) from every time origin that reached
-        at least one lag (an origin near the end of the frames contributes its shorter lags
-        only)."""
+        """Build :attr:`~granheat.results.Computation.result` (an :class:`MSDResult`) from every
+        time origin that reached at least one lag (an origin near the end of the frames
+        contributes its shorter lags only)."""
         reached = [i for i in range(len(self._sums)) if np.isfinite(self._lags[i][0])]
         if not reached:
             raise DataError(f"TransverseMSD: need at least 2 frames, got {self._index}")
@@ -145,7 +146,7 @@ class TransverseMSD(Computation):
         Returns
         -------
         TransverseMSD
-            self, with :attr:`result`.
+            self, with :attr:`~granheat.results.Computation.result`.
         """
         self.begin()
         for frame in frames:

@@ -8,7 +8,7 @@ self-diffusivity of Savage & Dai (1993, Mech. Mater. 16, 225; ref. [52] of the p
     D = D_p sqrt(pi T) / (8 (1 + e_p) nu g0(nu)),
 
 where T is the granular temperature, a velocity *variance* [m2/s2]. We implement that form.
-Two readings of T are offered (:func:`granular_temperature`):
+Two readings of T are offered (:func:`~granheat.micromechanics.granular_temperature`):
 
 - ``"transverse"`` (the default): T = v'_y^2, the variance of the wall-normal velocity. The
   paper states that only y-direction properties were analysed and Eq. (4) contains only
@@ -25,6 +25,7 @@ import numpy as np
 
 from granheat.errors import ConfigError
 
+#: The readings of the granular temperature (:func:`~granheat.micromechanics.granular_temperature`)
 TEMPERATURE_MODES = ("transverse", "isotropic")
 
 

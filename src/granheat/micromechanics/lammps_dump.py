@@ -1,4 +1,5 @@
-"""LAMMPS / LIGGGHTS ``dump custom`` text files: read into SI :class:`Frame` objects.
+"""LAMMPS / LIGGGHTS ``dump custom`` text files: read into SI
+:class:`~granheat.trajectory.Frame` objects.
 
 A frame is::
 
@@ -167,7 +168,8 @@ def count_dump_frames(path) -> int:
 def read_dump(path, units: DumpUnits = DumpUnits(), *, dt: float | None = None,
               radius: float | None = None, start: int = 0, stop: int | None = None,
               step: int = 1):
-    """Yield SI :class:`Frame` objects from a ``dump custom`` file (see module docstring).
+    """Yield SI :class:`~granheat.trajectory.Frame` objects from a ``dump custom`` file (see
+    module docstring).
 
     Rows are sorted by id.
 

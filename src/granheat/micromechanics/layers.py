@@ -3,8 +3,9 @@
 The paper speaks of "the first layer of particles adjacent to the wall (at y = 0.5 D_p)" and
 "y = 0.5 D_p and y = D_p correspond to the first and second layers" (Fig. 4, S7). A *layout*
 cuts the wall distance into layers of one width; each layer is the particle-weighted merge
-of the fine profile bins whose centres fall in it (:meth:`ProfileResult.layer`, exact), so a
-layer's value is that of all its particles, however few sit between two particle layers.
+of the fine profile bins whose centres fall in it
+(:meth:`~granheat.micromechanics.ProfileResult.layer`, exact), so a layer's value is that of all
+its particles, however few sit between two particle layers.
 
 :data:`LAYOUTS` (widths and first edges in D_p):
 
@@ -43,6 +44,7 @@ class Layout:
         return self.offset + self.width * np.arange(n + 1)
 
 
+#: The layouts by name
 LAYOUTS = {layout.name: layout for layout in (
     Layout("paper", 0.5, 0.25, "0.5 D_p layers centred at 0.5, 1.0, 1.5 ... D_p (the paper's "
            "y = 0.5 D_p, y = D_p)"),

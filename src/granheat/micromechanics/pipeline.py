@@ -1,10 +1,12 @@
 """One call from a run (granheat HDF5 or LAMMPS dump) to profiles, the first layer, L_D and
 the predicted air gap: the API the ``granheat analyze`` command and the study pipeline use.
 
-``analyze_run(path, options)`` reads the frames once, runs :class:`WallProfiles` and (when
-frame times are known) :class:`TransverseMSD` side by side, and returns a
-:class:`RunAnalysis`; :func:`profiles_columns` and :func:`write_profiles_csv` give the tidy
-table (one row per run and bin, every value with ``_err``).
+``analyze_run(path, options)`` reads the frames once, runs
+:class:`~granheat.micromechanics.WallProfiles` and (when frame times are known)
+:class:`~granheat.micromechanics.TransverseMSD` side by side, and returns a
+:class:`~granheat.micromechanics.RunAnalysis`; :func:`~granheat.micromechanics.profiles_columns`
+and :func:`~granheat.micromechanics.write_profiles_csv` give the tidy table (one row per run and
+bin, every value with ``_err``).
 
 A granheat run whose sampling ends in a fine-frame tail (``sampling.tail_frames``, frames a
 few milliseconds apart, recorded in the metadata as ``sampling_tail``) is read in two
@@ -14,8 +16,8 @@ errors are independent) and the MSD over the tail, whose spacing resolves D_p/U.
 L_D, the predicted D_air and the MSD diffusivity are results only where they have a
 meaning: not for a bed at rest (the run's target velocity is 0, or U = 0 was given), and
 not where U is not resolved from zero or the frames are too few to give its error. There
-:class:`RunAnalysis` holds NaN and its ``notes`` say why (the summary CSV's ``notes``
-column, and the ``granheat analyze`` output).
+:class:`~granheat.micromechanics.RunAnalysis` holds NaN and its ``notes`` say why (the summary
+CSV's ``notes`` column, and the ``granheat analyze`` output).
 """
 
 import csv
@@ -92,7 +94,8 @@ class AnalysisOptions:
     msd_max_lag : int, optional
         The longest MSD lag [frames]; 0 turns the MSD off (every frame is a time origin).
     lateral_clearance : float, optional
-        Clearance of spanwise walls [D_p]; None takes :data:`LATERAL_CLEARANCE_DP`.
+        Clearance of spanwise walls [D_p]; None takes
+        :data:`~granheat.micromechanics.pipeline.LATERAL_CLEARANCE_DP`.
     units : DumpUnits, optional
         Units of a LAMMPS dump.
     dt : float, optional
@@ -149,7 +152,7 @@ class Trajectory:
     target_velocity: float | None = None
 
     def frames(self):
-        """Iterate the selected frames (SI :class:`Frame` objects)."""
+        """Iterate the selected frames (SI :class:`~granheat.trajectory.Frame` objects)."""
         o = self.options
         if self.kind == "hdf5":
             from granheat.trajectory import read_frames
@@ -236,9 +239,9 @@ def open_trajectory(path, options: AnalysisOptions = AnalysisOptions()) -> Traje
 
 def _lateral_window(path, meta, geometry: WallGeometry, clearance) -> dict:
     """{lateral axis: (lo, hi) [m]} ``clearance`` D_p (default
-    :data:`LATERAL_CLEARANCE_DP`) inside the spanwise walls of a run's metadata, or {}
-    without such walls, with a clearance of 0, or where the walls are too close to keep
-    any of the cross-section."""
+    :data:`~granheat.micromechanics.pipeline.LATERAL_CLEARANCE_DP`) inside the spanwise walls of
+    a run's metadata, or {} without such walls, with a clearance of 0, or where the walls are
+    too close to keep any of the cross-section."""
     from granheat.trajectory import read_frames, walls_of
 
     c = LATERAL_CLEARANCE_DP if clearance is None else float(clearance)
@@ -320,8 +323,9 @@ class RunAnalysis(Result):
         return rows_of(self.columns())
 
     def columns(self) -> dict:
-        """Tidy columns for this run (see :data:`TABLE_COLUMNS`); ``D_yy_msd`` is the MSD's
-        D_yy at the lag D_p/U per starting bin (NaN where it cannot be read)."""
+        """Tidy columns for this run (see
+        :data:`~granheat.micromechanics.pipeline.TABLE_COLUMNS`); ``D_yy_msd`` is the MSD's D_yy
+        at the lag D_p/U per starting bin (NaN where it cannot be read)."""
         t = self.profiles.columns()
         n = len(t["y_m"])
         out = {"run": np.array([self.label] * n, dtype=object),
@@ -489,7 +493,7 @@ def profiles_columns(analyses) -> dict:
     Returns
     -------
     dict
-        {column: array} (see :data:`TABLE_COLUMNS`).
+        {column: array} (see :data:`~granheat.micromechanics.pipeline.TABLE_COLUMNS`).
     """
     tables = [a.columns() for a in analyses]
     seen: dict = {}
@@ -530,7 +534,8 @@ def _analysis_metadata(analyses) -> dict:
 
 def write_profiles_csv(path, analyses) -> Path:
     """Write the tidy table of several runs and its sidecar ``NAME.csv.json``
-    (:func:`_analysis_metadata` and each column's unit), atomically; an empty cell is no
+    (the units, the contact criterion and the D_yy reading of the first run, and each
+    column's unit), atomically; an empty cell is no
     value.
 
     Parameters
@@ -553,7 +558,7 @@ def write_profiles_csv(path, analyses) -> Path:
 
 def write_summary_csv(path, analyses) -> Path:
     """Write one row of :meth:`RunAnalysis.summary` per run and its sidecar ``NAME.csv.json``
-    (:func:`_analysis_metadata`), atomically.
+    (the units, the contact criterion and the D_yy reading of the first run), atomically.
 
     Parameters
     ----------
@@ -602,7 +607,7 @@ SAMPLE_FILES = {"near_wall": "near_wall_slab", "bulk": "bulk_cube",
 def frame_samples(frame, traj: Trajectory, *, wall: int = 0, slab_dp=None, cube_dp=None):
     """The samples of ``frame`` (of ``traj``) that the command line cuts, as the study's
     first position of a frame with one position: the
-    :func:`~granheat.micromechanics.samples.sample_plan` of one position of the near-wall
+    :func:`~granheat.micromechanics.sample_plan` of one position of the near-wall
     slab against wall number ``wall``, the bulk cube and, with two walls, the wall-to-wall
     slab, with the contact pairs under ``traj.options.contacts``.
 
@@ -641,7 +646,7 @@ def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: in
     """The near-wall slab and bulk cube of Fig. 3a from one frame of a run and, in a channel
     with two walls, the wall-to-wall slab of the wall resistance (beyond the paper), sized
     and placed as the study places its first sample of a frame with one position
-    (:func:`~granheat.micromechanics.samples.sample_plan`).
+    (:func:`~granheat.micromechanics.sample_plan`).
 
     Parameters
     ----------
@@ -656,7 +661,7 @@ def cut_samples(path, options: AnalysisOptions = AnalysisOptions(), *, frame: in
         The wall the near-wall slab lies against.
     slab_dp : tuple of float, optional
         (flow, lateral, wall-normal) size of the slab [D_p], as in
-        :func:`~granheat.micromechanics.samples.sample_plan`; None takes the paper's,
+        :func:`~granheat.micromechanics.sample_plan`; None takes the paper's,
         reduced to what fits the run.
     cube_dp : float, optional
         Edge of the cube [D_p], likewise.

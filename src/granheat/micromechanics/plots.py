@@ -1,7 +1,8 @@
 """Figures in the form of the paper's: Figs. 3d, 3e, 4a-d, 5, S5 and S11.
 
-Each ``plot_x(analyses, ax=None) -> ax`` takes a list of :class:`RunAnalysis` (one curve per
-run, labelled with its bed velocity) and draws with error bars; :func:`save_all` writes them.
+Each ``plot_x(analyses, ax=None) -> ax`` takes a list of
+:class:`~granheat.micromechanics.RunAnalysis` (one curve per run, labelled with its bed
+velocity) and draws with error bars; :func:`save_all` writes them.
 """
 
 import numpy as np

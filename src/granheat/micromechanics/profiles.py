@@ -185,7 +185,7 @@ class ProfileResult(Result):
         return self._cache["profiles"]
 
     def value(self, name: str) -> np.ndarray:
-        """Profile of a column of :data:`COLUMNS` per bin.
+        """Profile of a column of :data:`~granheat.micromechanics.profiles.COLUMNS` per bin.
 
         Parameters
         ----------
@@ -195,7 +195,7 @@ class ProfileResult(Result):
         Returns
         -------
         numpy.ndarray
-            Its value per bin, in its unit in :data:`COLUMNS`.
+            Its value per bin, in its unit in :data:`~granheat.micromechanics.profiles.COLUMNS`.
         """
         if name not in COLUMNS:
             raise ConfigError(f"unknown profile {name!r}; known: {', '.join(COLUMNS)}")
@@ -245,9 +245,9 @@ class ProfileResult(Result):
 
     def bed_velocity(self) -> tuple[float, float]:
         """Bed velocity U [m/s] and its error: the mean transit velocity between successive
-        frames (:func:`transit_velocity`, a time average) where every frame has one, else
-        the magnitude of the snapshots' mean flow-axis velocity (one frame, no ids or no
-        times). In a soft DEM column that rings elastically the snapshots can be biased:
+        frames (:func:`~granheat.trajectory.transit_velocity`, a time average) where every frame
+        has one, else the magnitude of the snapshots' mean flow-axis velocity (one frame, no ids
+        or no times). In a soft DEM column that rings elastically the snapshots can be biased:
         the paper channel at 5 mm/s read 5.65 mm/s from 50 snapshots and 5.15 mm/s in
         transit."""
         u = self.frames.transit_velocity[1:]
@@ -275,7 +275,7 @@ class ProfileResult(Result):
 
     def columns(self) -> dict:
         """Tidy columns (arrays, one entry per bin): ``y_m``, ``y_Dp`` and every
-        :data:`COLUMNS` entry with ``_err``."""
+        :data:`~granheat.micromechanics.profiles.COLUMNS` entry with ``_err``."""
         out = {"y_m": self.y, "y_Dp": self.y_dp}
         for name in COLUMNS:
             out[name] = self.value(name)
@@ -302,7 +302,8 @@ def _fluctuation_energy(energy_mean, v_mean, m2, n, components=slice(None)):
 class WallProfiles(Computation):
     """Profiles across the wall, run over frames (freud/MDAnalysis style).
 
-    ``run(frames)`` returns self, with :attr:`result` (a :class:`ProfileResult`).
+    ``run(frames)`` returns self, with :attr:`~granheat.results.Computation.result` (a
+    :class:`ProfileResult`).
 
     Parameters
     ----------
@@ -487,7 +488,8 @@ class WallProfiles(Computation):
         self._rows.append(row + (transit,))
 
     def finish(self) -> "WallProfiles":
-        """Build :attr:`result` (a :class:`ProfileResult`) from the accumulated frames."""
+        """Build :attr:`~granheat.results.Computation.result` (a :class:`ProfileResult`) from
+        the accumulated frames."""
         if not self._rows:
             raise DataError("WallProfiles: no frames to analyse")
         cols = list(zip(*self._rows, strict=True))
@@ -508,7 +510,7 @@ class WallProfiles(Computation):
         Returns
         -------
         WallProfiles
-            self, with :attr:`result`.
+            self, with :attr:`~granheat.results.Computation.result`.
         """
         self.begin()
         for frame in frames:

@@ -53,6 +53,7 @@ class Reading:
         return f"T {self.temperature}, nu {self.solid_fraction}"
 
 
+#: The readings of Eq. 4: each temperature mode at each solid fraction
 READINGS = tuple(Reading(t, nu) for t in TEMPERATURE_MODES for nu in SOLID_FRACTIONS)
 DEFAULT_READING = Reading("transverse", "first-layer")
 

@@ -3,18 +3,20 @@
 The paper imports a 10 D_p x 8 D_p x 1.3 D_p slab adjacent to the channel wall and a 5 D_p
 cube from the channel centre into COMSOL. Here both are :class:`granheat.packing.Packing`
 objects (centres, radii, ids, contacts, box, walls) that :mod:`granheat.conduction` takes.
-Spheres are kept when their centres lie in the sample box (:meth:`Packing.crop`); spheres
-cut by the sample faces are kept whole, as the conduction solver clips them to its box. The
-slab's 10 D_p runs along the flow axis, its 8 D_p across the flow, its 1.3 D_p from the wall
-into the bed; it carries the channel wall, its other faces are open (not periodic).
+Spheres are kept when their centres lie in the sample box
+(:meth:`~granheat.packing.Packing.crop`); spheres cut by the sample faces are kept whole, as the
+conduction solver clips them to its box. The slab's 10 D_p runs along the flow axis, its 8 D_p
+across the flow, its 1.3 D_p from the wall into the bed; it carries the channel wall, its other
+faces are open (not periodic).
 
 Along a periodic axis of the run a sample may cross the boundary and be as long as the
 period: the particles are taken at their periodic images inside the sample, and contact
 pairs that only touch through the boundary (across the sample's open faces) are dropped.
-:func:`sample_plan` sizes and places the samples of a frame, for the command line and the
-study alike: the paper's sizes where they fit, each edge reduced to a fraction of what fits
-otherwise (:data:`SAMPLE_MARGINS`), or a :class:`ConfigError` for an explicit size that does
-not fit; :meth:`SamplePlacement.cut` cuts each.
+:func:`~granheat.micromechanics.sample_plan` sizes and places the samples of a frame, for the
+command line and the study alike: the paper's sizes where they fit, each edge reduced to a
+fraction of what fits otherwise (:data:`~granheat.micromechanics.samples.SAMPLE_MARGINS`), or a
+:class:`~granheat.errors.ConfigError` for an explicit size that does not fit;
+:meth:`SamplePlacement.cut` cuts each.
 """
 
 from dataclasses import replace
@@ -28,8 +30,10 @@ from granheat.micromechanics.wall_frame import WallGeometry
 from granheat.packing import Packing, Wall
 from granheat.trajectory import Frame
 
-SLAB_SIZE_DP = (10.0, 8.0, 1.3)   # flow, lateral, wall-normal [D_p], Fig. 3a
-CUBE_EDGE_DP = 5.0                 # [D_p], Fig. 3a
+#: The near-wall slab's edges: flow, lateral, wall-normal [D_p] (Fig. 3a)
+SLAB_SIZE_DP = (10.0, 8.0, 1.3)
+#: The bulk cube's edge [D_p] (Fig. 3a)
+CUBE_EDGE_DP = 5.0
 #: Wall-normal thickness [D_p] of the slab that spans what MPR probes: "about 1 mm (or about
 #: 3 D_p) from the wall" (paper, discussion of Fig. 3c); beyond the paper's 1.3 D_p slab.
 MPR_DEPTH_DP = 3.0
@@ -38,17 +42,18 @@ MPR_DEPTH_DP = 3.0
 #: independent samples of a run, since its frames are milliseconds apart).
 SAMPLE_POSITIONS = 5
 #: Fractions [-] of what each edge may span (the flow range, the lateral period or box, the
-#: gap between the walls: :func:`sample_plan`) that a sample sized to the run takes at most
-#: when no size is given: a slab as long as the whole measurement section would reach its
-#: ends, and a cube as tall as the whole gap would touch both walls and hold the wall
-#: layers' packing instead of the bulk's; across the channel the sample stays just inside
+#: gap between the walls: :func:`~granheat.micromechanics.sample_plan`) that a sample sized to
+#: the run takes at most when no size is given: a slab as long as the whole measurement section
+#: would reach its ends, and a cube as tall as the whole gap would touch both walls and hold the
+#: wall layers' packing instead of the bulk's; across the channel the sample stays just inside
 #: the period or the box. The study's numbers (docs/reproduce.md) come from these.
 SAMPLE_MARGINS = {"flow": 0.8, "lateral": 0.999, "normal": 0.8}
 #: Largest thickness of the MPR-depth slab as a fraction of the gap [-]: the slabs at the
 #: two walls do not meet.
 MPR_DEPTH_GAP = 0.45
-#: The kinds of sample of a frame (:func:`sample_plan`): the near-wall slab of Fig. 3a, the
-#: slab as deep as MPR probes (:data:`MPR_DEPTH_DP`), the bulk cube of Fig. 3a and the
+#: The kinds of sample of a frame (:func:`~granheat.micromechanics.sample_plan`): the near-wall
+#: slab of Fig. 3a, the slab as deep as MPR probes
+#: (:data:`~granheat.micromechanics.samples.MPR_DEPTH_DP`), the bulk cube of Fig. 3a and the
 #: wall-to-wall slab of the wall resistance (:func:`wall_to_wall_slab`).
 SAMPLE_KINDS = ("near_wall", "mpr_depth", "bulk", "wall_to_wall")
 #: Distance [D_p] from each wall beyond which the wall-to-wall slab's particles enter the
@@ -60,7 +65,7 @@ WALL_INTERIOR_DP = 2.0
 
 def frame_to_packing(frame, geometry: WallGeometry | None = None,
                      contacts: ContactCriterion | None = None) -> Packing:
-    """The spheres of a frame as a :class:`Packing` in its box.
+    """The spheres of a frame as a :class:`~granheat.packing.Packing` in its box.
 
     Parameters
     ----------
@@ -85,8 +90,8 @@ def frame_to_packing(frame, geometry: WallGeometry | None = None,
 
 def packing_to_frame(packing: Packing, velocities=None, angular_velocities=None,
                      time: float = 0.0, step: int = 0) -> Frame:
-    """A :class:`Frame` holding a packing, e.g. to analyse a known-answer lattice of
-    :mod:`granheat.testing`.
+    """A :class:`~granheat.trajectory.Frame` holding a packing, e.g. to analyse a known-answer
+    lattice of :mod:`granheat.testing`.
 
     Parameters
     ----------
@@ -239,11 +244,11 @@ class SampleSizes(NamedTuple):
 
 
 class SamplePlacement(NamedTuple):
-    """One sample of a frame as :func:`sample_plan` places it: its ``kind`` (one of
-    :data:`SAMPLE_KINDS`), its ``position`` (number along the flow range), the ``wall`` it
-    lies against (-1: none, or both), its ``size`` [D_p] ((flow, lateral, wall-normal),
-    the cube's (edge,)) and its ``centre`` (3,) [m] along the flow and lateral axes (and,
-    for the cube, the wall-normal axis)."""
+    """One sample of a frame as :func:`~granheat.micromechanics.sample_plan` places it: its
+    ``kind`` (one of :data:`~granheat.micromechanics.samples.SAMPLE_KINDS`), its ``position``
+    (number along the flow range), the ``wall`` it lies against (-1: none, or both), its
+    ``size`` [D_p] ((flow, lateral, wall-normal), the cube's (edge,)) and its ``centre`` (3,)
+    [m] along the flow and lateral axes (and, for the cube, the wall-normal axis)."""
 
     kind: str
     position: int
@@ -274,8 +279,8 @@ class SamplePlacement(NamedTuple):
         Returns
         -------
         Packing
-            The sample (:func:`near_wall_slab`, :func:`bulk_cube` or
-            :func:`wall_to_wall_slab`).
+            The sample (:func:`~granheat.micromechanics.near_wall_slab`,
+            :func:`~granheat.micromechanics.bulk_cube` or :func:`wall_to_wall_slab`).
         """
         kw = {"diameter": diameter, "centre": self.centre, "contacts": contacts}
         if self.kind == "bulk":
@@ -286,8 +291,8 @@ class SamplePlacement(NamedTuple):
 
 
 class SamplePlan(NamedTuple):
-    """The samples of one frame (:func:`sample_plan`): their ``sizes`` and, in the order
-    they are cut, their ``samples`` (:class:`SamplePlacement`)."""
+    """The samples of one frame (:func:`~granheat.micromechanics.sample_plan`): their ``sizes``
+    and, in the order they are cut, their ``samples`` (:class:`SamplePlacement`)."""
 
     sizes: SampleSizes
     samples: tuple
@@ -312,8 +317,8 @@ def flow_range(frame, geometry: WallGeometry, window=None) -> tuple[float, float
 
 def _limits(frame, geometry: WallGeometry, d_p: float, flow: tuple) -> dict:
     """{edge: (largest size [D_p], what limits it)} for the flow (``flow``, the
-    :func:`flow_range`), lateral (its period, or the box) and wall-normal edges (the gap
-    between two walls, or the box with one)."""
+    :func:`~granheat.micromechanics.samples.flow_range`), lateral (its period, or the box) and
+    wall-normal edges (the gap between two walls, or the box with one)."""
     box = np.asarray(frame.box, float)
     lo, hi, why = flow
     lateral = geometry.lateral_axis
@@ -331,7 +336,8 @@ def _limits(frame, geometry: WallGeometry, d_p: float, flow: tuple) -> dict:
 
 
 def _fit_sizes(limits: dict, slab_dp, cube_dp) -> SampleSizes:
-    """The sizes of :func:`sample_plan` from the ``limits`` of :func:`_limits`."""
+    """The sizes of :func:`~granheat.micromechanics.sample_plan` from the ``limits`` of
+    :func:`_limits`."""
     edges = ("flow", "lateral", "normal")
     asked = ([("slab size (--slab-size)", dict(zip(edges, slab_dp, strict=True)))]
              if slab_dp else [])
@@ -372,17 +378,19 @@ def sample_plan(frame, geometry: WallGeometry, *, slab_dp=None, cube_dp=None,
     --samples``, :func:`~granheat.micromechanics.cut_samples` and the study's conduction
     step.
 
-    Each edge may span the flow range (:func:`flow_range`: the period, the
-    measurement section or ``window``, else the middle 90 % of the particles), the lateral
-    period or box, and normal to the walls the gap between them (the box with one wall).
+    Each edge may span the flow range (:func:`~granheat.micromechanics.samples.flow_range`: the
+    period, the measurement section or ``window``, else the middle 90 % of the particles), the
+    lateral period or box, and normal to the walls the gap between them (the box with one wall).
     Sizes given are checked against those whole spans; by default the paper's sizes
-    (:data:`SLAB_SIZE_DP`, :data:`CUBE_EDGE_DP`) are taken, each edge reduced to the
-    :data:`SAMPLE_MARGINS` of its span where that is less. The MPR-depth slab has the slab's
-    face and is :data:`MPR_DEPTH_DP` thick, or :data:`MPR_DEPTH_GAP` of the gap where that
-    is less; the wall-to-wall slab has the slab's face and spans the gap. The samples sit at
-    ``positions`` positions spread evenly along the flow range, fewer where they would
-    overlap (at least one, in its middle), centred across the channel; the cube lies midway
-    between two walls.
+    (:data:`~granheat.micromechanics.samples.SLAB_SIZE_DP`,
+    :data:`~granheat.micromechanics.samples.CUBE_EDGE_DP`) are taken, each edge reduced to the
+    :data:`~granheat.micromechanics.samples.SAMPLE_MARGINS` of its span where that is less. The
+    MPR-depth slab has the slab's face and is
+    :data:`~granheat.micromechanics.samples.MPR_DEPTH_DP` thick, or
+    :data:`~granheat.micromechanics.samples.MPR_DEPTH_GAP` of the gap where that is less; the
+    wall-to-wall slab has the slab's face and spans the gap. The samples sit at ``positions``
+    positions spread evenly along the flow range, fewer where they would overlap (at least one,
+    in its middle), centred across the channel; the cube lies midway between two walls.
 
     Parameters
     ----------
@@ -400,16 +408,17 @@ def sample_plan(frame, geometry: WallGeometry, *, slab_dp=None, cube_dp=None,
         D_p [m]; None takes the mean diameter of the frame.
     window : dict, optional
         {axis: (lo, hi) [m]}: the measurement section along the flow axis, as in
-        :func:`flow_range`.
+        :func:`~granheat.micromechanics.samples.flow_range`.
     positions : int, optional
         Largest number of positions along the flow range (the study's
-        :data:`SAMPLE_POSITIONS`; one, in the middle, for the command line).
+        :data:`~granheat.micromechanics.samples.SAMPLE_POSITIONS`; one, in the middle, for the
+        command line).
     walls : iterable of int, optional
         The walls (numbers in ``geometry``) the near-wall and MPR-depth slabs lie against;
         None: every wall.
     kinds : iterable of str, optional
-        The kinds of sample (:data:`SAMPLE_KINDS`) to place; a wall-to-wall slab only in a
-        channel with two walls.
+        The kinds of sample (:data:`~granheat.micromechanics.samples.SAMPLE_KINDS`) to place; a
+        wall-to-wall slab only in a channel with two walls.
 
     Returns
     -------

@@ -5,11 +5,13 @@
    linear map |theta_s| = g V_rms + b, fitted by (weighted) linear least squares with the
    covariance of (g, b).
 2. Laser flux on a coated reference glass of known effusivity e = sqrt(k rho c):
+
    - the slope rule of S3: for a bare semi-infinite solid |theta_s| = q0/(e sqrt(omega)),
      so the slope of |theta_s| vs 1/sqrt(omega) is q0/e and q0 = e * slope;
    - the full fit (beyond the paper): the forward model of the coated reference
      (Pyromark layer on a semi-infinite glass, radiation loss, finite beam) is linear in q0,
      so q0 = sum(w^2 theta m)/sum(w^2 m^2) with m the model amplitude at q0 = 1 W/m2.
+
    Both report q0 with its standard uncertainty, combining the fit's statistical error with
    the uncertainty of the reference's effusivity (perturb e by its standard uncertainty,
    keeping the diffusivity, and refit).
@@ -38,7 +40,7 @@ class DetectorCalibration(Result):
     """The detector's calibration |theta_s| = gain * V_rms + offset (Fig. S3b).
 
     The result face of :mod:`granheat.results`; its JSON (``granheat mpr
-    calibrate-detector --out``) is read back by :meth:`read_json`.
+    calibrate-detector --out``) is read back by :meth:`~granheat.results.Result.read_json`.
 
     Parameters
     ----------
@@ -123,8 +125,8 @@ class DetectorCalibration(Result):
 
     @classmethod
     def from_dict(cls, data: dict, where: str = "detector calibration") -> "DetectorCalibration":
-        """The calibration that :meth:`to_dict` gave; :class:`DataError` naming ``where`` if
-        it is not one, or its gain is not positive or its offset not finite."""
+        """The calibration that :meth:`to_dict` gave; :class:`~granheat.errors.DataError` naming
+        ``where`` if it is not one, or its gain is not positive or its offset not finite."""
         try:
             cal = cls(float(data["gain_K_per_V"]), float(data["offset_K"]),
                       np.array(data["covariance"], float).reshape(2, 2),
@@ -260,7 +262,7 @@ def read_detector_pairs(path):
 @dataclass(frozen=True)
 class FluxCalibration(Result):
     """A laser-flux calibration; the result face of :mod:`granheat.results`
-    (:func:`calibration_report` sets several side by side).
+    (:func:`~granheat.mpr.calibration.calibration_report` sets several side by side).
 
     Parameters
     ----------
@@ -301,11 +303,11 @@ class FluxCalibration(Result):
     n_points: int
 
     def table(self) -> list[dict]:
-        """One row: :meth:`to_dict`."""
+        """One row: :meth:`~granheat.results.Result.to_dict`."""
         return [self.to_dict()]
 
     def report(self) -> str:
-        """:func:`calibration_report` of this calibration alone."""
+        """:func:`~granheat.mpr.calibration.calibration_report` of this calibration alone."""
         return calibration_report([self])
 
 

@@ -16,6 +16,7 @@ from granheat.tomlconfig import Table, load_toml
 
 STEFAN_BOLTZMANN = 5.670374419e-8  # W/m2/K4 (CODATA 2018, exact)
 
+#: The conditions at the back face of the stack
 BACK_BOUNDARIES = ("adiabatic", "isothermal", "semi-infinite")
 BEAM_SHAPES = ("uniform", "gaussian")
 
@@ -39,6 +40,7 @@ class _ThermalBody:
         return math.sqrt(self.conductivity * self.volumetric_heat_capacity)
 
 
+#: The properties of a layer and their units
 LAYER_PROPERTIES = {"conductivity": "W/m/K", "density": "kg/m3", "specific_heat": "J/kg/K"}
 #: the bed's fields a material gives, {field: (material property, unit)}; k_eff is the bed's
 #: own (the quantity MPR measures)
@@ -142,10 +144,10 @@ class Bed(_ThermalBody):
     velocity : float, optional
         Plug-flow velocity U along x [m/s].
     back : str, optional
-        The condition at its back face, one of :data:`BACK_BOUNDARIES`.
+        The condition at its back face, one of :data:`~granheat.mpr.case.BACK_BOUNDARIES`.
     properties_from : PropertySource, optional
         The particle material at a temperature that the density and specific heat were
-        taken from (:data:`BED_PROPERTIES`; None: given as numbers).
+        taken from (:data:`~granheat.mpr.case.BED_PROPERTIES`; None: given as numbers).
 
     Raises
     ------
@@ -312,7 +314,8 @@ class Case:
 # --------------------------------------------------------------------------- validation
 
 def validate(case: Case, where: str = "case") -> Case:
-    """Check physical ranges; raise :class:`ConfigError` naming the offending field."""
+    """Check physical ranges; raise :class:`~granheat.errors.ConfigError` naming the offending
+    field."""
     def positive(value, what):
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise ConfigError(f"{where}: {what} must be a positive finite number, got {value!r}")
@@ -534,7 +537,7 @@ def case_to_toml(case: Case, header: str = "") -> str:
 
     A layer or bed of a named gas or material gets its name and temperature, and its
     properties only where they differ from what the reader derives from those
-    (:func:`case_to_dict` without ``keep_derived``).
+    (:func:`~granheat.mpr.case.case_to_dict` without ``keep_derived``).
 
     Parameters
     ----------

@@ -1,13 +1,13 @@
 """Fitting MPR sweeps: Model -> Parameters -> Result, with honest uncertainties (S6, Fig. S7).
 
-The paper fits k_eff and D_air to |theta_s|(omega) with its own Levenberg-Marquardt loop
+The paper fits k_eff and D_air to |theta_s| against omega with its own Levenberg-Marquardt loop
 (Eqs. S7, S8) and reports no uncertainties. Here:
 
 * **Parameters** are dotted paths into the :class:`~granheat.mpr.case.Case`
   (``bed.conductivity``, ``layers.air_gap.thickness``, ``source.heat_flux``,
   ``surface.emissivity``...), with the aliases ``k_eff`` and ``d_air``. A fitted case is
   built with :func:`dataclasses.replace`; the caller's case is never mutated.
-* **Residuals** are real and explicit: amplitude residuals (|theta|_model - |theta|_data)/sigma_A
+* **Residuals** are real and explicit: amplitude residuals (A_model - A_data)/sigma_A of A = |theta|
   and, on request, phase residuals wrap(phi_model - phi_data)/sigma_phi stacked after them.
   Without standard deviations in the data, amplitude residuals are in kelvin, unweighted
   (exactly S7), and the covariance is scaled by the reduced chi-square.
@@ -56,8 +56,8 @@ CORRELATION_LIMIT = 0.95
 CONDITION_LIMIT = 1e5
 #: a relative standard error above this leaves a parameter not identifiable
 IDENTIFIABLE_RELATIVE_ERROR = 1.0
-# Assumed standard uncertainties of the fixed inputs for the default budget (relative unless
-# marked "abs"); they are the user's to override (see docs/mpr-inverse.md).
+#: Assumed standard uncertainties of the fixed inputs for the default budget (relative unless
+#: marked "abs"); they are the user's to override (see docs/mpr-inverse.md).
 DEFAULT_BUDGET = {"source.heat_flux": "2%", "layers.coating.thickness": "20%",
                   "layers.coating.conductivity": "10%", "layers.sheet.thickness": "5%",
                   "layers.sheet.conductivity": "5%", "surface.emissivity": "0.05"}
@@ -364,7 +364,7 @@ class FitResult(Result):
 
     The result face of :mod:`granheat.results`: :meth:`report`, :meth:`table`,
     :meth:`to_dict` and :meth:`from_dict`, ``write_json`` and ``read_json``; the figure is
-    :func:`granheat.mpr.plots.plot_fit`. :func:`fit_sweep` makes it.
+    :func:`granheat.mpr.plot_fit`. :func:`fit_sweep` makes it.
 
     Parameters
     ----------
@@ -414,7 +414,7 @@ class FitResult(Result):
     budget : dict, optional
         The uncertainty budget, when asked for.
     identifiable : bool, optional
-        Whether the data identify the parameters (:func:`identifiability`).
+        Whether the data identify the parameters (:func:`~granheat.mpr.fit.identifiability`).
     inputs : dict, optional
         {file: SHA-256} of the files that were read.
     """
@@ -950,8 +950,9 @@ def identifiability(result: FitResult) -> tuple[str, ...]:
 
 
 def judged(result: FitResult) -> FitResult:
-    """``result`` with :attr:`FitResult.identifiable` set from :func:`identifiability`; a
-    fit that cannot identify its parameters is not converged, whatever the solver said."""
+    """``result`` with ``FitResult.identifiable`` set from
+    :func:`~granheat.mpr.fit.identifiability`; a fit that cannot identify its parameters is not
+    converged, whatever the solver said."""
     reasons = identifiability(result)
     outcome = result.solver.get("outcome", {"converged": result.converged,
                                             "message": result.message})
@@ -1005,7 +1006,7 @@ def fit_sweep(data: SweepData, case: Case, params=DEFAULT_PARAMETERS, *,
         Seed of the bootstrap draws.
     budget : dict or str, optional
         {path: uncertainty ("2%" or an SI number)} adds an uncertainty budget;
-        ``"default"`` uses :data:`DEFAULT_BUDGET`.
+        ``"default"`` uses :data:`~granheat.mpr.fit.DEFAULT_BUDGET`.
     rtol : float, optional
         Relative tolerance of the forward model [-].
 
@@ -1044,9 +1045,9 @@ def fit_sweep(data: SweepData, case: Case, params=DEFAULT_PARAMETERS, *,
 
 def case_budget(case: Case, params) -> tuple[dict, dict]:
     """The default budget of a fit of ``params`` (:class:`Parameter` or names) on ``case``:
-    :data:`DEFAULT_BUDGET`, with the case's own ``[uncertainty]`` entries (a calibrated
-    q0's, say) in place of the assumed ones, less the fitted parameters and the fields the
-    case does not have. Returns
+    :data:`~granheat.mpr.fit.DEFAULT_BUDGET`, with the case's own ``[uncertainty]`` entries (a
+    calibrated q0's, say) in place of the assumed ones, less the fitted parameters and the
+    fields the case does not have. Returns
     ({path: u}, {path: "case" or "assumed"})."""
     fitted = {resolve(p.path if isinstance(p, Parameter) else p) for p in params}
     own = case.uncertainties

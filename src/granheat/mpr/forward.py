@@ -43,7 +43,7 @@ _MAX_LEVELS = 5
 @dataclass(frozen=True)
 class Sweep(Result):
     """Result of a forward sweep; the result face of :mod:`granheat.results` (figure:
-    :func:`granheat.mpr.plots.plot_sweeps`).
+    :func:`granheat.mpr.plot_sweeps`).
 
     Parameters
     ----------

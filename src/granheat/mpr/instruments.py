@@ -1,7 +1,7 @@
 """Sweeps from binary instrument files: NI TDMS (npTDMS) and Zurich Instruments LabOne HDF5.
 
 Both give the columns of a sweep table (:class:`~granheat.mpr.sweep_data.Column`), which
-:func:`granheat.mpr.sweep_data.read_sweep` identifies and converts to SI like the columns
+:func:`granheat.mpr.read_sweep` identifies and converts to SI like the columns
 of a text file:
 
 * **TDMS** (NI LabVIEW): a file holds groups of channels; each channel is a column named

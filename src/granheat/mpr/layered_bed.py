@@ -3,11 +3,11 @@
 The MPR model (S5-S6) is a stagnant air gap D_air in front of a uniform bed. A packing's
 near-wall zone is layered instead (:class:`granheat.conduction.wall_resistance.WallLayers`:
 planes at the wall and at the mean depths of the particle centres, each layer with its own
-conductivity and solid fraction). :func:`layered_case` puts those layers between the steel
-sheet and the interior bed, without a gap, moving with the bed (plug flow, Eq. S5), with
+conductivity and solid fraction). :func:`~granheat.mpr.layered_case` puts those layers between
+the steel sheet and the interior bed, without a gap, moving with the bed (plug flow, Eq. S5), with
 the density phi rho_s of the particles they hold (the gas's heat capacity is neglected);
-:func:`apparent_parameters` fits the gap model's k_eff and D_air to that bed's noise-free
-sweep: what MPR would report for the packing (beyond the paper; docs/conduction.md).
+:func:`~granheat.mpr.apparent_parameters` fits the gap model's k_eff and D_air to that bed's
+noise-free sweep: what MPR would report for the packing (beyond the paper; docs/conduction.md).
 """
 
 from dataclasses import replace
@@ -79,7 +79,7 @@ def apparent_parameters(layered: Case, model: Case):
     Parameters
     ----------
     layered : Case
-        The layered case (:func:`layered_case`) whose sweep is the data.
+        The layered case (:func:`~granheat.mpr.layered_case`) whose sweep is the data.
     model : Case
         The gap model; its values are the starting point and its frequencies the sweep's.
 

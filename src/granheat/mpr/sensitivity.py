@@ -148,7 +148,7 @@ def sensitivities(case: Case, paths=None, frequencies=None, *, step: float = 0.0
         The forward problem at its nominal values.
     paths : sequence of str, optional
         Aliases or dotted paths of the parameters; None takes all of
-        :func:`case_parameters`.
+        :func:`~granheat.mpr.sensitivity.case_parameters`.
     frequencies : array_like, optional
         Modulation frequencies [Hz]; None takes the case's sweep.
     step : float, optional

@@ -14,12 +14,12 @@ oscillation, as in Fig. 1d of the paper) are required (or their equivalents belo
 ``amplitude_std_K``, ``phase_deg`` and ``phase_std_deg`` are optional. The phase is that of
 the phasor theta_s in the e^{i omega t} convention (a lag is negative). A sweep written by
 hand gives its metadata in the ``#`` header block (TOML, one key per line) or in a TOML file
-of the same stem (``DATA.toml`` beside ``DATA.csv``); :func:`write_sweep` writes plain CSV
-and the metadata in the JSON sidecar ``DATA.csv.json`` (:func:`granheat.outputs.write_csv`).
-A sweep has at most one of the three. Rows at one frequency are replicates (Fig.
-1d's error bars are their standard deviations); :func:`read_sweep` combines them into their
-mean and the standard error of the mean, or keeps them, by option. Inside, phases are in
-radians and everything is SI.
+of the same stem (``DATA.toml`` beside ``DATA.csv``); :func:`~granheat.mpr.write_sweep` writes
+plain CSV and the metadata in the JSON sidecar ``DATA.csv.json``
+(:func:`granheat.outputs.write_csv`). A sweep has at most one of the three. Rows at one
+frequency are replicates (Fig. 1d's error bars are their standard deviations);
+:func:`~granheat.mpr.read_sweep` combines them into their mean and the standard error of the
+mean, or keeps them, by option. Inside, phases are in radians and everything is SI.
 
 The same reader takes instrument files (docs/mpr-inverse.md, "Instrument files"): headers
 with units (``Amplitude (mK)``, ``R [uV]``), comma, semicolon or tab delimiters with decimal
@@ -48,7 +48,7 @@ from granheat.units import exact_factor, to_si
 REQUIRED = ("frequency_Hz", "amplitude_K")
 OPTIONAL = ("amplitude_std_K", "phase_deg", "phase_std_deg")
 COMBINE = ("mean", "keep")
-#: the ``format`` of the metadata sidecar :func:`write_sweep` writes
+#: the ``format`` of the metadata sidecar :func:`~granheat.mpr.write_sweep` writes
 SIDECAR_FORMAT = "granheat-sweep"
 
 
@@ -675,9 +675,10 @@ def combine_replicates(data: SweepData) -> SweepData:
 # --------------------------------------------------------------------------- writing
 
 def sweep_to_csv(data: SweepData, *, volts: bool = False) -> str:
-    """The sweep as plain CSV text (its metadata go into the sidecar, :func:`write_sweep`);
-    ``volts=True`` labels the amplitudes as detector readings (``amplitude (V)``, V rms),
-    which :func:`read_sweep` converts with a detector calibration."""
+    """The sweep as plain CSV text (its metadata go into the sidecar,
+    :func:`~granheat.mpr.write_sweep`); ``volts=True`` labels the amplitudes as detector
+    readings (``amplitude (V)``, V rms), which :func:`~granheat.mpr.read_sweep` converts with a
+    detector calibration."""
     cols = ["frequency_Hz", "amplitude (V)" if volts else "amplitude_K"]
     values = [data.frequency, data.amplitude]
     if data.amplitude_std is not None:
@@ -706,7 +707,8 @@ def write_sweep(path, data: SweepData, *, volts: bool = False) -> Path:
     data : SweepData
         The sweep.
     volts : bool, optional
-        Label the amplitudes as detector readings (V rms; see :func:`sweep_to_csv`).
+        Label the amplitudes as detector readings (V rms; see
+        :func:`~granheat.mpr.sweep_data.sweep_to_csv`).
 
     Returns
     -------

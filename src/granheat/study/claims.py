@@ -28,6 +28,7 @@ from granheat.study.tables import condition_key, velocity_key
 
 HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
 NOT_TESTABLE = "not testable here"
+#: The verdicts a claim may get
 VERDICTS = (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTABLE)
 #: A check is decided where its margin lies beyond this many combined standard errors.
 SIGMAS = 2.0
@@ -46,7 +47,7 @@ class Claim:
     found : str
         What granheat found.
     verdict : str
-        One of :data:`VERDICTS`.
+        One of :data:`~granheat.study.claims.VERDICTS`.
     source : str
         The table the verdict comes from.
     rule : str, optional

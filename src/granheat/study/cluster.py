@@ -27,7 +27,9 @@ from pathlib import Path
 from granheat.errors import ConfigError, EngineError, GranheatError
 from granheat.tomlconfig import Table, load_toml
 
+#: Where a study's cases run: this machine or a batch scheduler
 PROVIDERS = ("local", "slurm", "pbs")
+#: How a case's MPI ranks are started
 LAUNCHERS = ("mpirun", "srun")
 #: exit code of the rank entry point on a case's own error (bad recipe, a run that blew up):
 #: retrying would fail the same way, so such a task is not retried
@@ -45,7 +47,7 @@ class Cluster:
     source : str
         The file's path.
     provider : str
-        One of :data:`PROVIDERS`.
+        One of :data:`~granheat.study.cluster.PROVIDERS`.
     partition : str or None
         The scheduler's partition (queue).
     account : str or None
@@ -57,7 +59,7 @@ class Cluster:
     ranks_per_case : int
         MPI ranks of one case.
     launcher : str
-        One of :data:`LAUNCHERS`.
+        One of :data:`~granheat.study.cluster.LAUNCHERS`.
     worker_init : tuple of tuple of str
         The commands (each a tuple of words) run before a worker starts.
     max_retries : int
@@ -156,8 +158,8 @@ class Cluster:
 
 def _retry_cost(exc, task_record) -> float:
     """What a failed try costs against ``max_retries``: 1 for a task that died, more than
-    any budget for a case's own error (a :class:`GranheatError` while preparing it, or the
-    rank entry point's exit code 2), which a retry would only repeat."""
+    any budget for a case's own error (a :class:`~granheat.errors.GranheatError` while preparing
+    it, or the rank entry point's exit code 2), which a retry would only repeat."""
     from parsl.app.errors import BashExitFailure
 
     if isinstance(exc, GranheatError) or (isinstance(exc, BashExitFailure)

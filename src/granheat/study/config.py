@@ -1,36 +1,36 @@
 """Study files (TOML): which particles, temperatures and velocities, and how to run each part.
 
-```toml
-[study]
-name = "paper"
-particles = ["hsp-40-70", "cp-40-100"]   # or your own: "my-beads.toml" (relative to this file)
+.. code-block:: toml
 
-[mpr]                                   # measurement sweeps and fits (Figs. 1d, 2, S8, S9)
-temperatures = ["300 degC", "450 degC", "650 degC"]
-velocities = ["0 mm/s", "5 mm/s", "10 mm/s", "15 mm/s"]
-replicates = 3
-noise = 0.01                            # relative 1-sigma amplitude noise of a synthetic sweep
-seed = 20240101
-frequencies = [0.03, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20]
-# [[mpr.sweep]]                         # your own sweeps instead of synthetic ones (your
-#                                       # own particles need one for every condition, or
-#                                       # [mpr.expected.NAME] values to make them with)
-# file = "data/hsp_300C_10mm_r1.csv"    # relative to the study file
-# particles = "hsp-40-70"              # a name of study.particles (a file's stem)
-# temperature = "300 degC"
-# velocity = "10 mm/s"
+    [study]
+    name = "paper"
+    particles = ["hsp-40-70", "cp-40-100"]   # or your own: "my-beads.toml" (relative to this file)
 
-[dem]                                   # channel-flow and stationary-bed DEM (Table I)
-preset = "paper"                        # DEM recipe preset family: "demo" or "paper"
-velocities = ["0 mm/s", "5 mm/s", "10 mm/s", "15 mm/s", "35 mm/s"]
-# [dem.channel]                         # changes to the preset's channel, in the layout of a
-# geometry = { height_dp = 40 }         # DEM recipe (docs/dem.md): seed, fill, geometry,
-# stiffness = { modulus_factor = 1e-5 } # stiffness, sampling, wall, flow.outlet_dp/feed_dp;
-# sampling = { frames = 20 }            # the particles and velocities are the study's own
+    [mpr]                                   # measurement sweeps and fits (Figs. 1d, 2, S8, S9)
+    temperatures = ["300 degC", "450 degC", "650 degC"]
+    velocities = ["0 mm/s", "5 mm/s", "10 mm/s", "15 mm/s"]
+    replicates = 3
+    noise = 0.01                            # relative 1-sigma amplitude noise of a synthetic sweep
+    seed = 20240101
+    frequencies = [0.03, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20]
+    # [[mpr.sweep]]                         # your own sweeps instead of synthetic ones (your
+    #                                       # own particles need one for every condition, or
+    #                                       # [mpr.expected.NAME] values to make them with)
+    # file = "data/hsp_300C_10mm_r1.csv"    # relative to the study file
+    # particles = "hsp-40-70"              # a name of study.particles (a file's stem)
+    # temperature = "300 degC"
+    # velocity = "10 mm/s"
 
-[conduction]                            # k_eff of DEM samples (Fig. 3c)
-temperatures = ["300 degC", "450 degC", "650 degC"]
-```
+    [dem]                                   # channel-flow and stationary-bed DEM (Table I)
+    preset = "paper"                        # DEM recipe preset family: "demo" or "paper"
+    velocities = ["0 mm/s", "5 mm/s", "10 mm/s", "15 mm/s", "35 mm/s"]
+    # [dem.channel]                         # changes to the preset's channel, in the layout of a
+    # geometry = { height_dp = 40 }         # DEM recipe (docs/dem.md): seed, fill, geometry,
+    # stiffness = { modulus_factor = 1e-5 } # stiffness, sampling, wall, flow.outlet_dp/feed_dp;
+    # sampling = { frames = 20 }            # the particles and velocities are the study's own
+
+    [conduction]                            # k_eff of DEM samples (Fig. 3c)
+    temperatures = ["300 degC", "450 degC", "650 degC"]
 """
 
 import math
@@ -102,7 +102,7 @@ def channel_data(preset: str, changes: tuple = ()) -> dict:
     """The DEM channel of a study in the TOML layout of a recipe
     (:mod:`granheat.dem.recipe`): the channel preset of its family ``preset``
     (:mod:`granheat.dem.presets`), the paper's for any particles, with the [dem.channel]
-    ``changes`` (:attr:`DemPlan.channel`) on top. The caller sets the particles and the
+    ``changes`` (``DemPlan.channel``) on top. The caller sets the particles and the
     flow."""
     import copy
 

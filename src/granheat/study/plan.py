@@ -107,7 +107,7 @@ def estimate_seconds(study, ranks: int = 1, workers: int = 1, folder=None,
     """Estimated wall time [s] of a study: ``total``, the DEM part ``dem`` and its one-rank
     ``serial`` sum, and ``fits``. The DEM runs go one after another on ``ranks`` MPI ranks
     each (ideal scaling), or with one rank each ``workers`` of them side by side, as
-    :func:`granheat.dem.batch.run_batch` runs them (the stationary case only from where its
+    :func:`granheat.dem.run_batch` runs them (the stationary case only from where its
     flowing source stops, :func:`stop_source`); a fit takes about 0.5 s. On a ``cluster``
     (:class:`granheat.study.cluster.Cluster`) its ``parallel_cases`` run side by side on
     its ``ranks_per_case`` each, as far as a case's particles keep them busy

@@ -119,7 +119,7 @@ class StudyRun:
         Parameters
         ----------
         step : str
-            The step's name (a key of :data:`STEPS`).
+            The step's name (a key of :data:`~granheat.study.steps.STEPS`).
 
         Returns
         -------
@@ -149,7 +149,7 @@ class StudyRun:
         Returns
         -------
         StudyRun
-            self, with :attr:`timings`.
+            self, with ``timings``.
         """
         from granheat.locks import folder_lock
 

@@ -15,7 +15,7 @@ from granheat.study.steps.context import StepContext
 
 def samples_of(folder: Path, n_frames: int = 3, positions: int | None = None):
     """The samples of the last ``n_frames`` frames of a run, each frame's as
-    :func:`~granheat.micromechanics.samples.sample_plan` sizes and places them (the rule of
+    :func:`~granheat.micromechanics.sample_plan` sizes and places them (the rule of
     ``granheat analyze --samples`` too): the near-wall slabs (at each wall) and bulk cubes
     of Fig. 3a (10 x 8 x 1.3 D_p and 5 D_p), and (beyond the paper) slabs as thick as the
     MPR probing depth (``mpr_depth``: 10 x 8 x 3 D_p) and, in a channel, the

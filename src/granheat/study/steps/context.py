@@ -12,7 +12,7 @@ from granheat.study.plan import DemCase
 @dataclass(frozen=True)
 class StepContext:
     """The typed inputs of one step of a study (:mod:`granheat.study.steps`), made by
-    :meth:`granheat.study.runner.StudyRun.context`.
+    :meth:`granheat.study.StudyRun.context`.
 
     Attributes
     ----------

@@ -26,7 +26,7 @@ def time_left(ctx: StepContext) -> float:
 
 
 def run(ctx: StepContext) -> None:
-    """One DEM run per (particles, velocity) (:func:`granheat.dem.batch.run_batch`): one
+    """One DEM run per (particles, velocity) (:func:`granheat.dem.run_batch`): one
     after the other, or with one MPI rank per run ``ctx.workers`` side by side, the bar over
     the cases showing the study's estimated DEM time left; the stationary case of each
     particle type after its flowing source. With ``ctx.cluster``, as Parsl tasks there."""
