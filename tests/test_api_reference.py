@@ -1,7 +1,8 @@
 """The API reference (docs/api): Sphinx builds it nitpicky (every cross-reference resolves)
 with warnings as errors, each package face's page documents every class and function in the
-face's ``__all__`` (the foundations page those of units, bounds and errors), and each of them has numpydoc ``Parameters`` and
-``Returns`` sections that name every parameter of its signature."""
+face's ``__all__`` (the foundations page those of units, bounds and errors), and each of
+them has numpydoc ``Parameters`` and ``Returns`` sections that name every parameter of its
+signature."""
 
 import importlib
 import inspect
