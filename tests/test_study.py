@@ -16,6 +16,7 @@ import pytest
 from granheat.study import claims as claims_mod
 from granheat.study.config import preset_study
 from granheat.study.runner import StudyRun
+from granheat.study.tables import TABLES, read_table
 
 EXAMPLE = Path(__file__).parent.parent / "docs" / "examples" / "study" / "hsp-quick.toml"
 
@@ -95,7 +96,7 @@ def test_keff_temperature_figure_is_the_stationary_bed_beside_the_fits_at_rest(q
     U = 0 of mpr/summary.csv, and the DEM rows are the stationary run's means (the bulk
     cube's here equals the mean of keff.csv's bulk rows of that run, one position)."""
     folder = quick_study.folder
-    rows = claims_mod.read_csv(folder / "keff_T.csv")
+    rows = read_table(folder, TABLES["keff_T.csv"])
     temps = {float(t) for t in (573.15, 923.15)}
     by_source: dict = {}
     for r in rows:
@@ -103,11 +104,11 @@ def test_keff_temperature_figure_is_the_stationary_bed_beside_the_fits_at_rest(q
     assert set(by_source) >= {"MPR fit", "DEM bulk", "DEM near_wall", "DEM mpr_view"}
     assert all(set(v) == temps for v in by_source.values())
     fits = {float(r["temperature_K"]): float(r["mean"])
-            for r in claims_mod.read_csv(folder / "mpr" / "summary.csv")
+            for r in read_table(folder, TABLES["mpr/summary.csv"])
             if r["fit"] == "individual" and r["parameter"] == "k_eff"
             and float(r["velocity_m_s"]) == 0.0}
     assert by_source["MPR fit"] == pytest.approx(fits, rel=1e-9)
-    keff = claims_mod.read_csv(folder / "conduction" / "keff.csv")
+    keff = read_table(folder, TABLES["conduction/keff.csv"])
     for t in temps:
         bulk = [float(r["k_eff"]) for r in keff if r["sample"] == "bulk"
                 and float(r["U_target_m_s"]) == 0.0 and float(r["temperature_K"]) == t]
@@ -124,7 +125,7 @@ def test_dem_run_times_are_the_cases_own_counts_over_all_sessions(quick_study):
     from granheat.study.steps.report import DEM_TOTAL
 
     folder = quick_study.folder
-    rows = claims_mod.read_csv(folder / "dem_run_times.csv")
+    rows = read_table(folder, TABLES["dem_run_times.csv"])
     assert sorted(r["case"] for r in rows) == sorted(c[2] for c in quick_study.dem_cases)
     for r in rows:
         state = json.loads((folder / "dem" / r["case"] / "state.json").read_text())
@@ -141,7 +142,7 @@ def test_mpr_depth_slabs_are_the_near_wall_slabs_made_deeper(quick_study):
     """The beyond-the-paper samples: the same 10 x 8 face as the paper's 1.3 D_p slab, 3 D_p
     deep or 0.45 of the wall gap where that is less (the demo channel: 6 D_p, so 2.7), cut
     from the same frames and walls, so each holds more particles than its 1.3 D_p twin."""
-    rows = claims_mod.read_csv(quick_study.folder / "conduction" / "keff.csv")
+    rows = read_table(quick_study.folder, TABLES["conduction/keff.csv"])
     slabs = {(r["run"], r["frame"], r["position"], r["wall"], r["temperature_K"], r["sample"]): r
              for r in rows if r["sample"] in ("near_wall", "mpr_depth")}
     deep = [k for k in slabs if k[-1] == "mpr_depth"]
@@ -161,8 +162,8 @@ def test_wall_resistance_rows_cover_both_walls_of_every_frame(quick_study):
     0.2-1 W/m/K. (The demo's 4.8 D_p "bulk" cube is no reference here: in its 6 D_p gap the
     cube's held faces lie in the layered zone next to the walls.)"""
     folder = quick_study.folder
-    walls = claims_mod.read_csv(folder / "conduction" / "wall_resistance.csv")
-    keff = claims_mod.read_csv(folder / "conduction" / "keff.csv")
+    walls = read_table(folder, TABLES["conduction/wall_resistance.csv"])
+    keff = read_table(folder, TABLES["conduction/keff.csv"])
     frames = {(r["run"], r["frame"], r["position"], r["temperature_K"]) for r in keff
               if r["sample"] == "bulk"}
     assert {(r["run"], r["frame"], r["position"], r["temperature_K"]) for r in walls} == frames
@@ -174,10 +175,10 @@ def test_wall_resistance_rows_cover_both_walls_of_every_frame(quick_study):
         assert 0.2 < float(r["k_interior"]) < 1.0
         # with a positive jump the first 1.3 D_p conduct less than the interior
         assert 0 < float(r["k_first_1.3Dp"]) < float(r["k_interior"])
-    fig3c = claims_mod.read_csv(folder / "fig3c.csv")
+    fig3c = read_table(folder, TABLES["fig3c.csv"])
     assert any(r["source"] == "DEM first_1.3Dp" for r in fig3c)
     # the packings through the MPR model: the last frame, every temperature, both walls
-    view = claims_mod.read_csv(folder / "conduction" / "mpr_view.csv")
+    view = read_table(folder, TABLES["conduction/mpr_view.csv"])
     runs = {r["run"] for r in walls}
     temps = {float(r["temperature_K"]) for r in walls}
     assert {float(r["temperature_K"]) for r in view} == temps and len(temps) == 2
@@ -205,7 +206,7 @@ def test_verdicts_are_computed_from_the_linked_csv(quick_study):
     # one verdict re-derived here by hand from the linked table, independently of claims.py
     # (the fall's distance inside the range scaled to 10 mm/s, decided at 2 standard
     # errors, the errors of the means the campaign's combined ones)
-    rows = claims_mod.read_csv(folder / shown["keff_reduction"][1])
+    rows = read_table(folder, TABLES[shown["keff_reduction"][1]])
     k = {(r["temperature_K"], float(r["velocity_m_s"])):
          (float(r["mean"]), float(r["stderr"])) for r in rows
          if r["parameter"] == "k_eff" and r["fit"] == "individual"}
@@ -258,7 +259,7 @@ def test_interim_report_covers_the_finished_dem_cases_only(quick_study, tmp_path
     assert (interim / "dem" / "hsp-40-70_0mm_s").is_symlink()
     page = (interim / "report.html").read_text()
     assert "(INTERIM)" in page and "not yet: hsp-40-70_10mm_s" in page
-    runs = {r["run"] for r in claims_mod.read_csv(interim / "conduction" / "keff.csv")}
+    runs = {r["run"] for r in read_table(interim, TABLES["conduction/keff.csv"])}
     assert runs == {"hsp-40-70_0mm_s"}
     verdicts = {c.key: c.verdict for c in claims_mod.all_claims(interim)}
     for key in ("p_center", "p_center_flow", "vy_peak", "energy_exchange",

@@ -15,9 +15,9 @@ from granheat.materials import MATERIALS_ENV, material, read_material
 from granheat.mpr.forward import surface_temperature_phasor
 from granheat.mpr.presets import paper_case
 from granheat.mpr.sweep_data import SweepMetadata, read_sweep, sweep_from_phasor, write_sweep
-from granheat.study.claims import read_csv
 from granheat.study.config import read_study
 from granheat.study.runner import StudyRun, fingerprint
+from granheat.study.tables import TABLES, read_table
 
 HSP = Path(__file__).parents[1] / "src" / "granheat" / "materials" / "data" / "hsp-40-70.toml"
 DIAMETER = 500e-6       # the own particles: HSP 40/70 made larger, so the DEM must use it
@@ -134,19 +134,19 @@ def test_a_study_runs_the_whole_chain_on_own_particles(tmp_path, monkeypatch):
     assert study.particles == ("my-beads",)
     run = StudyRun(study, tmp_path / "out", progress=False).run(log=lambda *_: None)
 
-    fits = {(r["velocity_m_s"], r["parameter"]): float(r["mean"])
-            for r in read_csv(run.folder / "mpr" / "summary.csv")}
-    for u in ("0.0", "0.01"):
+    fits = {(r["velocity_m_s"], r["parameter"]): r["mean"]
+            for r in read_table(run.folder, TABLES["mpr/summary.csv"])}
+    for u in (0.0, 0.01):
         assert fits[(u, "k_eff")] == pytest.approx(K_TRUE, rel=0.03)
         assert abs(fits[(u, "d_air")] - D_TRUE) < 2e-6
     recipe = (run.folder / "dem" / "my-beads_10mm_s" / "recipe.toml").read_text()
     assert 'material = "my-beads"' in recipe and "diameter = 0.0005" in recipe
-    summary = read_csv(run.folder / "micromechanics" / "summary.csv")
+    summary = read_table(run.folder, TABLES["micromechanics/summary.csv"])
     assert {r["run"] for r in summary} == {"my-beads_0mm_s", "my-beads_10mm_s"}
-    verdicts = {r["key"]: r["verdict"] for r in read_csv(run.folder / "claims.csv")}
+    verdicts = {r["key"]: r["verdict"] for r in read_table(run.folder, TABLES["claims.csv"])}
     assert verdicts["coordination_falls"] != "not testable here"
     assert (run.folder / "report.html").is_file()
-    assert math.isfinite(float(read_csv(run.folder / "conduction" / "keff.csv")[0]["k_eff"]))
+    assert math.isfinite(read_table(run.folder, TABLES["conduction/keff.csv"])[0]["k_eff"])
 
     before = fingerprint(study)
     own_material(tmp_path).write_text((tmp_path / "my-beads.toml").read_text()
@@ -216,10 +216,10 @@ def test_own_particles_without_sweeps_get_synthetic_ones_at_their_expected_value
     notes = read_sweep(run.folder / "mpr" / "sweeps" / "my-beads_300C_10mm_s_r1.csv"
                        ).metadata.notes  # in the sweep's sidecar
     assert "SYNTHETIC: forward model with the study's expected k_eff = 0.2427" in notes
-    fits = {(round(float(r["temperature_K"])), r["velocity_m_s"], r["parameter"]):
-            float(r["mean"]) for r in read_csv(run.folder / "mpr" / "summary.csv")}
-    for (t, u, k, d) in ((573, "0.0", 0.28, 18e-6), (573, "0.01", 0.28 * (1 - 0.2 * 2 / 3),
-                                                      27e-6), (923, "0.0", 0.35, 18e-6)):
+    fits = {(round(r["temperature_K"]), r["velocity_m_s"], r["parameter"]): r["mean"]
+            for r in read_table(run.folder, TABLES["mpr/summary.csv"])}
+    for (t, u, k, d) in ((573, 0.0, 0.28, 18e-6), (573, 0.01, 0.28 * (1 - 0.2 * 2 / 3),
+                                                    27e-6), (923, 0.0, 0.35, 18e-6)):
         assert fits[(t, u, "k_eff")] == pytest.approx(k, rel=0.05)
         assert abs(fits[(t, u, "d_air")] - d) < 2.5e-6
 

@@ -1,8 +1,10 @@
 """The paper's claims, each with a three-level verdict computed from the study's CSV tables.
 
 Every function takes the tables as read from the CSV files the report links (lists of dicts
-with string values, as :func:`read_csv` returns them) and returns a :class:`Claim`. The test
-suite re-derives the verdicts from the same files, so the report cannot say "holds" by hand.
+with typed values, as :func:`~granheat.study.tables.read_table` returns them; rows of their
+CSV text are typed by the table's schema, :func:`~granheat.study.tables.typed_rows`) and
+returns a :class:`Claim`. The test suite re-derives the verdicts from the same files, so the
+report cannot say "holds" by hand.
 
 **Verdicts.** Each rule is a set of checks "margin > 0" with the margin's standard error
 (from the MPR fits' own errors combined with their replicates' scatter, the blocks of the
@@ -17,14 +19,14 @@ claim the study cannot test (no flowing case, no stationary one, frames too spar
 MSD at D_p/U, a bed too narrow) is *not testable here*, with the reason.
 """
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from granheat.study.tables import condition_key, velocity_key
+from granheat.study import tables
+from granheat.study.tables import condition_key, typed_rows, velocity_key
 
 HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
 NOT_TESTABLE = "not testable here"
@@ -62,19 +64,6 @@ class Claim:
     source: str
     rule: str = ""
     alternatives: str = ""
-
-
-def read_csv(path) -> list[dict]:
-    """Rows of a CSV file as dicts of strings."""
-    with Path(path).open(newline="") as handle:
-        return list(csv.DictReader(handle))
-
-
-def _f(value) -> float:
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan
 
 
 def check(margin: float, error: float) -> str:
@@ -129,15 +118,14 @@ def _alt_text(alternatives: dict) -> str:
 
 def independent_samples(rows: list[dict], column: str, key) -> dict:
     """{key(row): [value, ...]}: ``column`` of the DEM sample rows (keff.csv,
-    wall_resistance.csv) averaged over the frames of each independent sample, one value per
-    (position, wall). Frames a few milliseconds apart hold nearly the same packing (a
-    stopped bed exactly the same), so they are not independent; the positions along the
-    measurement section and the two walls are."""
+    wall_resistance.csv, mpr_view.csv, voxel_check.csv; typed rows) averaged over the frames
+    of each independent sample, one value per (position, wall). Frames a few milliseconds
+    apart hold nearly the same packing (a stopped bed exactly the same), so they are not
+    independent; the positions along the measurement section and the two walls are."""
     units: dict = {}
     for r in rows:
         # tables written before the positions existed hold one position
-        units.setdefault((key(r), r.get("position", "0"), r["wall"]), []).append(
-            _f(r[column]))
+        units.setdefault((key(r), r.get("position", 0), r["wall"]), []).append(r[column])
     out: dict = {}
     for (k, _, _), values in units.items():
         out.setdefault(k, []).append(float(np.mean(values)))
@@ -160,12 +148,11 @@ def _fits_by_condition(summary: list[dict], parameter: str) -> dict:
     the replicates' scatter, a single replicate's fit error alone (0 where the table has
     none, which leaves the rules below strict)."""
     out = {}
-    for r in summary:
+    for r in typed_rows(tables.MPR_SUMMARY, summary):
         if r["fit"] == "individual" and r["parameter"] == parameter:
-            se = _f(r.get("stderr"))
-            out[(r["material"], *condition_key(_f(r["temperature_K"]),
-                                               _f(r["velocity_m_s"])))] = (
-                _f(r["mean"]), se if math.isfinite(se) else 0.0)
+            se = r.get("stderr", math.nan)
+            out[(r["material"], *condition_key(r["temperature_K"], r["velocity_m_s"]))] = (
+                r["mean"], se if math.isfinite(se) else 0.0)
     return out
 
 
@@ -226,25 +213,26 @@ def dair_increase(mpr_summary: list[dict]) -> Claim:
 # --------------------------------------------------------------------------- DEM runs
 
 def _flowing(dem_summary: list[dict]) -> list[dict]:
-    return [r for r in dem_summary if _f(r["U_target_m_s"]) > 0]
+    return [r for r in dem_summary if r["U_target_m_s"] > 0]
 
 
 def _at_rest(dem_summary: list[dict]) -> dict:
-    return {r["particles"]: r for r in dem_summary if _f(r["U_target_m_s"]) == 0.0}
+    return {r["particles"]: r for r in dem_summary if r["U_target_m_s"] == 0.0}
 
 
 def coordination_falls(dem_summary: list[dict]) -> Claim:
     """The mean coordination number falls with U (Fig. 3e): the stationary run's minus the
     fastest run's, per particle type, with their combined standard error."""
+    dem_summary = typed_rows(tables.DEM_SUMMARY, dem_summary)
     results = []
     for mat in sorted({r["particles"] for r in dem_summary}):
         rows = sorted((r for r in dem_summary if r["particles"] == mat),
-                      key=lambda r: _f(r["U_target_m_s"]))
-        if len(rows) < 2 or _f(rows[0]["U_target_m_s"]) != 0.0:
+                      key=lambda r: r["U_target_m_s"])
+        if len(rows) < 2 or rows[0]["U_target_m_s"] != 0.0:
             continue
         lo, hi = rows[0], rows[-1]
-        z0, e0 = _f(lo["coordination"]), _f(lo["coordination_err"])
-        z1, e1 = _f(hi["coordination"]), _f(hi["coordination_err"])
+        z0, e0 = lo["coordination"], lo["coordination_err"]
+        z1, e1 = hi["coordination"], hi["coordination_err"]
         results.append((mat, z0, z1, check(z0 - z1, math.hypot(e0, e1))))
     found = "; ".join(f"{m}: {z0:.2f} -> {z1:.2f}" for m, z0, z1, _ in results)
     return Claim("coordination_falls", "The coordination number falls with flow velocity "
@@ -262,12 +250,12 @@ class _Layers:
         self.by: dict = {}
         for r in rows:
             self.by.setdefault((r["run"], r["layout"]), []).append(
-                (_f(r["layer_lo_Dp"]), _f(r["layer_hi_Dp"]), r))
+                (r["layer_lo_Dp"], r["layer_hi_Dp"], r))
 
     def get(self, run: str, layout: str, y_dp: float, column: str) -> tuple[float, float]:
         for lo, hi, r in self.by.get((run, layout), ()):
             if lo - 1e-9 <= y_dp < hi - 1e-9:
-                return _f(r.get(column)), _f(r.get(f"{column}_err"))
+                return r.get(column, math.nan), r.get(f"{column}_err", math.nan)
         return math.nan, math.nan
 
 
@@ -280,6 +268,8 @@ def _layered(key: str, text: str, rule: str, layers: list[dict], dem_summary: li
     the same particles (None without one)."""
     from granheat.micromechanics.layers import DEFAULT_LAYOUT, LAYER_LAYOUTS, LAYOUTS
 
+    layers = typed_rows(tables.LAYERS, layers)
+    dem_summary = typed_rows(tables.DEM_SUMMARY, dem_summary)
     table, flowing, rest = _Layers(layers), _flowing(dem_summary), _at_rest(dem_summary)
     if not flowing or not layers:
         return Claim(key, text, "no flowing DEM run" if not flowing else
@@ -398,10 +388,10 @@ def _reading_lengths(readings: list[dict]) -> dict:
     from granheat.micromechanics.readings import Reading
 
     out: dict = {}
-    for r in readings:
+    for r in typed_rows(tables.READINGS, readings):
         name = Reading(r["temperature"], r["solid_fraction_source"]).name
-        out.setdefault(name, {})[(r["particles"], velocity_key(_f(r["U_target_m_s"])))] = (
-            _f(r["L_D_m"]), _f(r["L_D_m_err"]))
+        out.setdefault(name, {})[(r["particles"], velocity_key(r["U_target_m_s"]))] = (
+            r["L_D_m"], r["L_D_m_err"])
     return out
 
 
@@ -410,10 +400,10 @@ def _length_checks(rows, lengths, label: str):
     with ``lengths`` {(particles, U): (L, error)}; a row without L gives its notes."""
     outcomes, parts, reasons = [], [], []
     for r in rows:
-        key = (r["particles"], velocity_key(_f(r["U_m_s"])))
+        key = (r["particles"], velocity_key(r["U_m_s"]))
         L, eL = lengths.get(key, (math.nan, math.nan))
-        dd, edd = _f(r["dD_air_m"]), _f(r.get("dD_air_m_err"))
-        where = f"{r['particles']} {_f(r['U_m_s']) * 1e3:g} mm/s"
+        dd, edd = r["dD_air_m"], r.get("dD_air_m_err", math.nan)
+        where = f"{r['particles']} {r['U_m_s'] * 1e3:g} mm/s"
         if not math.isfinite(L) or not dd > 0:
             reasons.append(f"{where}: " + (r.get("notes") or f"no {label}" if math.isfinite(dd)
                                            else "no ΔD_air"))
@@ -426,12 +416,12 @@ def _length_checks(rows, lengths, label: str):
 
 
 def _length_claim(key, text, fig4d, column, label, readings=()) -> Claim:
-    rows = [r for r in fig4d if _f(r["U_m_s"]) > 0]
+    rows = [r for r in typed_rows(tables.FIG4D, fig4d) if r["U_m_s"] > 0]
     if not rows:
         return Claim(key, text, "no flowing velocity in both the DEM and MPR parts",
                      NOT_TESTABLE, "fig4d.csv", "1/2 <= L / ΔD_air <= 2 at 2 s.e.")
-    lengths = {(r["particles"], velocity_key(_f(r["U_m_s"]))): (_f(r.get(column)),
-                                                               _f(r.get(f"{column}_err")))
+    lengths = {(r["particles"], velocity_key(r["U_m_s"])): (r.get(column, math.nan),
+                                                           r.get(f"{column}_err", math.nan))
                for r in rows}
     outcomes, found, reasons = _length_checks(rows, lengths, label)
     verdict, alternatives, rule = combine(outcomes), {}, "1/2 <= L / ΔD_air <= 2 at 2 s.e."
@@ -491,8 +481,8 @@ def cross_particle_ratio(fig4d: list[dict], readings: list[dict] = ()) -> Claim:
     text = ("L_D of the two particle types stand in the ratio of their D_air increments "
             "(beyond the paper; within a factor of 2)")
     rule = f"1/2 <= (L_a/L_b) / (ΔD_a/ΔD_b) <= 2 at 2 s.e.; Eq. 4 reading {DEFAULT_READING.name}"
-    rows = {(r["particles"], velocity_key(_f(r["U_m_s"]))): r for r in fig4d
-            if _f(r["U_m_s"]) > 0}
+    rows = {(r["particles"], velocity_key(r["U_m_s"])): r
+            for r in typed_rows(tables.FIG4D, fig4d) if r["U_m_s"] > 0}
     pairs = []
     for u in sorted({u for _, u in rows}):
         types = sorted(p for p, uu in rows if uu == u)
@@ -500,15 +490,16 @@ def cross_particle_ratio(fig4d: list[dict], readings: list[dict] = ()) -> Claim:
     if not pairs:
         return Claim(key, text, "needs two particle types at a common flowing velocity",
                      NOT_TESTABLE, "fig4d.csv", rule)
-    default = {k: (_f(r["L_D_m"]), _f(r["L_D_m_err"])) for k, r in rows.items()}
+    default = {k: (r["L_D_m"], r["L_D_m_err"]) for k, r in rows.items()}
 
     def decide(lengths):
         outcomes, parts = [], []
         for a, b, u in pairs:
             ql = ratio_error(*lengths.get((a, u), (math.nan,) * 2),
                              *lengths.get((b, u), (math.nan,) * 2))
-            qd = ratio_error(_f(rows[(a, u)]["dD_air_m"]), _f(rows[(a, u)].get("dD_air_m_err")),
-                             _f(rows[(b, u)]["dD_air_m"]), _f(rows[(b, u)].get("dD_air_m_err")))
+            ra, rb = rows[(a, u)], rows[(b, u)]
+            qd = ratio_error(ra["dD_air_m"], ra.get("dD_air_m_err", math.nan),
+                             rb["dD_air_m"], rb.get("dD_air_m_err", math.nan))
             q = ratio_error(*ql, *qd)
             outcomes.append(within_factor(*q) if math.isfinite(q[0]) and q[0] > 0
                             else NOT_TESTABLE)
@@ -533,10 +524,10 @@ def stationary_gap_is_the_packing(wall_gap: list[dict]) -> Claim:
     spread of the samples and of the replicate fits (larger than the errors of the means:
     the rule leans towards "inconclusive")."""
     values: dict = {}
-    for r in wall_gap:
-        if _f(r["U_m_s"]) == 0.0:
-            values.setdefault(r["particles"], {})[r["source"]] = (_f(r["D_air_m"]),
-                                                                   _f(r.get("D_air_std")))
+    for r in typed_rows(tables.WALL_GAP, wall_gap):
+        if r["U_m_s"] == 0.0:
+            values.setdefault(r["particles"], {})[r["source"]] = (r["D_air_m"],
+                                                                   r.get("D_air_std", math.nan))
     nan = (math.nan, math.nan)
     pairs = [(p, v["DEM packing"], v["MPR fit"]) for p, v in sorted(values.items())
              if math.isfinite(v.get("DEM packing", nan)[0]) and v.get("MPR fit", nan)[0] > 0]
@@ -557,7 +548,7 @@ def _rest_and_fastest(rows: list[dict], column: str, group) -> list[tuple]:
     with a stationary run and a flowing one."""
     by: dict = {}
     for key, values in independent_samples(
-            rows, column, lambda r: (group(r), _f(r["U_target_m_s"]))).items():
+            rows, column, lambda r: (group(r), r["U_target_m_s"])).items():
         by.setdefault(key[0], {})[key[1]] = mean_and_error(values)
     out = []
     for g, by_u in sorted(by.items()):
@@ -571,12 +562,12 @@ def _view_trend(view: list[dict], column: str):
     """Per particle type (at the lowest temperature of the table): the stationary and the
     fastest run's mean of ``column`` of mpr_view.csv, each packing seen at rest (its
     structure alone), and the combined standard error, over the independent samples."""
-    view = [r for r in view if _f(r["seen_at_m_s"]) == 0.0]
+    view = [r for r in typed_rows(tables.MPR_VIEW, view) if r["seen_at_m_s"] == 0.0]
     if not view:
         return []
-    t_low = min(_f(r["temperature_K"]) for r in view)
+    t_low = min(r["temperature_K"] for r in view)
     return [(mat, t_low, u, v0, v1, e) for mat, u, v0, v1, e in _rest_and_fastest(
-        [r for r in view if _f(r["temperature_K"]) == t_low], column,
+        [r for r in view if r["temperature_K"] == t_low], column,
         lambda r: r["particles"])]
 
 
@@ -625,10 +616,11 @@ def mpr_view_stationary(view: list[dict], mpr_summary: list[dict]) -> Claim:
     frame."""
     fits_k = _fits_by_condition(mpr_summary, "k_eff")
     fits_d = _fits_by_condition(mpr_summary, "d_air")
-    rest = [r for r in view if _f(r["U_target_m_s"]) == 0.0 and _f(r["seen_at_m_s"]) == 0.0]
+    rest = [r for r in typed_rows(tables.MPR_VIEW, view)
+            if r["U_target_m_s"] == 0.0 and r["seen_at_m_s"] == 0.0]
 
     def key(r):  # the condition at rest
-        return (r["particles"], *condition_key(_f(r["temperature_K"]), 0.0))
+        return (r["particles"], *condition_key(r["temperature_K"], 0.0))
 
     k_view = independent_samples(rest, "k_eff", key)
     d_view = independent_samples(rest, "D_air_m", key)
@@ -663,25 +655,27 @@ def near_wall_below_bulk(keff: list[dict], walls: list[dict] = ()) -> Claim:
     for it."""
     from granheat.micromechanics.samples import WALL_INTERIOR_DP
 
+    keff = typed_rows(tables.KEFF, keff)
+    walls = typed_rows(tables.WALL_RESISTANCE, walls)
     groups: dict = {}
     for r in keff:
         groups.setdefault((r["run"], r["temperature_K"]), {}).setdefault(
             r["sample"], []).append(r)
-    gap = {r["run"]: _f(str(r["size_Dp"]).split("x")[-1]) for r in walls}
+    gap = {r["run"]: float(r["size_Dp"].split("x")[-1]) for r in walls}
     interior: dict = {}
     for r in walls:
-        interior.setdefault((r["run"], r["temperature_K"]), []).append(_f(r["k_interior"]))
+        interior.setdefault((r["run"], r["temperature_K"]), []).append(r["k_interior"])
     ratios, outcomes, replaced = [], [], 0
     for key, samples in groups.items():
         if "near_wall" not in samples or "bulk" not in samples:
             continue
-        near = mean_and_error([_f(r["k_eff"]) for r in samples["near_wall"]])
-        edge = max(_f(r["size_Dp"]) for r in samples["bulk"])
+        near = mean_and_error([r["k_eff"] for r in samples["near_wall"]])
+        edge = max(float(r["size_Dp"]) for r in samples["bulk"])
         if key in interior and (gap.get(key[0], math.inf) - edge) / 2 < WALL_INTERIOR_DP:
             bulk = mean_and_error(interior[key])
             replaced += 1
         else:
-            bulk = mean_and_error([_f(r["k_eff"]) for r in samples["bulk"]])
+            bulk = mean_and_error([r["k_eff"] for r in samples["bulk"]])
         q, e = ratio_error(*near, *bulk)
         ratios.append(q)
         outcomes.append(check(1.0 - q, e))
@@ -702,8 +696,9 @@ def dem_keff_falls(keff: list[dict], sample: str = "near_wall") -> Claim:
     temperature; the errors count each slab position and wall once
     (:func:`independent_samples`). ``sample`` "near_wall" (the paper's 1.3 D_p slab) or
     "mpr_depth" (3 D_p, what MPR probes; beyond the paper)."""
-    results = [(mat, _f(t), u, k0, k1, check(k0 - k1, e)) for (mat, t), u, k0, k1, e in
-               _rest_and_fastest([r for r in keff if r["sample"] == sample], "k_eff",
+    results = [(mat, t, u, k0, k1, check(k0 - k1, e)) for (mat, t), u, k0, k1, e in
+               _rest_and_fastest([r for r in typed_rows(tables.KEFF, keff)
+                                  if r["sample"] == sample], "k_eff",
                                  lambda r: (r["particles"], r["temperature_K"]))]
     found = "; ".join(f"{m} {t - 273.15:.0f} °C: {k0:.3f} -> {k1:.3f} W/m/K (0 -> "
                       f"{u * 1e3:g} mm/s)" for m, t, u, k0, k1, _ in results)
@@ -729,7 +724,8 @@ def network_tracks_voxel(checks: list[dict]) -> Claim:
     without two samples per run there is no error to test it with."""
     results = [(mat, u, r0, r1, e, HOLDS if abs(r1 - r0) <= SIGMAS * e else FAILS)
                for mat, u, r0, r1, e in
-               _rest_and_fastest(checks, "ratio", lambda r: r["particles"])]
+               _rest_and_fastest(typed_rows(tables.VOXEL_CHECK, checks), "ratio",
+                                 lambda r: r["particles"])]
     verdict = (NOT_TESTABLE if not results or any(not math.isfinite(r[4]) for r in results)
                else combine(r[-1] for r in results))
     found = "; ".join(f"{m}: network/voxel {r0:.3f} at rest, {r1:.3f} at {u * 1e3:g} mm/s "
@@ -759,11 +755,8 @@ def all_claims(folder: Path) -> list[Claim]:
     list of Claim
         The claims with their verdicts.
     """
-    folder = Path(folder)
-
     def table(name):
-        path = folder / name
-        return read_csv(path) if path.exists() else []
+        return tables.read_table(folder, tables.TABLES[name])
 
     mpr = table("mpr/summary.csv")
     dem = table("micromechanics/summary.csv")

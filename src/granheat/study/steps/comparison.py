@@ -7,12 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
-from granheat.outputs import csv_text as _csv
-from granheat.outputs import save_figure, write_text
+from granheat.outputs import save_figure
 from granheat.plotting import span_from_zero
+from granheat.study import tables
 from granheat.study.steps.conduction import group_means
 from granheat.study.steps.context import StepContext
-from granheat.study.tables import temperature_key
+from granheat.study.tables import read_table, temperature_key, write_table
 
 
 def run(ctx: StepContext) -> None:
@@ -20,21 +20,17 @@ def run(ctx: StepContext) -> None:
     measured D_air increment)."""
     from matplotlib.figure import Figure
 
-    from granheat.study.claims import read_csv
-
     study, folder = ctx.study, ctx.folder
-    mpr = read_csv(folder / "mpr" / "summary.csv")
-    keff = read_csv(folder / "conduction" / "keff.csv")
-    dem = read_csv(folder / "micromechanics" / "summary.csv")
+    mpr = read_table(folder, tables.MPR_SUMMARY)
+    keff = read_table(folder, tables.KEFF)
+    dem = read_table(folder, tables.DEM_SUMMARY)
     t_ref = min(study.conduction.temperatures)
     packing_gap = _wall_gap_figure(ctx, mpr, t_ref)
 
     # Fig. 3c, and (beyond the paper) the bed at rest against T
     means = {**group_means(keff, "k_eff"),
-             **_extra_means(folder / "conduction" / "wall_resistance.csv", "k_first_1.3Dp",
-                            "first_1.3Dp"),
-             **_extra_means(folder / "conduction" / "mpr_view.csv", "k_eff", "mpr_view",
-                            at_rest=True)}
+             **_extra_means(folder, tables.WALL_RESISTANCE, "k_first_1.3Dp", "first_1.3Dp"),
+             **_extra_means(folder, tables.MPR_VIEW, "k_eff", "mpr_view", at_rest=True)}
     _keff_figure(ctx, mpr, means, "fig3c", "U")
     _keff_figure(ctx, mpr, means, "keff_T", "T")
 
@@ -44,25 +40,24 @@ def run(ctx: StepContext) -> None:
         d = {}
         for r in mpr:
             if r["fit"] == "individual" and r["material"] == p and r["parameter"] == "d_air":
-                d.setdefault(float(r["velocity_m_s"]), []).append(float(r["mean"]))
+                d.setdefault(r["velocity_m_s"], []).append(r["mean"])
         if 0.0 not in d:
             continue
         d0, e0 = _mean_se(d[0.0])
         g0 = packing_gap.get((p, 0.0), (math.nan, math.nan))
         for r in dem:
-            u = float(r["U_target_m_s"])
+            u = r["U_target_m_s"]
             if r["particles"] == p and u > 0 and u in d:
                 g = packing_gap.get((p, u), (math.nan, math.nan))
                 du, eu = _mean_se(d[u])
-                rows.append({"particles": p, "U_m_s": u, "L_D_m": _num(r["L_D_m"]),
+                rows.append({"particles": p, "U_m_s": u, "L_D_m": r["L_D_m"],
                              "dD_air_packing_m": g[0] - g0[0],
                              "dD_air_packing_m_err": math.hypot(g[1], g0[1]),
-                             "L_D_m_err": _num(r["L_D_m_err"]),
-                             "L_D_msd_m": _num(r["L_D_msd_m"]),
-                             "L_D_msd_m_err": _num(r["L_D_msd_m_err"]),
+                             "L_D_m_err": r["L_D_m_err"], "L_D_msd_m": r["L_D_msd_m"],
+                             "L_D_msd_m_err": r["L_D_msd_m_err"],
                              "dD_air_m": du - d0, "dD_air_m_err": math.hypot(eu, e0),
                              "notes": r.get("notes", "")})
-    band = _reading_band(folder / "micromechanics" / "readings.csv")
+    band = _reading_band(read_table(folder, tables.READINGS))
     fig = Figure(figsize=(5, 4.8))
     ax = fig.subplots()
     for i, p in enumerate(study.particles):
@@ -104,10 +99,7 @@ def run(ctx: StepContext) -> None:
         ax.legend(fontsize=6, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.2))
     fig.tight_layout()
     save_figure(fig, folder / "figures" / "fig4d.png")
-    write_text(folder / "fig4d.csv", _csv(rows, ["particles", "U_m_s", "L_D_m", "L_D_m_err",
-                                                 "L_D_msd_m", "L_D_msd_m_err", "dD_air_m",
-                                                 "dD_air_m_err", "dD_air_packing_m",
-                                                 "dD_air_packing_m_err", "notes"]))
+    write_table(folder, tables.FIG4D, rows)
 
 
 def _mean_se(values) -> tuple[float, float]:
@@ -116,18 +108,14 @@ def _mean_se(values) -> tuple[float, float]:
     return float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else 0.0
 
 
-def _reading_band(path: Path) -> dict:
+def _reading_band(readings: list[dict]) -> dict:
     """{particles: (U [m/s], lowest L_D [m], highest L_D [m])} over the readings of Eq. 4
-    in readings.csv, per flowing velocity (the band of Fig. 4d)."""
-    from granheat.study.claims import read_csv
-
-    if not path.exists():
-        return {}
+    (the rows of readings.csv), per flowing velocity (the band of Fig. 4d)."""
     by: dict = {}
-    for r in read_csv(path):
-        L = _num(r["L_D_m"])
-        if math.isfinite(L) and float(r["U_target_m_s"]) > 0:
-            by.setdefault(r["particles"], {}).setdefault(float(r["U_target_m_s"]), []).append(L)
+    for r in readings:
+        L = r["L_D_m"]
+        if math.isfinite(L) and r["U_target_m_s"] > 0:
+            by.setdefault(r["particles"], {}).setdefault(r["U_target_m_s"], []).append(L)
     return {p: (np.array(sorted(v)), np.array([min(v[u]) for u in sorted(v)]),
                 np.array([max(v[u]) for u in sorted(v)])) for p, v in by.items()}
 
@@ -179,11 +167,10 @@ def _keff_figure(ctx: StepContext, mpr: list[dict], means: dict, name: str, agai
                    sorted((x, m, e) for (_, pp, u, t, smp), (m, e, _) in means.items()
                           if pp == p and smp == sample and (x := at(u, t)) is not None))
                   for sample, marker, color in SERIES]
-        fits = sorted((x, float(r["mean"]), _num(r["std"])) for r in mpr
+        fits = sorted((x, r["mean"], r["std"]) for r in mpr
                       if r["fit"] == "individual" and r["material"] == p
                       and r["parameter"] == "k_eff"
-                      and (x := at(float(r["velocity_m_s"]), float(r["temperature_K"])))
-                      is not None)
+                      and (x := at(r["velocity_m_s"], r["temperature_K"])) is not None)
         drawn = []
         for source, label, marker, color, pts in series + [("MPR fit", "MPR fit", "^-", "C4",
                                                             fits)]:
@@ -199,22 +186,20 @@ def _keff_figure(ctx: StepContext, mpr: list[dict], means: dict, name: str, agai
         else:
             _panel(ax, "T (°C)", r"$k_{eff}$ (W/m/K)", f"{p}, bed at rest")
         span_from_zero(ax, drawn)
-    _save_figure_and_table(fig, ctx.folder, name, rows,
-                           ["particles", "source", column, "k_eff", "k_eff_std"])
+    _save_figure_and_table(fig, ctx.folder, tables.TABLES[f"{name}.csv"], rows)
 
 
-def _extra_means(path: Path, column: str, sample: str, at_rest: bool = False) -> dict:
-    """:func:`group_means` of ``column`` of a per-wall table (wall_resistance.csv,
-    mpr_view.csv), keyed like keff.csv's with the name ``sample``; {} without the file.
-    ``at_rest``: only the rows of mpr_view.csv that see the structure alone."""
-    from granheat.study.claims import read_csv
-
-    if not path.exists():
-        return {}
-    rows = read_csv(path)
+def _extra_means(folder: Path, table: tables.Table, column: str, sample: str,
+                 at_rest: bool = False) -> dict:
+    """:func:`group_means` of ``column`` of a per-wall ``table`` of the study ``folder``
+    (wall_resistance.csv, mpr_view.csv), keyed like keff.csv's with the name ``sample``; {}
+    without the file. ``at_rest``: only the rows of mpr_view.csv that see the structure
+    alone."""
+    rows = read_table(folder, table)
     if at_rest:
-        rows = [r for r in rows if float(r["seen_at_m_s"]) == 0.0]
-    return {k + (sample,): v for k, v in group_means(rows, column, sample=False).items()}
+        rows = [r for r in rows if r["seen_at_m_s"] == 0.0]
+    return {k + (sample,): v for k, v in group_means(rows, column, sample=False,
+                                                     table=table).items()}
 
 
 def _wall_gap_figure(ctx: StepContext, mpr: list[dict], t_ref: float) -> dict:
@@ -225,18 +210,17 @@ def _wall_gap_figure(ctx: StepContext, mpr: list[dict], t_ref: float) -> dict:
     from matplotlib.figure import Figure
 
     study, folder = ctx.study, ctx.folder
-    means = {**_extra_means(folder / "conduction" / "wall_resistance.csv", "D_air_m",
-                            "DEM packing"),
-             **_extra_means(folder / "conduction" / "mpr_view.csv", "D_air_m",
-                            "DEM through the MPR model", at_rest=True)}
+    means = {**_extra_means(folder, tables.WALL_RESISTANCE, "D_air_m", "DEM packing"),
+             **_extra_means(folder, tables.MPR_VIEW, "D_air_m", "DEM through the MPR model",
+                            at_rest=True)}
     at_t = {(p, u, source): (m, e) for (_, p, u, t, source), (m, e, _) in means.items()
             if temperature_key(t) == temperature_key(t_ref)}
     out = {(p, u): v for (p, u, source), v in at_t.items() if source == "DEM packing"}
     rows = [{"particles": p, "source": source, "U_m_s": u, "D_air_m": m, "D_air_std": e}
             for (p, u, source), (m, e) in sorted(at_t.items())]
     rows += [{"particles": r["material"], "source": "MPR fit",
-              "U_m_s": float(r["velocity_m_s"]), "D_air_m": float(r["mean"]),
-              "D_air_std": _num(r["std"])} for r in mpr
+              "U_m_s": r["velocity_m_s"], "D_air_m": r["mean"], "D_air_std": r["std"]}
+             for r in mpr
              if r["fit"] == "individual" and r["parameter"] == "d_air"
              and temperature_key(r["temperature_K"]) == temperature_key(t_ref)]
     fig = Figure(figsize=(5 * len(study.particles), 4.6))
@@ -254,8 +238,7 @@ def _wall_gap_figure(ctx: StepContext, mpr: list[dict], t_ref: float) -> dict:
                                 source, source))
         span_from_zero(ax, [r["U_m_s"] * 1e3 for r in rows if r["particles"] == p])
         _velocity_panel(ax, r"$D_{air}$ (µm)", p, t_ref)
-    _save_figure_and_table(fig, folder, "wall_gap", rows,
-                           ["particles", "source", "U_m_s", "D_air_m", "D_air_std"])
+    _save_figure_and_table(fig, folder, tables.WALL_GAP, rows)
     return out
 
 
@@ -274,17 +257,10 @@ def _panel(ax, xlabel: str, ylabel: str, title: str) -> None:
               ncol=2)
 
 
-def _save_figure_and_table(fig, folder: Path, name: str, rows, columns) -> None:
-    """figures/NAME.png and the data behind it, NAME.csv."""
+def _save_figure_and_table(fig, folder: Path, table: tables.Table, rows) -> None:
+    """figures/NAME.png and the data behind it, ``table`` (NAME.csv)."""
     fig.tight_layout()
-    save_figure(fig, folder / "figures" / f"{name}.png")
-    write_text(folder / f"{name}.csv", _csv(rows, columns))
-
-
-def _num(text) -> float:
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return math.nan
+    save_figure(fig, folder / "figures" / f"{Path(table.path).stem}.png")
+    write_table(folder, table, rows)
 
 

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from granheat.outputs import csv_text as _csv
-from granheat.outputs import write_text
+from granheat.study import tables
 from granheat.study.steps.context import StepContext
+from granheat.study.tables import typed_rows, write_table
 
 
 def samples_of(folder: Path, n_frames: int = 3, positions: int | None = None):
@@ -81,12 +81,12 @@ def run(ctx: StepContext) -> None:
                                  "n_particles": packing.n,
                                  "heat_balance_error": result.heat_balance_error})
             bar.advance(task)
-    write_text(ctx.folder / "conduction" / "keff.csv", _csv(rows))
+    write_table(ctx.folder, tables.KEFF, rows)
     if walls:
-        write_text(ctx.folder / "conduction" / "wall_resistance.csv", _csv(walls))
-        write_text(ctx.folder / "conduction" / "mpr_view.csv", _csv(views))
+        write_table(ctx.folder, tables.WALL_RESISTANCE, walls)
+        write_table(ctx.folder, tables.MPR_VIEW, views)
     if checks:
-        write_text(ctx.folder / "conduction" / "voxel_check.csv", _csv(checks))
+        write_table(ctx.folder, tables.VOXEL_CHECK, checks)
 
 
 #: The voxel check's contrast k_s/k_g [-] and grid [voxels per D_p]: the lowest contrast at
@@ -156,14 +156,18 @@ def _wall_rows(packing, temperature: float, wall_axis: int, particles: str, head
     return rows, view
 
 
-def group_means(rows: list[dict], column: str, sample: bool = True) -> dict:
+def group_means(rows: list[dict], column: str, sample: bool = True,
+                table: tables.Table = tables.KEFF) -> dict:
     """{(run, particles, U [m/s], T [K], sample): (mean, standard error, n)} of ``column``
-    over the rows of keff.csv or wall_resistance.csv (without ``sample``, keys end at T),
-    with one value per independent sample (:func:`~granheat.study.claims.independent_samples`)."""
+    over the rows of keff.csv or, with its ``table``, wall_resistance.csv or mpr_view.csv
+    (without ``sample``, keys end at T), with one value per independent sample
+    (:func:`~granheat.study.claims.independent_samples`)."""
     from granheat.study.claims import independent_samples, mean_and_error
 
+    rows = typed_rows(table, rows)
+
     def key(r):
-        head = (r["run"], r["particles"], float(r["U_target_m_s"]), float(r["temperature_K"]))
+        head = (r["run"], r["particles"], r["U_target_m_s"], r["temperature_K"])
         return head + ((r["sample"],) if sample else ())
 
     return {k: (*mean_and_error(v), len(v))

@@ -6,20 +6,18 @@ import math
 
 import numpy as np
 
-from granheat.outputs import csv_text as _csv
-from granheat.outputs import write_text
+from granheat.study import tables
 from granheat.study.steps.context import StepContext
+from granheat.study.tables import LAYER_COLUMNS, read_table, write_table
 
 
 def _stationary_air_gap(ctx: StepContext, particles: str) -> tuple[float, float]:
     """D_air(0) [m] from the MPR fits of the stationary bed (mean and spread over
     temperatures), the reference of Fig. 4d."""
-    from granheat.study.claims import read_csv
-
-    rows = [r for r in read_csv(ctx.folder / "mpr" / "summary.csv")
+    rows = [r for r in read_table(ctx.folder, tables.MPR_SUMMARY)
             if r["fit"] == "individual" and r["material"] == particles
-            and r["parameter"] == "d_air" and float(r["velocity_m_s"]) == 0.0]
-    values = np.array([float(r["mean"]) for r in rows])
+            and r["parameter"] == "d_air" and r["velocity_m_s"] == 0.0]
+    values = np.array([r["mean"] for r in rows])
     if not len(values):
         return math.nan, math.nan
     return float(values.mean()), float(values.std(ddof=1)) if len(values) > 1 else 0.0
@@ -44,12 +42,6 @@ def _analyses(ctx: StepContext):
     return out
 
 
-#: The layer columns of micromechanics/layers.csv (each with ``_err``).
-LAYER_COLUMNS = ("solid_fraction", "v_fluct_x", "v_fluct_y", "v_fluct_z", "D_yy",
-                 "D_yy_isotropic", "P_center", "E_trans", "E_rot", "E_trans_fluct_xy",
-                 "E_rot_fluct", "coordination", "particles_per_frame")
-
-
 def run(ctx: StepContext) -> None:
     """Profiles, first-layer values, L_D and the predicted D_air of every DEM run; the
     layers of every layout (layers.csv) and L_D under every reading of Eq. 4
@@ -64,7 +56,7 @@ def run(ctx: StepContext) -> None:
     analyses = [a for _, _, a in results]
     write_profiles_csv(out / "profiles.csv", analyses)
     rows = [{"particles": p, "U_target_m_s": u, **a.summary()} for p, u, a in results]
-    write_text(out / "summary.csv", _csv(rows))
+    write_table(ctx.folder, tables.DEM_SUMMARY, rows)
     layers, readings = [], []
     for p, u, a in results:
         base = {"run": a.label, "particles": p, "U_target_m_s": u}
@@ -77,8 +69,8 @@ def run(ctx: StepContext) -> None:
         readings += [{**base, "U_m_s": a.velocity, **r} for r in eq4_readings(
             a.first_layer, bulk, prof.diameter, prof.restitution,
             a.velocity if math.isfinite(a.diffusion_length) else math.nan, a.velocity_err)]
-    write_text(out / "layers.csv", _csv(layers))
-    write_text(out / "readings.csv", _csv(readings))
+    write_table(ctx.folder, tables.LAYERS, layers)
+    write_table(ctx.folder, tables.READINGS, readings)
     save_all(analyses, out)
 
 

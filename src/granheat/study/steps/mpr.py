@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from granheat.outputs import csv_text as _csv
-from granheat.outputs import save_figure, write_text
+from granheat.outputs import save_figure
+from granheat.study import tables
 from granheat.study.steps.context import StepContext
-from granheat.study.tables import condition_key
+from granheat.study.tables import condition_key, write_table
 
 
 def run(ctx: StepContext) -> None:
@@ -31,7 +31,7 @@ def run(ctx: StepContext) -> None:
     outcome = run_campaign(campaign, progress=ctx.progress)
     write_outputs(campaign, outcome)
     summary = summarise(outcome["rows"])
-    write_text(mpr / "entries.csv", _csv(entries))
+    write_table(folder, tables.MPR_ENTRIES, entries)
     _fig1d(ctx, sweeps, entries, summary)
     _figs9(ctx, summary)
 
@@ -51,7 +51,7 @@ def _fig1d(ctx: StepContext, sweeps: Path, entries, summary) -> None:
                 rows.append({"particles": p, "temperature_K": t, "velocity_m_s": u,
                              "k_eff_fit": fit.get("k_eff", (math.nan,))[0],
                              "d_air_fit_m": fit.get("d_air", (math.nan,))[0]})
-    write_text(ctx.folder / "fig1d.csv", _csv(rows))
+    write_table(ctx.folder, tables.FIG1D, rows)
 
 
 def _figs9(ctx: StepContext, summary) -> None:
@@ -86,6 +86,6 @@ def _figs9(ctx: StepContext, summary) -> None:
                          "S_d_air": sens.column("d_air")[i]})
     fig.tight_layout()
     save_figure(fig, ctx.folder / "figures" / "figS9.png")
-    write_text(ctx.folder / "figS9.csv", _csv(rows))
+    write_table(ctx.folder, tables.FIGS9, rows)
 
 

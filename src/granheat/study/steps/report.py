@@ -4,9 +4,9 @@
 import math
 from pathlib import Path
 
-from granheat.outputs import csv_text as _csv
-from granheat.outputs import write_text
+from granheat.study import tables
 from granheat.study.steps.context import StepContext
+from granheat.study.tables import write_table
 
 FIGURES = (
     ("fig2", "Fig. 2: fitted k_eff and D_air vs velocity", "mpr/fig2.png", "mpr/summary.csv",
@@ -50,7 +50,7 @@ def _micromechanics_figures(folder: Path):
 
 #: The run-time row of the DEM cases' own wall time, summed over the sessions that ran them.
 DEM_TOTAL = "dem cases, all sessions (one rank each; sum)"
-DEM_TIMES = "dem_run_times.csv"
+DEM_TIMES = tables.DEM_TIMES.path
 
 
 def _dem_run_times(ctx: StepContext) -> float:
@@ -72,7 +72,7 @@ def _dem_run_times(ctx: StepContext) -> float:
                      "steps_per_s": counted / seconds if seconds > 0 else math.nan,
                      "forked_from": Path(st["forked_from"]).name if st["forked_from"] else ""})
     if rows:
-        write_text(ctx.folder / DEM_TIMES, _csv(rows, list(rows[0])))
+        write_table(ctx.folder, tables.DEM_TIMES, rows)
     return math.fsum(r["wall_s"] for r in rows)
 
 
@@ -83,9 +83,7 @@ def run(ctx: StepContext) -> None:
 
     folder = ctx.folder
     claims = all_claims(folder)
-    write_text(folder / "claims.csv", _csv([c.__dict__ for c in claims],
-                                           ["key", "claim", "found", "verdict", "source",
-                                            "rule", "alternatives"]))
+    write_table(folder, tables.CLAIMS, [c.__dict__ for c in claims])
     mpr = ctx.study.mpr
     synthetic = len(mpr.sweeps) < (len(ctx.study.particles) * len(mpr.temperatures)
                                    * len(mpr.velocities))
