@@ -256,6 +256,13 @@ def _lateral_window(path, meta, geometry: WallGeometry, clearance) -> dict:
     return {geometry.lateral_axis: (lo + c * d, hi - c * d)}
 
 
+#: The first-layer quantities of a run's summary (``first_layer_NAME`` and its ``_err``),
+#: beside the MSD's ``first_layer_D_yy_msd``.
+FIRST_LAYER_QUANTITIES = ("D_yy", "D_yy_transverse", "D_yy_isotropic", "v_fluct_x",
+                          "v_fluct_y", "v_fluct_z", "solid_fraction", "P_center", "E_trans",
+                          "E_rot", "E_trans_fluct_xy", "E_rot_fluct", "coordination")
+
+
 @dataclass(frozen=True)
 class RunAnalysis(Result):
     """Results of one run; NaN where a value has no meaning (see the module docstring), and the
@@ -338,15 +345,15 @@ class RunAnalysis(Result):
         return out
 
     def summary(self) -> dict:
-        """Scalars per run: U, first-layer D_yy (both T readings, and MSD), L_D, D_air,
-        mean coordination number, each with its error (SI), and the ``notes``."""
+        """Scalars per run: U, the first layer's
+        :data:`~granheat.micromechanics.pipeline.FIRST_LAYER_QUANTITIES` (D_yy in both T
+        readings among them) and D_yy of the MSD, L_D, D_air, mean coordination number, each
+        with its error (SI), and the ``notes``."""
         fl = self.first_layer
         z, z_err = self.profiles.mean_coordination()
         out = {"run": self.label, "U_m_s": self.velocity, "U_m_s_err": self.velocity_err,
                "D_p_m": self.profiles.diameter, "tau_s": self.passage_time}
-        for name in ("D_yy", "D_yy_transverse", "D_yy_isotropic", "v_fluct_x", "v_fluct_y",
-                     "v_fluct_z", "solid_fraction", "P_center", "E_trans", "E_rot",
-                     "E_trans_fluct_xy", "E_rot_fluct", "coordination"):
+        for name in FIRST_LAYER_QUANTITIES:
             out[f"first_layer_{name}"], out[f"first_layer_{name}_err"] = fl[name]
         out["first_layer_D_yy_msd"], out["first_layer_D_yy_msd_err"] = self.first_layer_msd
         out["L_D_m"], out["L_D_m_err"] = self.diffusion_length, self.diffusion_length_err

@@ -23,6 +23,7 @@ from pathlib import Path
 
 from granheat.errors import DataError
 from granheat.inputs import read_text
+from granheat.micromechanics.pipeline import FIRST_LAYER_QUANTITIES
 from granheat.outputs import csv_text, write_text
 
 #: decimals of a temperature [K] in a condition key (1 mK)
@@ -98,16 +99,14 @@ LAYER_COLUMNS = ("solid_fraction", "v_fluct_x", "v_fluct_y", "v_fluct_z", "D_yy"
                  "D_yy_isotropic", "P_center", "E_trans", "E_rot", "E_trans_fluct_xy",
                  "E_rot_fluct", "coordination", "particles_per_frame")
 #: The first-layer quantities of micromechanics/summary.csv (``first_layer_NAME`` and its
-#: ``_err``), as :meth:`granheat.micromechanics.pipeline.RunAnalysis.summary` writes them.
-FIRST_LAYER_COLUMNS = ("D_yy", "D_yy_transverse", "D_yy_isotropic", "v_fluct_x", "v_fluct_y",
-                       "v_fluct_z", "solid_fraction", "P_center", "E_trans", "E_rot",
-                       "E_trans_fluct_xy", "E_rot_fluct", "coordination", "D_yy_msd")
+#: ``_err``), as :meth:`granheat.micromechanics.RunAnalysis.summary` writes them.
+FIRST_LAYER_COLUMNS = (*FIRST_LAYER_QUANTITIES, "D_yy_msd")
 
 #: The head of a conduction sample's row: its run, the sample and where it was cut.
 _SAMPLE = "run particles U_target_m_s sample frame position"
 _SAMPLE_TEXT, _SAMPLE_INTEGER = "run particles sample size_Dp", "frame position wall"
 
-#: mpr/summary.csv, written by :func:`granheat.mpr.campaign.write_outputs` (its
+#: mpr/summary.csv, written by ``granheat.mpr.campaign.write_outputs`` (its
 #: ``SUMMARY_FIELDS``): the campaign's means over replicates.
 MPR_SUMMARY = _table("mpr/summary.csv", "fit material temperature_K velocity_m_s parameter "
                      "mean std n stderr_fit stderr_scatter stderr",
