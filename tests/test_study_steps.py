@@ -88,7 +88,8 @@ def test_side_by_side_dem_cases_show_their_progress_from_their_folders(tmp_path)
     """The side-by-side DEM step's display (its workers' own bars are off): one bar per
     started case over its steps (done + steps_left), named with its phase and frames; a
     line when a case changes phase or finishes (what a log keeps); a case not started yet
-    (no folder) or being set up is skipped, not an error; the bar over the cases carries
+    (no folder, or a folder set up without a state yet, as a queued case's folder left by
+    an earlier try) is skipped, not an error; the bar over the cases carries
     the study's estimated DEM time left, which falls when a case is done."""
     import io
     import json
@@ -104,8 +105,9 @@ def test_side_by_side_dem_cases_show_their_progress_from_their_folders(tmp_path)
 
     study = preset_study("paper")
     run = StudyRun(study, tmp_path, progress=True)
-    (p, u, name), (_, _, name2) = [c for c in run.dem_cases if c[1] > 0][:2]
+    (p, u, name), (_, _, name2), (p3, u3, name3) = [c for c in run.dem_cases if c[1] > 0][:3]
     folder = prepare_run(dem_recipe(study, p, u), tmp_path / "dem" / name)
+    queued = prepare_run(dem_recipe(study, p3, u3), tmp_path / "dem" / name3)
     (folder / "state.json").write_text(json.dumps(
         {"phase": "transient", "step": 400_000, "frames": 0, "blocks": []}))
     missing = tmp_path / "dem" / name2
@@ -113,7 +115,8 @@ def test_side_by_side_dem_cases_show_their_progress_from_their_folders(tmp_path)
     with Progress(console=Console(file=out, width=200)) as bar:
         watch = CaseWatch(bar, 2, lambda: time_left(run.context()))
         before = bar.tasks[0].fields["left"]
-        watch.update([folder, missing])
+        watch.update([folder, missing, queued])
+        assert not any(name3 in t.description for t in bar.tasks)
         task = next(t for t in bar.tasks if name in t.description)
         done, left = steps_left(folder)
         assert (task.completed, task.total) == (400_000, 400_000 + left)

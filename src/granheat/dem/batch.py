@@ -226,9 +226,12 @@ class CaseWatch:
             self.bar.console.print(text)
 
     def update(self, folders) -> None:
+        from granheat.dem.folder import STATE
         from granheat.dem.status import run_status, steps_left
 
         for folder in folders:
+            if not (folder / STATE).is_file():  # queued, or set up but before its first state
+                continue
             try:
                 st = run_status(folder)
                 done, left = steps_left(folder)
